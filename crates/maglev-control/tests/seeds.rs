@@ -1,0 +1,115 @@
+//! The control laws against what the seeds report.
+
+use maglev_control::{linear, place, seed001, FaultMode};
+use maglev_model::ball_rig::BallRigModel;
+use maglev_model::module::ModuleModel;
+use maglev_model::{BallRigParams, ModuleParams};
+
+/// Seed 001 (with DESIGN.md 4.3's reconstruction): the weighted gain keeps
+/// the healthy module, every single failure and one failure at each end
+/// stable, with and without ΔA; it cannot hold a module that lost both
+/// magnets of one end, or three or more magnets.
+#[test]
+fn sixteen_mode_eigenvalue_verdict_at_the_seed_gain() {
+    let model = ModuleModel::new(&ModuleParams::cms3());
+    let (a, b) = model.linearize(&model.nominal_point());
+    let table = linear::mode_table(
+        &a,
+        &b,
+        &seed001::delta_a(),
+        seed001::ALPHA,
+        &seed001::k_prime(),
+    );
+    let stable: Vec<u8> = table
+        .iter()
+        .filter(|r| r.stable)
+        .map(|r| r.mode.index())
+        .collect();
+    assert_eq!(stable, vec![0, 1, 2, 4, 5, 6, 8, 9, 10]);
+    for row in &table {
+        // The seed's L1..L5 are all among the stable ones.
+        if row.seed_name.is_some() {
+            assert!(row.stable, "{} ({:?})", row.mode, row.seed_name);
+        }
+        // Unstable modes are so by a clear margin, not by round-off: the
+        // verdict must not hinge on the last digits of K' or ΔA.
+        let margin = row.max_re_nominal.abs().min(row.max_re_perturbed.abs());
+        assert!(
+            margin > 1e-3,
+            "{}: abscissa {} / {}",
+            row.mode,
+            row.max_re_nominal,
+            row.max_re_perturbed
+        );
+    }
+    for mode in FaultMode::all() {
+        let expected_unstable = mode.loses_an_end() || mode.failed_count() >= 3;
+        assert_eq!(
+            !table[mode.index() as usize].stable,
+            expected_unstable,
+            "{mode}"
+        );
+    }
+}
+
+/// Seed 002: pole placement at −15, −110±110j, −200 on the ball rig with the
+/// equilibrium mass reproduces the printed gains.
+#[test]
+fn pole_placement_reproduces_the_seed002_gains() {
+    let p = BallRigParams::seed002();
+    let model = BallRigModel::corrected(&p);
+    let gains = place::place_pi(&model.a, &model.b, &place::seed002_poles()).unwrap();
+    // Every gain is proportional to the mass here, and the equilibrium mass
+    // k_i i0 / (2 g) = 0.21726 kg comes from 4-digit k_i and 3-digit i0
+    // (±0.1 %) and the choice of g: the seed's gains fit m = 0.2176 kg
+    // (g ≈ 9.79) to 4 digits. 0.2 % is the agreement the printed data allow.
+    let expect = [13267.5, 158.2, 0.6703];
+    for (k, e) in gains.k.iter().zip(expect) {
+        assert!((k / e - 1.0).abs() < 2e-3, "K = {} vs {e}", k);
+    }
+    assert!(
+        (gains.k_s / 1.542e5 - 1.0).abs() < 2e-3,
+        "K_s = {}",
+        gains.k_s
+    );
+    // The closed loop has exactly the requested poles.
+    let mut re: Vec<f64> = gains
+        .closed_loop(&model.a, &model.b)
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .collect();
+    re.sort_by(f64::total_cmp);
+    for (r, e) in re.iter().zip([-200.0, -110.0, -110.0, -15.0]) {
+        assert!((r - e).abs() < 1e-6 * 200.0, "{re:?}");
+    }
+}
+
+/// With the printed mass (0.629 kg) the same poles give different gains: the
+/// reason the mass is corrected.
+#[test]
+fn printed_mass_does_not_reproduce_the_gains() {
+    let p = BallRigParams::seed002();
+    let model = BallRigModel::new(&p, p.printed_mass);
+    let gains = place::place_pi(&model.a, &model.b, &place::seed002_poles()).unwrap();
+    assert!(
+        (gains.k[0] / 13267.5 - 1.0).abs() > 0.5,
+        "K1 = {}",
+        gains.k[0]
+    );
+}
+
+#[test]
+fn fault_mode_parsing_and_naming() {
+    assert_eq!("9".parse::<FaultMode>().unwrap().index(), 9);
+    assert_eq!("{1,4}".parse::<FaultMode>().unwrap().index(), 9);
+    assert_eq!("2+3".parse::<FaultMode>().unwrap().index(), 6);
+    assert!("16".parse::<FaultMode>().is_err());
+    assert!("{5}".parse::<FaultMode>().is_err());
+    assert_eq!(FaultMode::new(10).unwrap().to_string(), "mode 10 {2,4}");
+    let named: Vec<u8> = FaultMode::all()
+        .filter(|m| m.seed_name().is_some())
+        .map(|m| m.index())
+        .collect();
+    assert_eq!(named, vec![1, 2, 6, 9, 10]);
+}

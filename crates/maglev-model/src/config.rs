@@ -1,0 +1,238 @@
+//! Parsing TOML into validated types, with errors that name the file, the
+//! line, the field and the reason.
+//!
+//! Every configuration type of the program (parameter sets, controller files,
+//! scenarios) goes through [`parse`]: serde does the shape, [`Validate`]
+//! checks the values, and both report through one [`ConfigError`].
+
+use serde::de::DeserializeOwned;
+use std::fmt;
+
+/// A configuration file that could not be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct ConfigError {
+    /// Where the text came from (a path, or a name such as `<builtin>`).
+    pub origin: String,
+    /// 1-based line of the offending field, when it can be found.
+    pub line: Option<usize>,
+    /// Dotted path of the field (`magnet.turns`), empty for whole-file errors.
+    pub field: String,
+    pub reason: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.origin)?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        if !self.field.is_empty() {
+            write!(f, ": field `{}`", self.field)?;
+        }
+        write!(f, ": {}", self.reason)
+    }
+}
+
+/// A field-level problem found by [`Validate`]; [`parse`] adds file and line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldError {
+    pub field: String,
+    pub reason: String,
+}
+
+impl FieldError {
+    pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// Prefixes the field path, for nested structs: `magnet` + `turns`.
+    pub fn within(mut self, parent: &str) -> Self {
+        self.field = if self.field.is_empty() {
+            parent.to_owned()
+        } else {
+            format!("{parent}.{}", self.field)
+        };
+        self
+    }
+}
+
+/// Checks of values that serde's types cannot express.
+pub trait Validate {
+    fn validate(&self) -> Result<(), FieldError>;
+}
+
+/// `value` must be finite and strictly positive.
+pub fn positive(field: &str, value: f64) -> Result<(), FieldError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("must be a positive finite number, got {value}"),
+        ))
+    }
+}
+
+/// `value` must be finite and not negative.
+pub fn non_negative(field: &str, value: f64) -> Result<(), FieldError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("must be a finite number >= 0, got {value}"),
+        ))
+    }
+}
+
+/// `value` must be finite.
+pub fn finite(field: &str, value: f64) -> Result<(), FieldError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("must be finite, got {value}"),
+        ))
+    }
+}
+
+/// Parses `text` (from `origin`) into `T` and validates it.
+pub fn parse<T: DeserializeOwned + Validate>(text: &str, origin: &str) -> Result<T, ConfigError> {
+    let value: T = toml::from_str(text).map_err(|e| from_toml_error(&e, text, origin))?;
+    value.validate().map_err(|e| locate(e, text, origin))?;
+    Ok(value)
+}
+
+/// Turns a field error into a file error, finding the field's line in `text`.
+pub fn locate(err: FieldError, text: &str, origin: &str) -> ConfigError {
+    ConfigError {
+        origin: origin.to_owned(),
+        line: find_line(text, &err.field),
+        field: err.field,
+        reason: err.reason,
+    }
+}
+
+fn from_toml_error(err: &toml::de::Error, text: &str, origin: &str) -> ConfigError {
+    let line = err
+        .span()
+        .map(|span| text[..span.start.min(text.len())].matches('\n').count() + 1);
+    let message = err.message().trim().to_owned();
+    // serde names unknown and missing fields inside the message; lift the name.
+    let field = quoted_field(&message).unwrap_or_default();
+    ConfigError {
+        origin: origin.to_owned(),
+        line,
+        field,
+        reason: message,
+    }
+}
+
+fn quoted_field(message: &str) -> Option<String> {
+    for marker in ["unknown field `", "missing field `"] {
+        if let Some(rest) = message.split(marker).nth(1) {
+            return rest.split('`').next().map(str::to_owned);
+        }
+    }
+    None
+}
+
+/// Best-effort line of a dotted field path: the last key assigned in the
+/// table (or array-of-tables entry) named by the path's prefix.
+fn find_line(text: &str, field: &str) -> Option<usize> {
+    let mut parts: Vec<&str> = field.split('.').collect();
+    // Array indices such as `faults[2]` become the table name `faults`.
+    let index = parts
+        .last()
+        .and_then(|p| p.split_once('['))
+        .map(|(name, idx)| (name.to_owned(), idx.trim_end_matches(']').parse().ok()));
+    let key = parts.pop()?;
+    let (key, entry) = match &index {
+        Some((name, Some(i))) if !name.is_empty() => (name.as_str(), Some(*i)),
+        _ => (key.split('[').next().unwrap_or(key), None),
+    };
+    let table = parts.join(".");
+    let mut current = String::new();
+    let mut seen_entries: usize = 0;
+    let mut want_entry = None;
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if let Some(name) = line.strip_prefix("[[").and_then(|l| l.split("]]").next()) {
+            current = name.trim().to_owned();
+            if entry.is_some() && current == key {
+                if Some(seen_entries) == entry {
+                    want_entry = Some(n + 1);
+                }
+                seen_entries += 1;
+            }
+            continue;
+        }
+        if let Some(name) = line.strip_prefix('[').and_then(|l| l.split(']').next()) {
+            current = name.trim().to_owned();
+            continue;
+        }
+        let assigned = line
+            .split('=')
+            .next()
+            .map(|k| k.trim().trim_matches('"'))
+            .filter(|_| line.contains('='));
+        if current == table && assigned == Some(key) {
+            return Some(n + 1);
+        }
+    }
+    want_entry.or_else(|| {
+        // A nested table named by the whole path, e.g. `[track]`.
+        text.lines()
+            .position(|l| l.trim() == format!("[{field}]"))
+            .map(|n| n + 1)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Inner {
+        turns: f64,
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Outer {
+        #[allow(dead_code)]
+        name: String,
+        magnet: Inner,
+    }
+
+    impl Validate for Outer {
+        fn validate(&self) -> Result<(), FieldError> {
+            positive("turns", self.magnet.turns).map_err(|e| e.within("magnet"))
+        }
+    }
+
+    #[test]
+    fn validation_error_names_file_line_and_field() {
+        let text = "name = \"x\"\n\n[magnet]\nturns = -3\n";
+        let err = parse::<Outer>(text, "p.toml").unwrap_err();
+        assert_eq!(err.line, Some(4));
+        assert_eq!(err.field, "magnet.turns");
+        assert_eq!(
+            err.to_string(),
+            "p.toml:4: field `magnet.turns`: must be a positive finite number, got -3"
+        );
+    }
+
+    #[test]
+    fn unknown_field_is_named_with_its_line() {
+        let text = "name = \"x\"\n[magnet]\nturns = 3\nturnz = 4\n";
+        let err = parse::<Outer>(text, "p.toml").unwrap_err();
+        assert_eq!(err.field, "turnz");
+        assert_eq!(err.line, Some(4));
+    }
+}

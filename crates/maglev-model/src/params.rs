@@ -1,0 +1,416 @@
+//! Parameter sets: serde types for the TOML files under `assets/params/`,
+//! validated after parsing.
+//!
+//! Three plants come from the seeds: the CMS-3 module ([`ModuleParams`],
+//! seed 001), the NUDT single point ([`PointParams`], seed 000, mostly
+//! inferred) and the laboratory ball rig ([`BallRigParams`], seed 002).
+
+use crate::config::{self, non_negative, positive, ConfigError, FieldError, Validate};
+use crate::magnet::{Magnet, G};
+use crate::units::Gap;
+use serde::{Deserialize, Serialize};
+
+/// The coil of a magnet: either turns and pole area, or the lumped force
+/// constant `C` when the source gives only that.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MagnetSpec {
+    /// Turns per magnet `N`.
+    pub turns: Option<f64>,
+    /// Pole face area `A` (m²).
+    pub pole_area: Option<f64>,
+    /// Force constant `C = μ0 N² A / 4` (N·m²/A²), instead of turns and area.
+    pub force_constant: Option<f64>,
+    /// Coil resistance `R` (Ω).
+    pub resistance: f64,
+}
+
+impl MagnetSpec {
+    /// The magnet this spec describes (call after [`Validate::validate`]).
+    pub fn magnet(&self) -> Magnet {
+        match (self.force_constant, self.turns, self.pole_area) {
+            (Some(c), _, _) => Magnet {
+                force_constant: c,
+                resistance: self.resistance,
+            },
+            (None, Some(n), Some(a)) => Magnet::from_coil(n, a, self.resistance),
+            _ => unreachable!("MagnetSpec used before validation"),
+        }
+    }
+}
+
+impl Validate for MagnetSpec {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("resistance", self.resistance)?;
+        match (self.force_constant, self.turns, self.pole_area) {
+            (Some(c), None, None) => positive("force_constant", c),
+            (None, Some(n), Some(a)) => {
+                positive("turns", n)?;
+                positive("pole_area", a)
+            }
+            (Some(_), _, _) => Err(FieldError::new(
+                "force_constant",
+                "give either force_constant or turns and pole_area, not both",
+            )),
+            (None, None, _) => Err(FieldError::new("turns", "missing (or give force_constant)")),
+            (None, Some(_), None) => Err(FieldError::new("pole_area", "missing")),
+        }
+    }
+}
+
+/// The voltage source of each magnet: a two-quadrant chopper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChopperParams {
+    /// DC-link voltage `U_dc` (V); the averaged output is clamped to ±U_dc.
+    pub dc_voltage: f64,
+    /// Chopper gain `α` of seed 001's law `U = L(R − αK'X)`.
+    #[serde(default = "one")]
+    pub gain: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Validate for ChopperParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("dc_voltage", self.dc_voltage)?;
+        positive("gain", self.gain)
+    }
+}
+
+/// Air springs between a module's ends and the car body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondaryParams {
+    /// Stiffness of each air spring (N/m).
+    pub stiffness: f64,
+    /// Damping of each air spring (N·s/m).
+    pub damping: f64,
+}
+
+impl Validate for SecondaryParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("stiffness", self.stiffness)?;
+        non_negative("damping", self.damping)
+    }
+}
+
+/// Geometry and masses of the 4-magnet module (seed 001, CMS-3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModuleBody {
+    /// Module (bogie beam) mass `M_B` (kg).
+    pub beam_mass: f64,
+    /// Car-body share carried by the module `M_C` (kg).
+    pub car_mass: f64,
+    /// Distance between neighbouring magnets (m); the beam is 4 spacings long.
+    pub magnet_spacing: f64,
+    /// Nominal gap `a0` (m).
+    pub nominal_gap: f64,
+    /// Nominal current `i0` (A) of seed 001 (26 A).
+    pub nominal_current: f64,
+    /// Gap when the module rests on its landing skids (m).
+    pub skid_gap: f64,
+}
+
+impl Validate for ModuleBody {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("beam_mass", self.beam_mass)?;
+        non_negative("car_mass", self.car_mass)?;
+        positive("magnet_spacing", self.magnet_spacing)?;
+        positive("nominal_gap", self.nominal_gap)?;
+        positive("nominal_current", self.nominal_current)?;
+        positive("skid_gap", self.skid_gap)?;
+        if self.skid_gap <= self.nominal_gap {
+            return Err(FieldError::new(
+                "skid_gap",
+                format!(
+                    "must exceed nominal_gap ({} m), got {} m",
+                    self.nominal_gap, self.skid_gap
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The 20-point vehicle: 5 bogies of a left and a right module under one
+/// car body. Not given by the seeds: every default is an assumption.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Number of bogies (each a left and a right module).
+    pub bogies: usize,
+    /// Longitudinal distance between neighbouring bogie centres (m).
+    pub bogie_pitch: f64,
+    /// Lateral distance between the left and right modules (m).
+    pub track_gauge: f64,
+    /// Car-body pitch inertia (kg·m²).
+    pub car_pitch_inertia: f64,
+    /// Car-body roll inertia (kg·m²).
+    pub car_roll_inertia: f64,
+}
+
+impl Validate for VehicleParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        if self.bogies == 0 {
+            return Err(FieldError::new("bogies", "must be at least 1"));
+        }
+        positive("bogie_pitch", self.bogie_pitch)?;
+        positive("track_gauge", self.track_gauge)?;
+        positive("car_pitch_inertia", self.car_pitch_inertia)?;
+        positive("car_roll_inertia", self.car_roll_inertia)
+    }
+}
+
+/// The parameter file of a 4-magnet module (`assets/params/cms3-module.toml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModuleParams {
+    pub name: String,
+    pub magnet: MagnetSpec,
+    pub module: ModuleBody,
+    pub chopper: ChopperParams,
+    pub secondary: SecondaryParams,
+    pub vehicle: Option<VehicleParams>,
+}
+
+impl Validate for ModuleParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        self.magnet.validate().map_err(|e| e.within("magnet"))?;
+        self.module.validate().map_err(|e| e.within("module"))?;
+        self.chopper.validate().map_err(|e| e.within("chopper"))?;
+        self.secondary
+            .validate()
+            .map_err(|e| e.within("secondary"))?;
+        if let Some(v) = &self.vehicle {
+            v.validate().map_err(|e| e.within("vehicle"))?;
+        }
+        Ok(())
+    }
+}
+
+impl ModuleParams {
+    /// Parses and validates a module parameter file.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        config::parse(text, origin)
+    }
+
+    /// The CMS-3 module of seed 001, as shipped in `assets/params/cms3-module.toml`.
+    pub fn cms3() -> Self {
+        Self::from_toml(CMS3_TOML, "assets/params/cms3-module.toml")
+            .expect("the shipped CMS-3 parameter file is valid")
+    }
+
+    pub fn magnet(&self) -> Magnet {
+        self.magnet.magnet()
+    }
+
+    /// The load the four magnets carry together: `(M_B + M_C) g` (N).
+    pub fn load(&self) -> f64 {
+        (self.module.beam_mass + self.module.car_mass) * G
+    }
+
+    pub fn nominal_gap(&self) -> Gap {
+        Gap::from_m(self.module.nominal_gap)
+    }
+
+    pub fn skid_gap(&self) -> Gap {
+        Gap::from_m(self.module.skid_gap)
+    }
+
+    /// Longitudinal magnet positions relative to the beam centre (m):
+    /// `−3d/2, −d/2, d/2, 3d/2`.
+    pub fn magnet_x(&self) -> [f64; 4] {
+        let d = self.module.magnet_spacing;
+        [-1.5 * d, -0.5 * d, 0.5 * d, 1.5 * d]
+    }
+
+    /// Beam length `4d` (m).
+    pub fn beam_length(&self) -> f64 {
+        4.0 * self.module.magnet_spacing
+    }
+
+    /// The vehicle section, or the documented defaults when the file has none.
+    pub fn vehicle(&self) -> VehicleParams {
+        self.vehicle.unwrap_or_else(|| {
+            let bogies = 5;
+            let car_mass = self.module.car_mass * 2.0 * bogies as f64;
+            let pitch = self.beam_length() * 1.05;
+            let length = pitch * bogies as f64;
+            VehicleParams {
+                bogies,
+                bogie_pitch: pitch,
+                track_gauge: 1.7,
+                car_pitch_inertia: car_mass * length * length / 12.0,
+                car_roll_inertia: car_mass * (3.0f64.powi(2) + 3.0f64.powi(2)) / 12.0,
+            }
+        })
+    }
+}
+
+/// The shipped CMS-3 parameter file, embedded so the library has a default.
+pub const CMS3_TOML: &str = include_str!("../../../assets/params/cms3-module.toml");
+/// The shipped NUDT single-point parameter file (seed 000, inferred plant).
+pub const NUDT_POINT_TOML: &str = include_str!("../../../assets/params/nudt-point.toml");
+/// The shipped ball-rig parameter file (seed 002).
+pub const BALL_RIG_TOML: &str = include_str!("../../../assets/params/ball-rig.toml");
+
+/// One suspension point: a magnet carrying a lumped mass (seed 000).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointParams {
+    pub name: String,
+    /// Suspended mass `m` (kg).
+    pub mass: f64,
+    pub magnet: MagnetSpec,
+    /// Equilibrium gap `z_e` (m).
+    pub nominal_gap: f64,
+    /// Equilibrium current `i_e` (A); `None` means the force balance `m g = C i²/z²`.
+    pub nominal_current: Option<f64>,
+    /// Gap on the landing skids (m): the gap can never exceed it.
+    pub skid_gap: f64,
+    /// Output saturation of the chopper (V).
+    pub dc_voltage: f64,
+}
+
+impl Validate for PointParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("mass", self.mass)?;
+        self.magnet.validate().map_err(|e| e.within("magnet"))?;
+        positive("nominal_gap", self.nominal_gap)?;
+        if let Some(i) = self.nominal_current {
+            positive("nominal_current", i)?;
+        }
+        positive("skid_gap", self.skid_gap)?;
+        positive("dc_voltage", self.dc_voltage)?;
+        if self.skid_gap <= self.nominal_gap {
+            return Err(FieldError::new("skid_gap", "must exceed nominal_gap"));
+        }
+        Ok(())
+    }
+}
+
+impl PointParams {
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        config::parse(text, origin)
+    }
+
+    /// The inferred NUDT plant of DESIGN.md 4.2.
+    pub fn nudt() -> Self {
+        Self::from_toml(NUDT_POINT_TOML, "assets/params/nudt-point.toml")
+            .expect("the shipped NUDT parameter file is valid")
+    }
+
+    pub fn magnet(&self) -> Magnet {
+        self.magnet.magnet()
+    }
+
+    pub fn nominal_gap(&self) -> Gap {
+        Gap::from_m(self.nominal_gap)
+    }
+
+    /// The equilibrium current: the file's value, or the force balance.
+    pub fn equilibrium_current(&self) -> f64 {
+        self.nominal_current
+            .unwrap_or_else(|| self.magnet().current_for(self.mass * G, self.nominal_gap()))
+    }
+}
+
+/// The laboratory ball rig of seed 002, given as linearization constants.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallRigParams {
+    pub name: String,
+    /// Force/current constant `k_i` (N/A).
+    pub k_i: f64,
+    /// Force/displacement constant `k_x` (N/m; negative: an unstable spring).
+    pub k_x: f64,
+    /// Coil resistance `R` (Ω).
+    pub resistance: f64,
+    /// Coil inductance at the operating point `L0` (H).
+    pub inductance: f64,
+    /// Operating current `i0` (A).
+    pub current: f64,
+    /// Operating gap `x0` (m).
+    pub gap: f64,
+    /// The mass the seed prints (kg); see [`BallRigParams::equilibrium_mass`].
+    pub printed_mass: f64,
+}
+
+impl Validate for BallRigParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("k_i", self.k_i)?;
+        config::finite("k_x", self.k_x)?;
+        if self.k_x == 0.0 {
+            return Err(FieldError::new("k_x", "must be non-zero"));
+        }
+        positive("resistance", self.resistance)?;
+        positive("inductance", self.inductance)?;
+        positive("current", self.current)?;
+        positive("gap", self.gap)?;
+        positive("printed_mass", self.printed_mass)
+    }
+}
+
+impl BallRigParams {
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        config::parse(text, origin)
+    }
+
+    pub fn seed002() -> Self {
+        Self::from_toml(BALL_RIG_TOML, "assets/params/ball-rig.toml")
+            .expect("the shipped ball-rig parameter file is valid")
+    }
+
+    /// The mass that the equilibrium `m g = k_i i0 / 2` implies (kg).
+    ///
+    /// With `F = C i²/x²`, `k_i = 2 C i0 / x0²`, so `F(i0) = k_i i0 / 2`.
+    /// The printed 0.629 kg does not reproduce the seed's gains; this does.
+    pub fn equilibrium_mass(&self) -> f64 {
+        self.k_i * self.current / (2.0 * G)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_files_parse() {
+        let m = ModuleParams::cms3();
+        // The seed's equilibrium: four magnets at 26 A and 8 mm carry
+        // (M_B + M_C) g to within 0.6 % (the seed rounds i0 to 26 A).
+        let f = 4.0 * m.magnet().force(26.0, m.nominal_gap());
+        assert!((f / m.load() - 1.0).abs() < 6e-3, "{f} vs {}", m.load());
+        let p = PointParams::nudt();
+        assert_eq!(p.equilibrium_current(), 12.0);
+        let b = BallRigParams::seed002();
+        assert!((b.equilibrium_mass() - 0.2173).abs() < 1e-4);
+    }
+
+    #[test]
+    fn negative_mass_is_rejected_with_its_field_and_line() {
+        let text = CMS3_TOML.replace("beam_mass = 1000.0", "beam_mass = -5.0");
+        let err = ModuleParams::from_toml(&text, "bad.toml").unwrap_err();
+        assert_eq!(err.field, "module.beam_mass");
+        let line = text
+            .lines()
+            .position(|l| l.starts_with("beam_mass"))
+            .unwrap()
+            + 1;
+        assert_eq!(err.line, Some(line));
+        assert!(err
+            .to_string()
+            .starts_with(&format!("bad.toml:{line}: field `module.beam_mass`")));
+    }
+
+    #[test]
+    fn magnet_needs_one_description() {
+        let text = NUDT_POINT_TOML.replace("resistance = 0.5", "resistance = 0.5\nturns = 300");
+        let err = PointParams::from_toml(&text, "p.toml").unwrap_err();
+        assert_eq!(err.field, "magnet.force_constant");
+    }
+}
