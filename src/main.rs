@@ -1,1 +1,49 @@
-fn main() {}
+//! `maglev`: the command line of the fault-tolerant maglev suspension
+//! simulator. Each subcommand lives in `cmd/`; this file only dispatches and
+//! turns errors into one-line messages and exit codes.
+
+mod cmd;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Fault-tolerant multi-magnet maglev suspension: simulate, analyse and
+/// certify what happens when a chopper or a magnet fails.
+#[derive(Debug, Parser)]
+#[command(name = "maglev", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Eigenvalue verdict of every fault mode of a module (seed 001).
+    Modes(cmd::modes::Args),
+    /// PI state feedback by pole placement for a single-point plant (seed 002).
+    Place(cmd::place::Args),
+    /// Print the linearized matrices of a parameter set.
+    Linearize(cmd::linearize::Args),
+    /// Time responses of the reduced models (seed 000 lift-off, seed 002 step).
+    Step(cmd::step::Args),
+    // (more subcommands are registered here)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Modes(args) => cmd::modes::run(args),
+        Command::Place(args) => cmd::place::run(args),
+        Command::Linearize(args) => cmd::linearize::run(args),
+        Command::Step(args) => cmd::step::run(args),
+        // (and dispatched here)
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {}", cmd::error_chain(err.as_ref()));
+            ExitCode::from(2)
+        }
+    }
+}

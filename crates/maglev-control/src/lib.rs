@@ -19,9 +19,11 @@
 pub mod chopper;
 pub mod double_loop;
 pub mod fault;
+pub mod file;
 pub mod law;
 pub mod linear;
 pub mod place;
+pub mod response;
 pub mod seed001;
 
 pub use fault::FaultMode;

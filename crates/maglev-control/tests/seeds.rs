@@ -113,3 +113,73 @@ fn fault_mode_parsing_and_naming() {
         .collect();
     assert_eq!(named, vec![1, 2, 6, 9, 10]);
 }
+
+/// Seed 002 reports its PI loop settling in about 0.35 s with no overshoot
+/// and no steady-state error.
+#[test]
+fn ball_rig_step_settles_like_the_seed_reports() {
+    use maglev_control::response::ball_rig_step;
+    let p = BallRigParams::seed002();
+    let model = BallRigModel::corrected(&p);
+    let gains = place::place_pi(&model.a, &model.b, &place::seed002_poles()).unwrap();
+    let (_, m) = ball_rig_step(&model, &gains, 1e-3, 1.0, 1e-4);
+    let ts = m.settling_time.unwrap();
+    // The dominant pole at −15 alone gives ln(50)/15 = 0.26 s; the other
+    // poles add a little: the seed's "about 0.35 s" allows ±0.1 s.
+    assert!((0.25..0.45).contains(&ts), "settling {ts}");
+    assert!(
+        m.overshoot_percent < 1.0,
+        "overshoot {}",
+        m.overshoot_percent
+    );
+    // Integral action: the error after 1 s is below 1e-6 of the step.
+    assert!(
+        m.steady_state_error.abs() < 1e-9,
+        "{}",
+        m.steady_state_error
+    );
+}
+
+/// Seed 000 on the inferred plant (DESIGN.md 4.2): unsaturated, the
+/// original gains settle 16 -> 8 mm. Saturated at ±280 V, the seed's claim
+/// (original gains strike the rail, optimized ones settle) holds only when
+/// the coil current may reverse: with the two-quadrant chopper's i ≥ 0 both
+/// settle, the original gains passing closer to the rail.
+#[test]
+fn point_lift_off_reproduces_the_seed000_outcomes() {
+    use maglev_control::double_loop::DoubleLoopGains as G;
+    use maglev_control::response::{point_lift_off, LiftOffOutcome};
+    use maglev_model::point::PointModel;
+    use maglev_model::PointParams;
+    let two_quadrant = PointModel::new(&PointParams::nudt());
+    let four_quadrant = PointModel {
+        current_reverses: true,
+        ..two_quadrant.clone()
+    };
+    let run = |m: &PointModel, g, u| point_lift_off(m, g, u, 0.008, 1.0, 1e-5);
+    for model in [&two_quadrant, &four_quadrant] {
+        assert_eq!(
+            run(model, G::SEED000_ORIGINAL, None).outcome,
+            LiftOffOutcome::Levitated
+        );
+        assert_eq!(
+            run(model, G::SEED000_OPTIMIZED, Some(280.0)).outcome,
+            LiftOffOutcome::Levitated
+        );
+    }
+    assert_eq!(
+        run(&four_quadrant, G::SEED000_ORIGINAL, Some(280.0)).outcome,
+        LiftOffOutcome::RailStrike
+    );
+    let original = run(&two_quadrant, G::SEED000_ORIGINAL, Some(280.0));
+    let optimized = run(&two_quadrant, G::SEED000_OPTIMIZED, Some(280.0));
+    assert_eq!(original.outcome, LiftOffOutcome::Levitated);
+    // 2.9 mm against 3.4 mm closest approach: a 0.3 mm margin is far above
+    // the 0.01 mm the step size changes it by (1e-5 vs 1e-4 s).
+    assert!(
+        original.min_gap + 0.3e-3 < optimized.min_gap,
+        "{} vs {}",
+        original.min_gap,
+        optimized.min_gap
+    );
+}

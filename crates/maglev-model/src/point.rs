@@ -20,6 +20,9 @@ pub struct PointModel {
     pub nominal_gap: Gap,
     pub nominal_current: f64,
     pub contact: ContactLaw,
+    /// Whether the coil current may reverse (a four-quadrant H-bridge).
+    /// The seeds' two-quadrant chopper has freewheel diodes: `false`.
+    pub current_reverses: bool,
 }
 
 impl PointModel {
@@ -34,6 +37,7 @@ impl PointModel {
             nominal_gap: p.nominal_gap(),
             nominal_current: p.equilibrium_current(),
             contact,
+            current_reverses: false,
         }
     }
 
@@ -53,7 +57,8 @@ impl PointModel {
         let contact = self.contact.skid_force(z, z_dot) + self.contact.rail_force(z, z_dot);
         let accel = G + (contact - self.force(x)) / self.mass;
         let rate = self.magnet.current_rate(v, i, self.contact.floor(z), z_dot);
-        let di = if i <= 0.0 && rate < 0.0 { 0.0 } else { rate };
+        let blocked = !self.current_reverses && i <= 0.0 && rate < 0.0;
+        let di = if blocked { 0.0 } else { rate };
         PointState::new(z_dot, accel, di)
     }
 

@@ -1,0 +1,134 @@
+//! `maglev linearize`: the linearized matrices of a parameter set.
+
+use super::{load_or, CmdResult};
+use maglev_model::ball_rig::BallRigModel;
+use maglev_model::module::ModuleModel;
+use maglev_model::point::PointModel;
+use maglev_model::{BallRigParams, Gap, ModuleParams, PointParams};
+use nalgebra::DMatrix;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Print A and B of `ẋ = A Δx + B Δu` at an operating point, with the
+/// open-loop eigenvalues.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Which model to linearize.
+    #[arg(value_enum, default_value_t = Model::Module)]
+    pub model: Model,
+    /// Parameter file [default: the shipped file of the model].
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Module only: end gaps c1,c2 in mm of the operating point, each magnet
+    /// carrying a quarter of the load [default: the seed's a0 = 8 mm, i0 = 26 A].
+    #[arg(long, value_name = "C1,C2", value_delimiter = ',', num_args = 2)]
+    pub gaps: Option<Vec<f64>>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The models `linearize` knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Model {
+    /// The 4-magnet module, state [c1, c2, ċ1, ċ2, i1..i4] (seed 001).
+    Module,
+    /// One suspension point, state [z, ż, i] (seed 000, inferred plant).
+    Point,
+    /// The ball rig, state [Δx, Δẋ, Δẍ] (seed 002, corrected mass).
+    BallRig,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct Linearization {
+    model: String,
+    states: Vec<&'static str>,
+    /// Row-major.
+    a: Vec<Vec<f64>>,
+    /// Row-major.
+    b: Vec<Vec<f64>>,
+    eigenvalues: Vec<[f64; 2]>,
+}
+
+pub fn run(args: Args) -> CmdResult {
+    let lin = linearize(&args)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&lin)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("{}", lin.model);
+    println!("states: [{}]", lin.states.join(", "));
+    println!("A ={:.6e}", matrix(&lin.a));
+    println!("B ={:.6e}", matrix(&lin.b));
+    let ev: Vec<String> = lin
+        .eigenvalues
+        .iter()
+        .map(|[re, im]| format!("{re:.4}{im:+.4}j"))
+        .collect();
+    println!("open-loop eigenvalues (1/s): {}", ev.join(", "));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
+    let p = args.params.as_deref();
+    let (model, states, a, b) = match args.model {
+        Model::Module => {
+            let params = load_or(p, ModuleParams::cms3, ModuleParams::from_toml)?;
+            let m = ModuleModel::new(&params);
+            let op = match args.gaps.as_deref() {
+                Some([c1, c2]) => m.balanced_point(Gap::from_mm(*c1), Gap::from_mm(*c2)),
+                _ => m.nominal_point(),
+            };
+            let (a, b) = m.linearize(&op);
+            let name = format!(
+                "{} at c = ({:.3}, {:.3}) mm, i = {:?} A",
+                params.name,
+                op.ends[0].mm(),
+                op.ends[1].mm(),
+                op.currents.map(|i| (i * 1e3).round() / 1e3)
+            );
+            let states = vec!["c1", "c2", "c1'", "c2'", "i1", "i2", "i3", "i4"];
+            (name, states, dyn_of(&a), dyn_of(&b))
+        }
+        Model::Point => {
+            let params = load_or(p, PointParams::nudt, PointParams::from_toml)?;
+            let (a, b) = PointModel::new(&params).linearize();
+            (params.name, vec!["z", "z'", "i"], dyn_of(&a), dyn_of(&b))
+        }
+        Model::BallRig => {
+            let params = load_or(p, BallRigParams::seed002, BallRigParams::from_toml)?;
+            let m = BallRigModel::corrected(&params);
+            (
+                params.name,
+                vec!["dx", "dx'", "dx''"],
+                dyn_of(&m.a),
+                dyn_of(&m.b),
+            )
+        }
+    };
+    let mut eigenvalues: Vec<[f64; 2]> = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| [l.re, l.im])
+        .collect();
+    eigenvalues.sort_by(|x, y| y[0].total_cmp(&x[0]));
+    Ok(Linearization {
+        model,
+        states,
+        a: rows(&a),
+        b: rows(&b),
+        eigenvalues,
+    })
+}
+
+fn dyn_of<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
+    DMatrix::from_fn(R, C, |r, c| m[(r, c)])
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+fn matrix(rows: &[Vec<f64>]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows.len(), rows[0].len(), |r, c| rows[r][c])
+}

@@ -1,0 +1,74 @@
+//! One module per subcommand. Each has an `Args` (clap) and a
+//! `run(Args) -> CmdResult`; files are read and printed only here.
+
+pub mod linearize;
+pub mod modes;
+pub mod place;
+pub mod step;
+
+use std::path::Path;
+use std::process::ExitCode;
+
+/// What a subcommand returns: the exit code, or an error for `main` to print.
+pub type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
+
+/// `error: outer: inner: innermost` on one line.
+pub fn error_chain(err: &dyn std::error::Error) -> String {
+    let mut text = err.to_string();
+    let mut source = err.source();
+    while let Some(s) = source {
+        let s_text = s.to_string();
+        if !text.contains(&s_text) {
+            text.push_str(": ");
+            text.push_str(&s_text);
+        }
+        source = s.source();
+    }
+    text
+}
+
+/// A file that could not be read.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {source}")]
+pub struct ReadError {
+    pub path: String,
+    #[source]
+    pub source: std::io::Error,
+}
+
+/// Reads a whole text file, naming it in the error.
+pub fn read_text(path: &Path) -> Result<String, ReadError> {
+    std::fs::read_to_string(path).map_err(|source| ReadError {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Loads a parameter set of type `T` from `path`, or the shipped default.
+pub fn load_or<T>(
+    path: Option<&Path>,
+    default: impl FnOnce() -> T,
+    parse: impl FnOnce(&str, &str) -> Result<T, maglev_model::ConfigError>,
+) -> Result<T, Box<dyn std::error::Error>> {
+    match path {
+        Some(p) => Ok(parse(&read_text(p)?, &p.display().to_string())?),
+        None => Ok(default()),
+    }
+}
+
+/// The weighted module gain and α from a controller file, or seed 001's K'.
+pub fn module_gain(
+    path: Option<&Path>,
+) -> Result<(maglev_control::ModuleGain, f64), Box<dyn std::error::Error>> {
+    let Some(path) = path else {
+        return Ok((
+            maglev_control::seed001::k_prime(),
+            maglev_control::seed001::ALPHA,
+        ));
+    };
+    let origin = path.display().to_string();
+    let file = maglev_control::file::ControllerFile::from_toml(&read_text(path)?, &origin)?;
+    file.module_gain().ok_or_else(|| {
+        format!("{origin}: field `law`: a module needs law = \"weighted_state_feedback\"").into()
+    })
+}
