@@ -1,0 +1,368 @@
+//! Shared helpers of the integration tests: synthetic layouts and samples,
+//! a temporary directory, and reading an `.rrd` back with Rerun's decoder.
+
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use maglev_sim::recorder::{
+    BodyInfo, BodyKind, BodyPose, Event, Layout, MagnetHealth, MagnetSample, ModuleInfo, Recorder,
+    Sample, Side,
+};
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::{ComponentIdentifier, StoreKind};
+
+/// A directory under the system temp dir, removed on drop.
+pub struct TempDir(PathBuf);
+
+impl TempDir {
+    pub fn new(tag: &str) -> Self {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "maglev-rerun-{tag}-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir_all(&dir).expect("create temp dir");
+        Self(dir)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.0).ok();
+    }
+}
+
+/// A layout of `modules` (bogie, side), 4 magnets each, 2 springs per module,
+/// with a track, a car body, beams and magnets when `bodies`.
+pub fn layout(name: &str, modules: &[(usize, Side)], bodies: bool) -> Layout {
+    let modules: Vec<ModuleInfo> = modules
+        .iter()
+        .map(|&(bogie, side)| {
+            let x0 = bogie as f64 * 5.0;
+            ModuleInfo {
+                bogie,
+                side,
+                magnets: 4,
+                magnet_x: vec![x0 - 1.5, x0 - 0.5, x0 + 0.5, x0 + 1.5],
+            }
+        })
+        .collect();
+    let mut body_list = Vec::new();
+    if bodies {
+        body_list.push(BodyInfo {
+            name: "track".into(),
+            kind: BodyKind::Track,
+            half_extents: [30.0, 0.1, 0.05],
+        });
+        body_list.push(BodyInfo {
+            name: "car body".into(),
+            kind: BodyKind::CarBody,
+            half_extents: [12.0, 1.5, 1.0],
+        });
+        for (i, _) in modules.iter().enumerate() {
+            body_list.push(BodyInfo {
+                name: format!("beam {i}"),
+                kind: BodyKind::Beam(i),
+                half_extents: [2.0, 0.1, 0.1],
+            });
+            for k in 0..4 {
+                body_list.push(BodyInfo {
+                    name: format!("magnet {i}.{k}"),
+                    kind: BodyKind::Magnet(i, k),
+                    half_extents: [0.45, 0.1, 0.05],
+                });
+            }
+        }
+    }
+    Layout {
+        name: name.to_owned(),
+        scenario_text: Some(format!("name = \"{name}\"\nduration = 1.0\n")),
+        springs: 2 * modules.len(),
+        modules,
+        bodies: body_list,
+        dt: 1e-4,
+        duration: 1.0,
+    }
+}
+
+/// The synthetic gap (m) of global magnet `g` at time `t`.
+pub fn gap(t: f64, g: usize) -> f64 {
+    0.008 + 0.001 * (2.0 * std::f64::consts::PI * 5.0 * t + g as f64).sin()
+}
+
+pub fn current(t: f64, g: usize) -> f64 {
+    26.0 + g as f64 + 10.0 * t
+}
+
+/// Generates the samples of a run and keeps their buffers.
+pub struct SampleGen {
+    pub magnets: Vec<MagnetSample>,
+    pub springs: Vec<f64>,
+    pub bodies: Vec<BodyPose>,
+    layout: Layout,
+    /// (global magnet, time from which it is failed)
+    pub failed_from: Vec<(usize, f64)>,
+}
+
+impl SampleGen {
+    pub fn new(layout: &Layout) -> Self {
+        let n = layout.magnet_count();
+        Self {
+            magnets: vec![
+                MagnetSample {
+                    gap: 0.0,
+                    current: 0.0,
+                    voltage: 0.0,
+                    force: 0.0,
+                    command: 0.0,
+                    health: MagnetHealth::Healthy,
+                };
+                n
+            ],
+            springs: vec![0.0; layout.springs],
+            bodies: vec![
+                BodyPose {
+                    translation: [0.0; 3],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                };
+                layout.bodies.len()
+            ],
+            layout: layout.clone(),
+            failed_from: Vec::new(),
+        }
+    }
+
+    pub fn fill(&mut self, t: f64) {
+        for (g, m) in self.magnets.iter_mut().enumerate() {
+            let failed = self.failed_from.iter().any(|&(f, t0)| f == g && t >= t0);
+            *m = MagnetSample {
+                gap: gap(t, g),
+                current: current(t, g),
+                voltage: 13.0 + (t * 7.0 + g as f64).cos(),
+                force: 7000.0 + 100.0 * t,
+                command: 13.5 + (t * 7.0 + g as f64).cos(),
+                health: if failed {
+                    MagnetHealth::Failed
+                } else {
+                    MagnetHealth::Healthy
+                },
+            };
+        }
+        for (k, s) in self.springs.iter_mut().enumerate() {
+            *s = 1000.0 * k as f64 + t;
+        }
+        for (b, (pose, info)) in self.bodies.iter_mut().zip(&self.layout.bodies).enumerate() {
+            *pose = match info.kind {
+                BodyKind::Track => BodyPose {
+                    translation: [0.0, 0.0, 0.3],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+                _ => {
+                    let pitch = 1e-4 * (t * 3.0).sin();
+                    BodyPose {
+                        translation: [b as f64, 0.0, 0.1 - 0.001 * (t * 5.0 + b as f64).sin()],
+                        rotation: [0.0, (pitch / 2.0).sin(), 0.0, (pitch / 2.0).cos()],
+                    }
+                }
+            };
+        }
+    }
+
+    pub fn sample(&self, t: f64) -> Sample<'_> {
+        Sample {
+            time: t,
+            magnets: &self.magnets,
+            spring_forces: &self.springs,
+            bodies: &self.bodies,
+        }
+    }
+}
+
+/// Drive `recorder` through the trait: `steps` samples at `dt`, the events
+/// emitted right after the first sample at or past their time.
+pub fn drive(
+    recorder: &mut dyn Recorder,
+    layout: &Layout,
+    steps: usize,
+    dt: f64,
+    events: &[Event],
+    failed_from: &[(usize, f64)],
+) {
+    recorder.begin(layout).expect("begin");
+    let mut gen = SampleGen::new(layout);
+    gen.failed_from = failed_from.to_vec();
+    let mut next_event = 0;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        gen.fill(t);
+        recorder.sample(&gen.sample(t)).expect("sample");
+        while next_event < events.len() && events[next_event].time <= t + 1e-12 {
+            recorder.event(&events[next_event]).expect("event");
+            next_event += 1;
+        }
+    }
+}
+
+/// Everything read back from an `.rrd`.
+#[derive(Default)]
+pub struct Readback {
+    /// Chunks of the recording store(s), by entity path.
+    pub recording: BTreeMap<String, Vec<Chunk>>,
+    /// Chunks of blueprint stores.
+    pub blueprint: Vec<Chunk>,
+    pub recording_store_ids: Vec<String>,
+}
+
+fn path_key(chunk: &Chunk) -> String {
+    chunk
+        .entity_path()
+        .to_string()
+        .trim_start_matches('/')
+        .to_owned()
+}
+
+impl Readback {
+    pub fn push(&mut self, msg: LogMsg) {
+        if let LogMsg::ArrowMsg(store_id, arrow) = msg {
+            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk from arrow msg");
+            match store_id.kind() {
+                StoreKind::Recording => {
+                    let id = format!("{store_id:?}");
+                    if !self.recording_store_ids.contains(&id) {
+                        self.recording_store_ids.push(id);
+                    }
+                    self.recording
+                        .entry(path_key(&chunk))
+                        .or_default()
+                        .push(chunk);
+                }
+                StoreKind::Blueprint => self.blueprint.push(chunk),
+            }
+        }
+    }
+
+    pub fn has(&self, path: &str) -> bool {
+        self.recording.contains_key(path)
+    }
+
+    /// (time ns on sim_time, f64 values) of every row of `component` at `path`,
+    /// sorted by time.
+    pub fn f64_rows(&self, path: &str, component: ComponentIdentifier) -> Vec<(i64, Vec<f64>)> {
+        let mut rows = Vec::new();
+        for chunk in self.recording.get(path).map(Vec::as_slice).unwrap_or(&[]) {
+            let Some(times) = chunk
+                .timelines()
+                .get(&rerun::TimelineName::from(maglev_rerun::SIM_TIME))
+            else {
+                continue;
+            };
+            let times = times.times_raw();
+            for (i, values) in chunk.iter_slices::<f64>(component).enumerate() {
+                rows.push((times[i], values.to_vec()));
+            }
+        }
+        rows.sort_by_key(|r| r.0);
+        rows
+    }
+
+    /// (time ns or None if static, strings) of every row of `component` at `path`.
+    pub fn string_rows(
+        &self,
+        path: &str,
+        component: ComponentIdentifier,
+    ) -> Vec<(Option<i64>, Vec<String>)> {
+        let mut rows = Vec::new();
+        for chunk in self.recording.get(path).map(Vec::as_slice).unwrap_or(&[]) {
+            let times = chunk
+                .timelines()
+                .get(&rerun::TimelineName::from(maglev_rerun::SIM_TIME))
+                .map(|t| t.times_raw().to_vec());
+            for (i, values) in chunk.iter_slices::<String>(component).enumerate() {
+                rows.push((
+                    times.as_ref().map(|t| t[i]),
+                    values.iter().map(|s| s.as_str().to_owned()).collect(),
+                ));
+            }
+        }
+        rows
+    }
+
+    /// Number of temporal rows (over all chunks) at `path` that carry `component`.
+    pub fn count_rows(&self, path: &str, component: ComponentIdentifier) -> usize {
+        self.count(path, component, false)
+    }
+
+    /// Number of static rows at `path` that carry `component`.
+    pub fn count_static(&self, path: &str, component: ComponentIdentifier) -> usize {
+        self.count(path, component, true)
+    }
+
+    fn count(&self, path: &str, component: ComponentIdentifier, is_static: bool) -> usize {
+        self.recording
+            .get(path)
+            .map(|chunks| {
+                chunks
+                    .iter()
+                    .filter(|c| c.is_static() == is_static)
+                    .map(|c| {
+                        c.iter_component_indices(
+                            rerun::TimelineName::from(maglev_rerun::SIM_TIME),
+                            component,
+                        )
+                        .count()
+                    })
+                    .sum()
+            })
+            .unwrap_or(0)
+    }
+
+    /// Every string of `component` anywhere in the blueprint stores.
+    pub fn blueprint_strings(&self, component: ComponentIdentifier) -> Vec<String> {
+        let mut out = Vec::new();
+        for chunk in &self.blueprint {
+            for values in chunk.iter_slices::<String>(component) {
+                out.extend(values.iter().map(|s| s.as_str().to_owned()));
+            }
+        }
+        out
+    }
+}
+
+/// Decode a whole `.rrd` (finished or not) with Rerun's own decoder.
+pub fn read_rrd(path: &Path) -> Readback {
+    let file = std::fs::File::open(path).expect("open rrd");
+    let mut out = Readback::default();
+    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+        out.push(msg.expect("decode rrd message"));
+    }
+    out
+}
+
+/// Like [`read_rrd`] but tolerant of decode errors (for files being written).
+pub fn try_read_rrd(path: &Path) -> Result<Readback, String> {
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut out = Readback::default();
+    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+        out.push(msg.map_err(|e| e.to_string())?);
+    }
+    Ok(out)
+}
+
+/// Nanoseconds of `t` seconds, as `TimeColumn::new_duration_secs` stores them.
+pub fn ns(t: f64) -> i64 {
+    (t * 1e9).round() as i64
+}
