@@ -23,6 +23,7 @@ pub mod file;
 pub mod law;
 pub mod linear;
 pub mod place;
+pub mod pwm;
 pub mod response;
 pub mod seed001;
 

@@ -1,0 +1,217 @@
+//! The coil circuit of one magnet, advanced exactly over a piece of a step.
+//!
+//! `v = R i + d(L i)/dt` with `L(a) = 2C/a` ([`Magnet::inductance`]) is, in
+//! the flux linkage `ψ = L(a) i`, the linear equation `dψ/dt = v − (R/L) ψ`:
+//! the back-EMF `(2 C i/a²) da/dt` is the change of `i = ψ/L(a)` with the gap
+//! at constant flux. With the voltage and `R/L` held over a piece (the gap at
+//! its midpoint), `ψ` relaxes exponentially towards `v L/R`: exact for a
+//! frozen gap, unconditionally stable, second order in the gap's motion.
+//! The force law `F = C i²/a²` ([`Magnet::force`]) is, in the flux,
+//! `ψ²/(4C)`: the step takes the mean of its two ends (exact to second order)
+//! in that form, which needs two divisions where the current form needs
+//! seven (the coil step is the innermost loop of a run). Gaps go through the
+//! reduced models' [`ContactLaw::floor`], so both see the same force law near
+//! the rail.
+
+use maglev_model::contact::ContactLaw;
+use maglev_model::{Gap, Magnet};
+
+/// What a piece of a step did to a coil.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Advance {
+    /// Current at the end of the piece (A).
+    pub current: f64,
+    /// Force at the start of the piece (N), upwards.
+    pub force: f64,
+    /// `∫ F dt` over the piece (N·s), upwards.
+    pub impulse: f64,
+    /// `∫ v dt` actually across the coil (V·s): 0 while the diodes block.
+    pub volt_seconds: f64,
+}
+
+impl Advance {
+    /// A broken coil: no current, no force.
+    pub const OPEN: Advance = Advance {
+        current: 0.0,
+        force: 0.0,
+        impulse: 0.0,
+        volt_seconds: 0.0,
+    };
+}
+
+/// One magnet's circuit: the force law and the gap floor near the rail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coil {
+    pub magnet: Magnet,
+    pub contact: ContactLaw,
+}
+
+impl Coil {
+    pub fn gap(&self, a: f64) -> Gap {
+        self.contact.floor(a)
+    }
+
+    /// Attractive force (N) at current `i` and gap `a` (m).
+    pub fn force(&self, i: f64, a: f64) -> f64 {
+        self.magnet.force(i, self.gap(a))
+    }
+
+    /// Advances the current `i0` over `dt` at voltage `v`, the gap moving
+    /// from `a0` to `a1`. The freewheel diodes keep `i ≥ 0`: a negative
+    /// voltage drives the current to zero, where it stays.
+    pub fn advance(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> Advance {
+        let (g0, g1) = (self.gap(a0).m(), self.gap(a1).m());
+        let gm = self.gap(0.5 * (a0 + a1)).m();
+        let two_c = 2.0 * self.magnet.force_constant;
+        // R/L at the midpoint gap; L(a) = 2C/a.
+        let lambda = self.magnet.resistance * gm / two_c;
+        let psi0 = two_c * i0.max(0.0) / g0;
+        // Flux the coil would settle to at this voltage.
+        let psi_inf = v / lambda;
+        let decay = exp_neg(lambda * dt);
+        let mut psi1 = psi_inf + (psi0 - psi_inf) * decay;
+        let mut conducting = dt;
+        if psi1 < 0.0 {
+            // The current reaches zero at t* and the diodes block after it.
+            conducting = if psi0 > 0.0 {
+                ((psi0 - psi_inf) / -psi_inf).ln() / lambda
+            } else {
+                0.0
+            };
+            psi1 = 0.0;
+        }
+        let inv_two_c = 1.0 / two_c;
+        let current = psi1 * g1 * inv_two_c;
+        let f0 = 0.5 * psi0 * psi0 * inv_two_c;
+        let f1 = 0.5 * psi1 * psi1 * inv_two_c;
+        let impulse = if conducting < dt {
+            // Up to t* the force falls to zero; the trapezoid over [0, t*].
+            0.5 * f0 * conducting
+        } else {
+            0.5 * (f0 + f1) * dt
+        };
+        Advance {
+            current,
+            force: f0,
+            impulse,
+            volt_seconds: v * conducting,
+        }
+    }
+}
+
+/// `e^{−x}` for `x ≥ 0`: the series for the small arguments of a coil
+/// step (`R dt/L` ≈ 3e-4 at 0.1 ms; five terms leave x⁶/720 < 2e-15 below
+/// 0.01), the library function above.
+fn exp_neg(x: f64) -> f64 {
+    if x < 1e-2 {
+        const THIRD: f64 = 1.0 / 3.0;
+        1.0 - x * (1.0 - x * 0.5 * (1.0 - x * THIRD * (1.0 - x * 0.25 * (1.0 - x * 0.2))))
+    } else {
+        (-x).exp()
+    }
+}
+
+impl Coil {
+    /// Advances through a voltage pattern over `h` (a switching chopper's
+    /// pulses): `pattern` hands each piece `(duration, voltage)` in order;
+    /// the gap moves linearly from `a0` to `a1` across them.
+    pub fn advance_pattern(
+        &self,
+        i0: f64,
+        a0: f64,
+        a1: f64,
+        h: f64,
+        pattern: impl FnOnce(&mut dyn FnMut(f64, f64)),
+    ) -> Advance {
+        let mut out = Advance {
+            current: i0,
+            force: self.force(i0, a0),
+            impulse: 0.0,
+            volt_seconds: 0.0,
+        };
+        let mut elapsed = 0.0;
+        pattern(&mut |dt, v| {
+            let ga = a0 + (a1 - a0) * elapsed / h;
+            elapsed += dt;
+            let gb = a0 + (a1 - a0) * elapsed / h;
+            let piece = self.advance(out.current, v, ga, gb, dt);
+            out.current = piece.current;
+            out.impulse += piece.impulse;
+            out.volt_seconds += piece.volt_seconds;
+        });
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use maglev_model::ModuleParams;
+
+    fn coil() -> Coil {
+        let p = ModuleParams::cms3();
+        Coil {
+            magnet: p.magnet(),
+            contact: ContactLaw::for_mass(3000.0, p.skid_gap()),
+        }
+    }
+
+    #[test]
+    fn small_steps_follow_current_rate_with_back_emf() {
+        // The step's derivative at h → 0 is the reduced models' di/dt,
+        // including the back-EMF of a moving gap.
+        let c = coil();
+        let (i, v, a, a_dot) = (26.0, 40.0, 0.008, 0.05);
+        let h = 1e-7;
+        let adv = c.advance(i, v, a, a + a_dot * h, h);
+        let rate = (adv.current - i) / h;
+        let expect = c.magnet.current_rate(v, i, Gap::from_m(a), a_dot);
+        // First-order difference quotient: relative error ~ h·|di²/dt²|/|di/dt|
+        // ≈ 1e-7 · 1e3 = 1e-4.
+        assert!((rate / expect - 1.0).abs() < 1e-4, "{rate} vs {expect}");
+    }
+
+    #[test]
+    fn flux_form_is_the_force_law() {
+        // The impulse of a step at constant current and gap is F dt with
+        // F = C i²/a² from maglev-model.
+        let c = coil();
+        for a in [0.0003, 0.004, 0.008, 0.016] {
+            let i = 30.0;
+            let v = c.magnet.resistance * i;
+            let adv = c.advance(i, v, a, a, 1e-4);
+            let f = c.magnet.force(i, c.gap(a));
+            assert!((adv.impulse / 1e-4 / f - 1.0).abs() < 1e-12, "{a}");
+            assert!((adv.current / i - 1.0).abs() < 1e-12, "{a}");
+        }
+        for x in [0.0, 1e-6, 3e-4, 9.99e-3, 1e-2, 0.5] {
+            assert!((exp_neg(x) / (-x).exp() - 1.0).abs() < 1e-14, "{x}");
+        }
+    }
+
+    #[test]
+    fn zero_voltage_decays_with_l_over_r() {
+        let c = coil();
+        let a = 0.008;
+        let tau = c.magnet.inductance(Gap::from_m(a)) / c.magnet.resistance;
+        let adv = c.advance(26.0, 0.0, a, a, tau);
+        // Exact exponential: e^{-1} to round-off.
+        assert!((adv.current / 26.0 - (-1.0f64).exp()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn diodes_stop_the_current_at_zero() {
+        let c = coil();
+        let adv = c.advance(1.0, -330.0, 0.008, 0.008, 1e-3);
+        assert_eq!(adv.current, 0.0);
+        // L = 0.173 H at 8 mm: 1 A at −330 V lasts ~0.52 ms, not the whole ms.
+        let t_star = adv.volt_seconds / -330.0;
+        assert!(t_star > 4e-4 && t_star < 6e-4, "{t_star}");
+        let idle = c.advance(0.0, -330.0, 0.008, 0.008, 1e-3);
+        assert_eq!(
+            (idle.current, idle.impulse, idle.volt_seconds),
+            (0.0, 0.0, 0.0)
+        );
+        assert!((adv.force / c.magnet.force(1.0, c.gap(0.008)) - 1.0).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,122 @@
+//! The controller of each carrier, sampled at its own rate and held.
+//!
+//! The laws are maglev-control's: seed 001's [`WeightedLaw`] per module, or
+//! seed 000's [`DoubleLoop`] per magnet (each fed with its suspension point's
+//! gap sensor and its own current).
+
+use crate::vehicle::Carrier;
+use maglev_control::double_loop::{DoubleLoop, DoubleLoopGains};
+use maglev_control::law::WeightedLaw;
+use maglev_control::{FaultMode, ModuleGain};
+use maglev_model::module::{ModuleModel, ModuleState, OperatingPoint};
+
+/// Which law every carrier runs, with its gains.
+// Built once per run and read at construction: the 4×8 gain inline costs
+// nothing, boxing it would only make matching on it clumsier.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq)]
+pub enum LawSpec {
+    /// `U = L(R − αK'(X − X_ref))` per module (seed 001).
+    Weighted { gain: ModuleGain, alpha: f64 },
+    /// `u = kp(z − z_ref) + kd ż + kI∫(z − z_ref) − kc i` per magnet (seed 000).
+    DoubleLoop(DoubleLoopGains),
+}
+
+impl LawSpec {
+    pub fn name(&self) -> &'static str {
+        match self {
+            LawSpec::Weighted { .. } => "weighted state feedback",
+            LawSpec::DoubleLoop(_) => "double loop",
+        }
+    }
+}
+
+/// A gap sensor's reading at a controller sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    /// Gap (m).
+    pub gap: f64,
+    /// Gap rate (m/s).
+    pub rate: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Law {
+    Weighted(Box<WeightedLaw>),
+    DoubleLoop(Vec<DoubleLoop>),
+}
+
+/// The controller of one carrier.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Controller {
+    law: Law,
+    /// Suspension point of each magnet (local index).
+    point_of: Vec<usize>,
+}
+
+impl Controller {
+    /// The controller for `carrier`; the weighted law regulates to the
+    /// operating point `op` of `model` and needs a 4-magnet module.
+    pub fn new(
+        spec: &LawSpec,
+        carrier: &Carrier,
+        model: Option<(&ModuleModel, &OperatingPoint)>,
+    ) -> Result<Self, String> {
+        let n = carrier.magnet_x.len();
+        let point_of = (0..n)
+            .map(|j| {
+                carrier
+                    .points
+                    .iter()
+                    .position(|p| p.magnets.contains(&j))
+                    .unwrap_or(0)
+            })
+            .collect();
+        let law = match (spec, model) {
+            (LawSpec::Weighted { gain, alpha }, Some((model, op))) if n == 4 => {
+                Law::Weighted(Box::new(WeightedLaw::new(*gain, *alpha, model, op)))
+            }
+            (LawSpec::Weighted { .. }, _) => {
+                return Err(format!(
+                    "the weighted state feedback drives a 4-magnet module, not {n} magnet(s)"
+                ))
+            }
+            (LawSpec::DoubleLoop(g), _) => Law::DoubleLoop(vec![DoubleLoop::new(*g, None); n]),
+        };
+        Ok(Self { law, point_of })
+    }
+
+    /// The voltages the law asks for, one per magnet, from the sensor
+    /// readings of the carrier's points, the measured currents and the gap
+    /// reference; `period` is the sample period (the integrator's step).
+    pub fn update(
+        &mut self,
+        points: &[Reading],
+        currents: &[f64],
+        reference: f64,
+        period: f64,
+        out: &mut [f64],
+    ) {
+        match &mut self.law {
+            Law::Weighted(law) => {
+                let mut x = ModuleState::zeros();
+                x[0] = points[0].gap;
+                x[1] = points[1].gap;
+                x[2] = points[0].rate;
+                x[3] = points[1].rate;
+                for (j, &i) in currents.iter().enumerate() {
+                    x[4 + j] = i;
+                }
+                law.set_gap_reference(reference, reference);
+                let u = law.voltage(&x, FaultMode::HEALTHY);
+                out.copy_from_slice(u.as_slice());
+            }
+            Law::DoubleLoop(loops) => {
+                for (j, dl) in loops.iter_mut().enumerate() {
+                    let p = points[self.point_of[j]];
+                    out[j] = dl.voltage(p.gap, p.rate, currents[j], reference, period);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! [`CsvRecorder`]: per-sample rows to any [`Write`].
+//!
+//! Columns: `time_s`, then for every magnet `b{bogie}_{side}_m{k}_gap_mm`,
+//! `…_current_a`, `…_voltage_v`, `…_force_n` (`k` 1-based, as in the seeds).
+//! Events are not rows; they go to the other recorders. The writer is
+//! buffered and flushed at every event and at the end, so an interrupted or
+//! diverged run leaves a readable file.
+
+use crate::recorder::{Event, Layout, Recorder, RecorderError, Sample};
+use std::fmt::Write as _;
+use std::io::{BufWriter, Write};
+
+/// Writes the samples of a run as CSV.
+pub struct CsvRecorder<W: Write> {
+    out: BufWriter<W>,
+    interval: Option<f64>,
+    line: String,
+}
+
+impl<W: Write> CsvRecorder<W> {
+    /// Rows every `interval` seconds (`None`: every step).
+    pub fn new(out: W, interval: Option<f64>) -> Self {
+        Self {
+            out: BufWriter::new(out),
+            interval,
+            line: String::new(),
+        }
+    }
+
+    /// The header of a layout's CSV.
+    pub fn header(layout: &Layout) -> String {
+        let mut cols = vec!["time_s".to_owned()];
+        for m in &layout.modules {
+            for k in 1..=m.magnets {
+                for q in ["gap_mm", "current_a", "voltage_v", "force_n"] {
+                    cols.push(format!("b{}_{}_m{k}_{q}", m.bogie, m.side));
+                }
+            }
+        }
+        cols.join(",")
+    }
+
+    /// Flushes and returns the writer.
+    pub fn into_inner(self) -> Result<W, RecorderError> {
+        self.out
+            .into_inner()
+            .map_err(|e| RecorderError::new("csv: flush", e.into_error()))
+    }
+
+    fn write_line(&mut self) -> Result<(), RecorderError> {
+        self.line.push('\n');
+        self.out
+            .write_all(self.line.as_bytes())
+            .map_err(|e| RecorderError::new("csv: write", e))
+    }
+}
+
+impl<W: Write> Recorder for CsvRecorder<W> {
+    fn begin(&mut self, layout: &Layout) -> Result<(), RecorderError> {
+        self.line = Self::header(layout);
+        self.write_line()
+    }
+
+    fn sample_interval(&self) -> Option<f64> {
+        self.interval
+    }
+
+    fn sample(&mut self, sample: &Sample<'_>) -> Result<(), RecorderError> {
+        self.line.clear();
+        let _ = write!(self.line, "{:.7}", sample.time);
+        for m in sample.magnets {
+            let _ = write!(
+                self.line,
+                ",{:.6},{:.5},{:.4},{:.3}",
+                m.gap * 1e3,
+                m.current,
+                m.voltage,
+                m.force
+            );
+        }
+        self.write_line()
+    }
+
+    fn event(&mut self, _event: &Event) -> Result<(), RecorderError> {
+        self.out
+            .flush()
+            .map_err(|e| RecorderError::new("csv: flush", e))
+    }
+
+    fn finish(&mut self, _summary: &str) -> Result<(), RecorderError> {
+        self.out
+            .flush()
+            .map_err(|e| RecorderError::new("csv: flush", e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::recorder::{MagnetHealth, MagnetSample, ModuleInfo, Side};
+
+    #[test]
+    fn header_and_rows() {
+        let layout = Layout {
+            name: "t".into(),
+            scenario_text: None,
+            modules: vec![ModuleInfo {
+                bogie: 2,
+                side: Side::Right,
+                magnets: 1,
+                magnet_x: vec![0.0],
+            }],
+            bodies: Vec::new(),
+            springs: 0,
+            dt: 1e-4,
+            duration: 1.0,
+        };
+        let mut rec = CsvRecorder::new(Vec::new(), None);
+        rec.begin(&layout).unwrap();
+        let m = MagnetSample {
+            gap: 0.008,
+            current: 26.07,
+            voltage: 13.0,
+            force: 7357.5,
+            command: 13.0,
+            health: MagnetHealth::Healthy,
+        };
+        rec.sample(&Sample {
+            time: 0.5,
+            magnets: &[m],
+            spring_forces: &[],
+            bodies: &[],
+        })
+        .unwrap();
+        rec.finish("").unwrap();
+        let text = String::from_utf8(rec.into_inner().unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines[0],
+            "time_s,b2_right_m1_gap_mm,b2_right_m1_current_a,b2_right_m1_voltage_v,b2_right_m1_force_n"
+        );
+        assert_eq!(lines[1], "0.5000000,8.000000,26.07000,13.0000,7357.500");
+    }
+}

@@ -1,0 +1,163 @@
+//! Faults at scheduled times and the state of each magnet channel.
+//!
+//! A channel is a magnet, its chopper and (at the sensor magnets) its gap
+//! sensor. The plant carries the faults; the controllers are not told (the
+//! seed's switch matrix `L` is what a chopper that applies 0 V does to the
+//! loop, so a mode preset is chopper-off faults by default).
+
+use maglev_control::chopper::FaultKind;
+use maglev_control::FaultMode;
+
+/// One fault of one channel at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScheduledFault {
+    /// Time the fault strikes (s).
+    pub time: f64,
+    /// Carrier (module) index.
+    pub module: usize,
+    /// Magnet index within the module, 0-based.
+    pub magnet: usize,
+    pub kind: FaultKind,
+    /// Seed of the noise of a `SensorNoise` fault.
+    pub seed: u64,
+}
+
+impl ScheduledFault {
+    /// The faults of a mode preset: `kind` at every failed actuator of
+    /// `mode` (1-based actuators are magnets 0..4).
+    pub fn mode(time: f64, module: usize, mode: FaultMode, kind: FaultKind) -> Vec<Self> {
+        mode.failed()
+            .map(|k| Self {
+                time,
+                module,
+                magnet: k - 1,
+                kind,
+                seed: 0,
+            })
+            .collect()
+    }
+}
+
+/// What the gap sensor of a channel does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SensorState {
+    Healthy,
+    /// Reports the gap it read when the fault struck, and no motion.
+    Stuck {
+        gap: f64,
+    },
+    /// Adds white noise of this standard deviation (m) to every reading.
+    Noisy {
+        std_dev: f64,
+    },
+}
+
+/// The faults active on one channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Channel {
+    /// Coil broken: no current, ever again.
+    pub open: bool,
+    /// The chopper-side fault, if any (the latest one wins).
+    pub chopper: Option<FaultKind>,
+    pub sensor: SensorState,
+}
+
+impl Default for Channel {
+    fn default() -> Self {
+        Self {
+            open: false,
+            chopper: None,
+            sensor: SensorState::Healthy,
+        }
+    }
+}
+
+impl Channel {
+    pub fn is_faulty(&self) -> bool {
+        self.open || self.chopper.is_some() || self.sensor != SensorState::Healthy
+    }
+
+    /// Applies a fault; `gap` is the sensor reading at that instant.
+    pub fn strike(&mut self, kind: FaultKind, gap: f64) {
+        match kind {
+            FaultKind::MagnetOpen => self.open = true,
+            FaultKind::ChopperOff
+            | FaultKind::ChopperStuckOn
+            | FaultKind::ChopperGainLoss { .. } => self.chopper = Some(kind),
+            FaultKind::SensorStuck => self.sensor = SensorState::Stuck { gap },
+            FaultKind::SensorNoise { std_dev } => self.sensor = SensorState::Noisy { std_dev },
+        }
+    }
+
+    /// The voltage the chopper applies for its healthy output `v`.
+    pub fn chopper_output(&self, v: f64, dc_voltage: f64) -> f64 {
+        match (self.open, self.chopper) {
+            (true, _) => FaultKind::MagnetOpen.chopper_output(v, dc_voltage),
+            (false, Some(kind)) => kind.chopper_output(v, dc_voltage),
+            (false, None) => v,
+        }
+    }
+}
+
+/// The schedule, sorted by time, consumed as the run passes each fault.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    faults: Vec<ScheduledFault>,
+    next: usize,
+}
+
+impl Schedule {
+    pub fn new(mut faults: Vec<ScheduledFault>) -> Self {
+        faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+        Self { faults, next: 0 }
+    }
+
+    /// The faults due at or before `t` that have not struck yet.
+    pub fn due(&mut self, t: f64) -> &[ScheduledFault] {
+        let start = self.next;
+        while self.next < self.faults.len() && self.faults[self.next].time <= t {
+            self.next += 1;
+        }
+        &self.faults[start..self.next]
+    }
+
+    pub fn all(&self) -> &[ScheduledFault] {
+        &self.faults
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mode_nine_fails_the_outer_magnets() {
+        let f = ScheduledFault::mode(0.1, 0, FaultMode::new(9).unwrap(), FaultKind::ChopperOff);
+        assert_eq!(f.iter().map(|f| f.magnet).collect::<Vec<_>>(), vec![0, 3]);
+    }
+
+    #[test]
+    fn schedule_releases_faults_in_time_order_once() {
+        let at = |time, magnet| ScheduledFault {
+            time,
+            module: 0,
+            magnet,
+            kind: FaultKind::ChopperOff,
+            seed: 0,
+        };
+        let mut s = Schedule::new(vec![at(0.2, 1), at(0.1, 0)]);
+        assert!(s.due(0.05).is_empty());
+        assert_eq!(s.due(0.15)[0].magnet, 0);
+        assert_eq!(s.due(0.3).len(), 1);
+        assert!(s.due(0.3).is_empty());
+    }
+
+    #[test]
+    fn open_coil_outranks_a_later_chopper_fault() {
+        let mut c = Channel::default();
+        c.strike(FaultKind::MagnetOpen, 0.008);
+        c.strike(FaultKind::ChopperStuckOn, 0.008);
+        assert_eq!(c.chopper_output(100.0, 330.0), 0.0);
+        assert!(c.is_faulty());
+    }
+}

@@ -1,0 +1,1148 @@
+//! Scenario files: what to simulate, in TOML.
+//!
+//! ```toml
+//! name = "Module: magnet 1 fails"
+//! duration = 1.0            # s
+//! dt = 1e-4                 # s, electrical step (currents, choppers, sensors)
+//! mechanical_dt = 1e-3      # s, rapier step, a multiple of dt
+//!
+//! [vehicle]
+//! kind = "module"           # "point" | "module" | "vehicle"
+//! # params = "../assets/params/cms3-module.toml"  (relative to this file)
+//! car = "body"              # module only: "body" (on air springs) | "load"
+//! initial = "levitated"     # | "skids" (then initial_current, A)
+//!
+//! [controller]
+//! gains = "seed001"         # | "seed000_original" | "seed000_optimized"
+//! # file = "gains.toml"     # a controller file instead of gains
+//! rate = 10000.0            # Hz, zero-order hold
+//! # gap_reference = 0.008   # m; reference_ramp = 0.0 (s)
+//!
+//! [chopper]
+//! model = "averaged"        # | "pwm" (carrier_frequency, Hz)
+//! # dc_voltage = 330.0      # V, default from the parameter file
+//!
+//! [track]
+//! profile = "flat"          # | "step" | "sine" | "random"
+//! speed = 0.0               # m/s
+//!
+//! [[faults]]
+//! time = 0.1                # s
+//! magnet = 1                # 1..4 (1 for a point); or mode = 9 (a preset)
+//! kind = "chopper_off"      # magnet_open | chopper_off | chopper_stuck_on |
+//!                           # chopper_gain_loss (fraction) | sensor_stuck |
+//!                           # sensor_noise (std_dev, m; seed)
+//! # bogie = 0, side = "left" (vehicle only)
+//!
+//! [output]
+//! # csv = "run.csv"         # relative to the current directory
+//! trace_rate = 1000.0       # Hz
+//! ```
+//!
+//! Parsing checks the shape and the values that need nothing else
+//! ([`Validate`]); [`ScenarioFile::resolve`] then loads the parameter and
+//! controller files and checks what depends on them (bogie indices, the
+//! step against the current loop). Every error names the file, the line,
+//! the field and the reason.
+
+use crate::control::LawSpec;
+use crate::fault::ScheduledFault;
+use crate::recorder::Side;
+use crate::setup::{ChopperModel, Initial, Setup, Steps};
+use crate::track::{Profile, Psd, RandomSpec, Table, Track};
+use crate::vehicle::{CarModel, Vehicle};
+use maglev_control::chopper::FaultKind;
+use maglev_control::double_loop::DoubleLoopGains;
+use maglev_control::file::{ControllerFile, LawKind};
+use maglev_control::{seed001, FaultMode};
+use maglev_model::config::{self, non_negative, positive, ConfigError, FieldError, Validate};
+use maglev_model::{ModuleParams, PointParams};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Largest `dt · |fastest closed-loop pole|` accepted. The coil step is exact
+/// and stable at any step, but the loop around it is sampled: at 0.25 the
+/// gap moves by a quarter radian of its fastest mode per step.
+pub const MAX_STEP_POLE: f64 = 0.25;
+/// The electrical step must resolve the coil: `dt ≤ (L/R)/10`.
+pub const MIN_STEPS_PER_TIME_CONSTANT: f64 = 10.0;
+/// Longest rapier step (s): the air springs and contacts are integrated at it.
+pub const MAX_MECHANICAL_DT: f64 = 5e-3;
+
+/// The scenario file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Electrical step (s).
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Rapier's step (s); default 1 ms (or `dt` when that is longer).
+    #[serde(default)]
+    pub mechanical_dt: Option<f64>,
+    pub vehicle: VehicleSection,
+    #[serde(default)]
+    pub controller: ControllerSection,
+    #[serde(default)]
+    pub chopper: ChopperSection,
+    #[serde(default)]
+    pub track: TrackSection,
+    #[serde(default)]
+    pub faults: Vec<FaultEntry>,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+fn default_dt() -> f64 {
+    Steps::DEFAULT.dt
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleKind {
+    /// A single suspension point (seed 000).
+    Point,
+    /// One 4-magnet module (seed 001).
+    Module,
+    /// The 20-point vehicle.
+    Vehicle,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialKind {
+    Levitated,
+    Skids,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSection {
+    pub kind: VehicleKind,
+    /// Parameter file, relative to the scenario file.
+    #[serde(default)]
+    pub params: Option<PathBuf>,
+    #[serde(default)]
+    pub car: Option<CarModel>,
+    #[serde(default)]
+    pub initial: Option<InitialKind>,
+    /// Coil current when starting on the skids (A).
+    #[serde(default)]
+    pub initial_current: Option<f64>,
+}
+
+/// The gains the scenarios can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GainsPreset {
+    /// Seed 001's weighted K' with the parameter file's α.
+    Seed001,
+    /// Seed 000's double loop, original gains.
+    Seed000Original,
+    /// Seed 000's double loop, maximal-ellipsoid kp and kd.
+    Seed000Optimized,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    #[serde(default)]
+    pub gains: Option<GainsPreset>,
+    /// A controller file, relative to the scenario file.
+    #[serde(default)]
+    pub file: Option<PathBuf>,
+    /// Sample rate (Hz).
+    #[serde(default)]
+    pub rate: Option<f64>,
+    /// Gap reference (m).
+    #[serde(default)]
+    pub gap_reference: Option<f64>,
+    /// Ramp of the reference from the starting gap (s).
+    #[serde(default)]
+    pub reference_ramp: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChopperKind {
+    #[default]
+    Averaged,
+    Pwm,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChopperSection {
+    #[serde(default)]
+    pub model: ChopperKind,
+    /// PWM carrier (Hz); default 10 kHz.
+    #[serde(default)]
+    pub carrier_frequency: Option<f64>,
+    /// DC-link voltage (V), overriding the parameter file's.
+    #[serde(default)]
+    pub dc_voltage: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProfileKind {
+    #[default]
+    Flat,
+    Step,
+    Sine,
+    Random,
+}
+
+/// The track; which fields apply depends on `profile`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSection {
+    #[serde(default)]
+    pub profile: ProfileKind,
+    /// Vehicle speed (m/s).
+    #[serde(default)]
+    pub speed: f64,
+    /// step: where it starts (m of track, 0 under the vehicle centre at t = 0).
+    pub at: Option<f64>,
+    /// step: rise of the rail (m).
+    pub height: Option<f64>,
+    /// step: length of the rise (m), default 0.1.
+    pub length: Option<f64>,
+    /// sine: amplitude (m) and wavelength (m).
+    pub amplitude: Option<f64>,
+    pub wavelength: Option<f64>,
+    /// sine and random: where the profile begins (m); default just ahead of
+    /// the vehicle.
+    pub start: Option<f64>,
+    /// random: PSD coefficients (see [`Psd`]) and the synthesis.
+    pub a_v: Option<f64>,
+    pub omega_c: Option<f64>,
+    pub omega_r: Option<f64>,
+    pub wavelength_min: Option<f64>,
+    pub wavelength_max: Option<f64>,
+    pub components: Option<usize>,
+    pub seed: Option<u64>,
+    pub taper: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKindName {
+    MagnetOpen,
+    ChopperOff,
+    ChopperStuckOn,
+    ChopperGainLoss,
+    SensorStuck,
+    SensorNoise,
+}
+
+/// One `[[faults]]` entry.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultEntry {
+    /// When the fault strikes (s).
+    pub time: f64,
+    /// Vehicle only: bogie (0-based) and side of the module.
+    #[serde(default)]
+    pub bogie: Option<usize>,
+    #[serde(default)]
+    pub side: Option<Side>,
+    /// The magnet, 1-based (1..4, or 1 for a point).
+    #[serde(default)]
+    pub magnet: Option<usize>,
+    /// Or a fault-mode preset: every failed actuator of the mode.
+    #[serde(default)]
+    pub mode: Option<FaultMode>,
+    /// Default for presets: chopper_off.
+    #[serde(default)]
+    pub kind: Option<FaultKindName>,
+    /// chopper_gain_loss: the fraction of the voltage still delivered.
+    #[serde(default)]
+    pub fraction: Option<f64>,
+    /// sensor_noise: standard deviation (m).
+    #[serde(default)]
+    pub std_dev: Option<f64>,
+    /// sensor_noise: seed of the noise.
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// CSV of the samples, relative to the current directory.
+    #[serde(default)]
+    pub csv: Option<PathBuf>,
+    /// Trace rate (Hz) of the CSV and the other recorders.
+    #[serde(default)]
+    pub trace_rate: Option<f64>,
+}
+
+impl Scenario {
+    pub fn mechanical_dt(&self) -> f64 {
+        self.mechanical_dt
+            .unwrap_or(Steps::DEFAULT.mechanical_dt.max(self.dt))
+    }
+
+    fn magnets_per_module(&self) -> usize {
+        match self.vehicle.kind {
+            VehicleKind::Point => 1,
+            _ => 4,
+        }
+    }
+}
+
+/// Whether `a` is a whole multiple of `b` (to 1e-6 of a step).
+fn multiple_of(a: f64, b: f64) -> bool {
+    let k = a / b;
+    k >= 1.0 - 1e-6 && (k - k.round()).abs() < 1e-6
+}
+
+impl Validate for Scenario {
+    fn validate(&self) -> Result<(), FieldError> {
+        positive("duration", self.duration)?;
+        positive("dt", self.dt)?;
+        let mech = self.mechanical_dt();
+        positive("mechanical_dt", mech)?;
+        if !multiple_of(mech, self.dt) {
+            return Err(FieldError::new(
+                "mechanical_dt",
+                format!(
+                    "must be a whole multiple of dt ({} s), got {mech} s",
+                    self.dt
+                ),
+            ));
+        }
+        if mech > MAX_MECHANICAL_DT {
+            return Err(FieldError::new(
+                "mechanical_dt",
+                format!("must be at most {MAX_MECHANICAL_DT} s (air springs and contacts), got {mech} s"),
+            ));
+        }
+        self.validate_vehicle().map_err(|e| e.within("vehicle"))?;
+        self.validate_controller()
+            .map_err(|e| e.within("controller"))?;
+        self.validate_chopper().map_err(|e| e.within("chopper"))?;
+        self.track.validate().map_err(|e| e.within("track"))?;
+        for (k, f) in self.faults.iter().enumerate() {
+            self.validate_fault(f)
+                .map_err(|e| e.within(&format!("faults[{k}]")))?;
+        }
+        if let Some(r) = self.output.trace_rate {
+            positive("trace_rate", r).map_err(|e| e.within("output"))?;
+        }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    fn validate_vehicle(&self) -> Result<(), FieldError> {
+        let v = &self.vehicle;
+        if v.car.is_some() && v.kind != VehicleKind::Module {
+            return Err(FieldError::new("car", "only a lone module has a car model"));
+        }
+        if let Some(i) = v.initial_current {
+            non_negative("initial_current", i)?;
+            if v.initial != Some(InitialKind::Skids) {
+                return Err(FieldError::new(
+                    "initial_current",
+                    "only with initial = \"skids\" (levitation sets its own currents)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_controller(&self) -> Result<(), FieldError> {
+        let c = &self.controller;
+        if c.gains.is_some() && c.file.is_some() {
+            return Err(FieldError::new(
+                "file",
+                "give either gains or file, not both",
+            ));
+        }
+        if let Some(rate) = c.rate {
+            positive("rate", rate)?;
+            if !multiple_of(1.0 / rate, self.dt) {
+                return Err(FieldError::new(
+                    "rate",
+                    format!(
+                        "the sample period 1/{rate} s must be a whole multiple of dt ({} s)",
+                        self.dt
+                    ),
+                ));
+            }
+        } else if !multiple_of(1e-4, self.dt) {
+            return Err(FieldError::new(
+                "rate",
+                format!(
+                    "the default 10 kHz needs dt to divide 0.1 ms, got dt = {} s: give a rate",
+                    self.dt
+                ),
+            ));
+        }
+        if let Some(g) = c.gap_reference {
+            positive("gap_reference", g)?;
+        }
+        if let Some(r) = c.reference_ramp {
+            non_negative("reference_ramp", r)?;
+        }
+        Ok(())
+    }
+
+    fn validate_chopper(&self) -> Result<(), FieldError> {
+        let c = &self.chopper;
+        if let Some(f) = c.carrier_frequency {
+            if c.model != ChopperKind::Pwm {
+                return Err(FieldError::new(
+                    "carrier_frequency",
+                    "only for model = \"pwm\"",
+                ));
+            }
+            positive("carrier_frequency", f)?;
+        }
+        if let Some(u) = c.dc_voltage {
+            positive("dc_voltage", u)?;
+        }
+        Ok(())
+    }
+
+    fn validate_fault(&self, f: &FaultEntry) -> Result<(), FieldError> {
+        non_negative("time", f.time)?;
+        if f.time > self.duration {
+            return Err(FieldError::new(
+                "time",
+                format!(
+                    "fault at {} s is after the end of the run ({} s)",
+                    f.time, self.duration
+                ),
+            ));
+        }
+        if (f.bogie.is_some() || f.side.is_some()) && self.vehicle.kind != VehicleKind::Vehicle {
+            let field = if f.bogie.is_some() { "bogie" } else { "side" };
+            return Err(FieldError::new(
+                field,
+                "only the 20-point vehicle has bogies and sides",
+            ));
+        }
+        let kind = match (f.magnet, f.mode) {
+            (Some(_), Some(_)) => Err(FieldError::new(
+                "mode",
+                "give either magnet or mode, not both",
+            )),
+            (None, None) => Err(FieldError::new(
+                "magnet",
+                "missing (or give a fault mode preset, mode = 0..15)",
+            )),
+            (Some(m), None) => self.magnet_fault_kind(f, m),
+            (None, Some(_)) => self.mode_fault_kind(f),
+        }?;
+        fault_parameters(f, kind)
+    }
+
+    /// The kind of a fault of magnet `m`, which must exist (and carry a
+    /// sensor, for a sensor fault).
+    fn magnet_fault_kind(&self, f: &FaultEntry, m: usize) -> Result<FaultKindName, FieldError> {
+        let n = self.magnets_per_module();
+        if !(1..=n).contains(&m) {
+            return Err(FieldError::new(
+                "magnet",
+                format!(
+                    "unknown magnet {m}: a {} has magnets 1..={n}",
+                    kind_name(self.vehicle.kind)
+                ),
+            ));
+        }
+        let kind = f
+            .kind
+            .ok_or_else(|| FieldError::new("kind", "missing (magnet_open, chopper_off, ...)"))?;
+        let sensor = matches!(
+            kind,
+            FaultKindName::SensorStuck | FaultKindName::SensorNoise
+        );
+        if sensor && self.vehicle.kind != VehicleKind::Point && m != 1 && m != 4 {
+            return Err(FieldError::new(
+                "magnet",
+                format!(
+                    "magnet {m} has no gap sensor (the sensors are at the end magnets 1 and 4)"
+                ),
+            ));
+        }
+        Ok(kind)
+    }
+
+    /// The kind of a mode preset: an actuator fault, chopper off by default.
+    fn mode_fault_kind(&self, f: &FaultEntry) -> Result<FaultKindName, FieldError> {
+        if self.vehicle.kind == VehicleKind::Point {
+            return Err(FieldError::new(
+                "mode",
+                "fault modes are of 4-magnet modules",
+            ));
+        }
+        let kind = f.kind.unwrap_or(FaultKindName::ChopperOff);
+        if matches!(
+            kind,
+            FaultKindName::SensorStuck | FaultKindName::SensorNoise
+        ) {
+            return Err(FieldError::new(
+                "kind",
+                "a mode fails actuators; give sensor faults per magnet",
+            ));
+        }
+        Ok(kind)
+    }
+}
+
+/// The parameters of a fault kind: `fraction` for a gain loss, `std_dev`
+/// for sensor noise, and nothing else.
+fn fault_parameters(f: &FaultEntry, kind: FaultKindName) -> Result<(), FieldError> {
+    let needs = |field: &str, value: Option<f64>, wanted: bool| match (value, wanted) {
+        (Some(_), false) => Err(FieldError::new(
+            field,
+            format!("does not apply to kind {kind:?}"),
+        )),
+        (None, true) => Err(FieldError::new(field, "missing")),
+        _ => Ok(()),
+    };
+    needs(
+        "fraction",
+        f.fraction,
+        kind == FaultKindName::ChopperGainLoss,
+    )?;
+    needs("std_dev", f.std_dev, kind == FaultKindName::SensorNoise)?;
+    if let Some(x) = f.fraction {
+        if !(0.0..=1.0).contains(&x) {
+            return Err(FieldError::new(
+                "fraction",
+                format!("must be in 0..=1, got {x}"),
+            ));
+        }
+    }
+    if let Some(s) = f.std_dev {
+        non_negative("std_dev", s)?;
+    }
+    Ok(())
+}
+
+fn kind_name(k: VehicleKind) -> &'static str {
+    match k {
+        VehicleKind::Point => "point",
+        VehicleKind::Module => "module",
+        VehicleKind::Vehicle => "vehicle module",
+    }
+}
+
+/// Defaults of the random profile's synthesis.
+const WAVELENGTH_MIN: f64 = 0.5;
+const WAVELENGTH_MAX: f64 = 50.0;
+const COMPONENTS: usize = 200;
+const TAPER: f64 = 5.0;
+const STEP_LENGTH: f64 = 0.1;
+
+/// `value`, or a "missing" error naming `field`.
+fn required(field: &str, value: Option<f64>) -> Result<f64, FieldError> {
+    value.ok_or_else(|| FieldError::new(field, "missing"))
+}
+
+impl TrackSection {
+    /// The profile fields given, by name.
+    fn given(&self) -> [(&'static str, bool); 14] {
+        [
+            ("at", self.at.is_some()),
+            ("height", self.height.is_some()),
+            ("length", self.length.is_some()),
+            ("amplitude", self.amplitude.is_some()),
+            ("wavelength", self.wavelength.is_some()),
+            ("start", self.start.is_some()),
+            ("a_v", self.a_v.is_some()),
+            ("omega_c", self.omega_c.is_some()),
+            ("omega_r", self.omega_r.is_some()),
+            ("wavelength_min", self.wavelength_min.is_some()),
+            ("wavelength_max", self.wavelength_max.is_some()),
+            ("components", self.components.is_some()),
+            ("seed", self.seed.is_some()),
+            ("taper", self.taper.is_some()),
+        ]
+    }
+
+    /// The fields that apply to the profile.
+    fn allowed(&self) -> &'static [&'static str] {
+        match self.profile {
+            ProfileKind::Flat => &[],
+            ProfileKind::Step => &["at", "height", "length"],
+            ProfileKind::Sine => &["amplitude", "wavelength", "start"],
+            ProfileKind::Random => &[
+                "a_v",
+                "omega_c",
+                "omega_r",
+                "wavelength_min",
+                "wavelength_max",
+                "components",
+                "seed",
+                "start",
+                "taper",
+            ],
+        }
+    }
+
+    fn validate_random(&self) -> Result<(), FieldError> {
+        let psd = Psd::default();
+        positive("a_v", self.a_v.unwrap_or(psd.a_v))?;
+        positive("omega_c", self.omega_c.unwrap_or(psd.omega_c))?;
+        positive("omega_r", self.omega_r.unwrap_or(psd.omega_r))?;
+        let lo = self.wavelength_min.unwrap_or(WAVELENGTH_MIN);
+        let hi = self.wavelength_max.unwrap_or(WAVELENGTH_MAX);
+        positive("wavelength_min", lo)?;
+        if !hi.is_finite() || hi <= lo {
+            return Err(FieldError::new(
+                "wavelength_max",
+                format!("must exceed wavelength_min ({lo} m), got {hi} m"),
+            ));
+        }
+        if self.components == Some(0) {
+            return Err(FieldError::new("components", "must be at least 1"));
+        }
+        non_negative("taper", self.taper.unwrap_or(TAPER))
+    }
+}
+
+impl Validate for TrackSection {
+    fn validate(&self) -> Result<(), FieldError> {
+        non_negative("speed", self.speed)?;
+        let allowed = self.allowed();
+        if let Some((name, _)) = self
+            .given()
+            .into_iter()
+            .find(|(name, present)| *present && !allowed.contains(name))
+        {
+            return Err(FieldError::new(
+                name,
+                format!("does not apply to profile {:?}", self.profile),
+            ));
+        }
+        match self.profile {
+            ProfileKind::Flat => Ok(()),
+            ProfileKind::Step => {
+                config::finite("at", self.at.unwrap_or(0.0))?;
+                config::finite("height", required("height", self.height)?)?;
+                positive("length", self.length.unwrap_or(STEP_LENGTH))
+            }
+            ProfileKind::Sine => {
+                config::finite("amplitude", required("amplitude", self.amplitude)?)?;
+                positive("wavelength", required("wavelength", self.wavelength)?)
+            }
+            ProfileKind::Random => self.validate_random(),
+        }
+    }
+}
+
+/// Command-line overrides of a scenario's steps. A shorter duration drops
+/// the faults after it; a new step is checked like the file's.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    pub duration: Option<f64>,
+    /// A new electrical step; the mechanical step keeps its multiple of it.
+    pub dt: Option<f64>,
+}
+
+/// A parsed scenario with its text and where it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioFile {
+    pub origin: String,
+    pub text: String,
+    pub scenario: Scenario,
+}
+
+impl ScenarioFile {
+    /// Parses and validates a scenario (`origin` names it in errors).
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let scenario = config::parse::<Scenario>(text, origin).map_err(|mut e| {
+            if let Some(((name, idx), key)) = array_field(&e.field) {
+                e.line = entry_line(text, name, idx, key).or(e.line);
+            }
+            if e.field.is_empty() {
+                // A value serde rejected (a type, a range): the key on its line.
+                e.field = e
+                    .line
+                    .and_then(|n| key_on_line(text, n))
+                    .unwrap_or_default();
+            }
+            e
+        })?;
+        Ok(Self {
+            origin: origin.to_owned(),
+            text: text.to_owned(),
+            scenario,
+        })
+    }
+
+    /// The CSV path the scenario asks for.
+    pub fn csv_path(&self) -> Option<&Path> {
+        self.scenario.output.csv.as_deref()
+    }
+
+    /// The trace interval (s) of the scenario's outputs.
+    pub fn trace_interval(&self) -> Option<f64> {
+        self.scenario.output.trace_rate.map(|r| 1.0 / r)
+    }
+
+    /// Loads what the scenario refers to (through `read`, paths relative to
+    /// `base`, the scenario file's directory) and builds the [`Setup`].
+    pub fn resolve(
+        &self,
+        base: &Path,
+        overrides: &Overrides,
+        read: &mut dyn FnMut(&Path) -> std::io::Result<String>,
+    ) -> Result<Setup, ConfigError> {
+        let mut s = self.scenario.clone();
+        if let Some(d) = overrides.duration {
+            s.duration = d;
+        }
+        if let Some(dt) = overrides.dt {
+            let ratio = s.mechanical_dt() / s.dt;
+            s.mechanical_dt = Some(dt * ratio);
+            s.dt = dt;
+        }
+        if overrides.duration.is_some() || overrides.dt.is_some() {
+            // A shorter run is a choice: its late faults just do not strike.
+            let mut check = s.clone();
+            check.duration = s.duration.max(self.scenario.duration);
+            check.validate().map_err(|e| self.locate(e))?;
+        }
+        let mut setup = self.vehicle_setup(&s, base, read)?;
+        setup.name = s.name.clone();
+        setup.scenario_text = Some(self.text.clone());
+        setup.steps = Steps {
+            dt: s.dt,
+            mechanical_dt: s.mechanical_dt(),
+            duration: s.duration,
+        };
+        self.apply_controller(&s, &mut setup, base, read)?;
+        self.apply_chopper(&s, &mut setup);
+        setup.track = track(&s, &setup.vehicle);
+        setup.faults = self.faults(&s, &setup.vehicle)?;
+        check_step(&setup).map_err(|e| self.locate(e))?;
+        Ok(setup)
+    }
+
+    fn locate(&self, e: FieldError) -> ConfigError {
+        locate(e, &self.text, &self.origin)
+    }
+
+    fn read_file(
+        &self,
+        field: &str,
+        base: &Path,
+        path: &Path,
+        read: &mut dyn FnMut(&Path) -> std::io::Result<String>,
+    ) -> Result<(String, String), ConfigError> {
+        let full = base.join(path);
+        let origin = full.display().to_string();
+        read(&full)
+            .map(|text| (text, origin.clone()))
+            .map_err(|e| self.locate(FieldError::new(field, format!("cannot read {origin}: {e}"))))
+    }
+
+    fn vehicle_setup(
+        &self,
+        s: &Scenario,
+        base: &Path,
+        read: &mut dyn FnMut(&Path) -> std::io::Result<String>,
+    ) -> Result<Setup, ConfigError> {
+        let v = &s.vehicle;
+        let mut setup = match v.kind {
+            VehicleKind::Point => {
+                let p = match &v.params {
+                    Some(path) => {
+                        let (text, origin) = self.read_file("vehicle.params", base, path, read)?;
+                        PointParams::from_toml(&text, &origin)?
+                    }
+                    None => PointParams::nudt(),
+                };
+                Setup::point(&p)
+            }
+            VehicleKind::Module | VehicleKind::Vehicle => {
+                let p = match &v.params {
+                    Some(path) => {
+                        let (text, origin) = self.read_file("vehicle.params", base, path, read)?;
+                        ModuleParams::from_toml(&text, &origin)?
+                    }
+                    None => ModuleParams::cms3(),
+                };
+                if v.kind == VehicleKind::Module {
+                    Setup::module(&p, v.car.unwrap_or(CarModel::Body))
+                } else {
+                    Setup::train(&p)
+                }
+            }
+        };
+        if v.initial == Some(InitialKind::Skids) {
+            setup.initial = Initial::OnSkids {
+                current: v.initial_current.unwrap_or(0.0),
+            };
+        }
+        Ok(setup)
+    }
+
+    fn apply_controller(
+        &self,
+        s: &Scenario,
+        setup: &mut Setup,
+        base: &Path,
+        read: &mut dyn FnMut(&Path) -> std::io::Result<String>,
+    ) -> Result<(), ConfigError> {
+        let c = &s.controller;
+        let (law, field) = self.law(c, &setup.law, base, read)?;
+        if matches!(law, LawSpec::Weighted { .. }) && s.vehicle.kind == VehicleKind::Point {
+            return Err(self.locate(FieldError::new(
+                field,
+                "the weighted state feedback drives a 4-magnet module; a point takes a double loop",
+            )));
+        }
+        setup.law = law;
+        if let Some(r) = c.rate {
+            setup.control_rate = r;
+        }
+        if let Some(g) = c.gap_reference {
+            if g >= setup.vehicle.skid_gap {
+                return Err(self.locate(FieldError::new(
+                    "controller.gap_reference",
+                    format!(
+                        "must be below the skid gap ({} m), got {g} m",
+                        setup.vehicle.skid_gap
+                    ),
+                )));
+            }
+            setup.gap_reference = g;
+        }
+        if let Some(r) = c.reference_ramp {
+            setup.reference_ramp = r;
+        }
+        Ok(())
+    }
+
+    /// The law the controller section names (a preset or a file, else the
+    /// vehicle's `default`), and the field that named it.
+    fn law(
+        &self,
+        c: &ControllerSection,
+        default: &LawSpec,
+        base: &Path,
+        read: &mut dyn FnMut(&Path) -> std::io::Result<String>,
+    ) -> Result<(LawSpec, &'static str), ConfigError> {
+        let alpha = match default {
+            LawSpec::Weighted { alpha, .. } => *alpha,
+            LawSpec::DoubleLoop(_) => seed001::ALPHA,
+        };
+        let preset = |law| Ok((law, "controller.gains"));
+        match (&c.gains, &c.file) {
+            (Some(GainsPreset::Seed001), _) => preset(LawSpec::Weighted {
+                gain: seed001::k_prime(),
+                alpha,
+            }),
+            (Some(GainsPreset::Seed000Original), _) => {
+                preset(LawSpec::DoubleLoop(DoubleLoopGains::SEED000_ORIGINAL))
+            }
+            (Some(GainsPreset::Seed000Optimized), _) => {
+                preset(LawSpec::DoubleLoop(DoubleLoopGains::SEED000_OPTIMIZED))
+            }
+            (None, Some(path)) => {
+                let (text, origin) = self.read_file("controller.file", base, path, read)?;
+                let file = ControllerFile::from_toml(&text, &origin)?;
+                Ok((self.file_law(&file)?, "controller.file"))
+            }
+            (None, None) => Ok((default.clone(), "controller")),
+        }
+    }
+
+    /// The law of a (validated) controller file.
+    fn file_law(&self, file: &ControllerFile) -> Result<LawSpec, ConfigError> {
+        let missing = |what: &str| self.locate(FieldError::new("controller.file", what));
+        match file.law {
+            LawKind::WeightedStateFeedback => {
+                let (gain, alpha) = file
+                    .module_gain()
+                    .ok_or_else(|| missing("the weighted law needs alpha and gain"))?;
+                Ok(LawSpec::Weighted { gain, alpha })
+            }
+            LawKind::DoubleLoop => file
+                .gains
+                .map(LawSpec::DoubleLoop)
+                .ok_or_else(|| missing("the double loop needs gains")),
+        }
+    }
+
+    fn apply_chopper(&self, s: &Scenario, setup: &mut Setup) {
+        if let Some(u) = s.chopper.dc_voltage {
+            setup.vehicle.dc_voltage = u;
+        }
+        setup.chopper = match s.chopper.model {
+            ChopperKind::Averaged => ChopperModel::Averaged,
+            ChopperKind::Pwm => ChopperModel::Pwm {
+                carrier_frequency: s.chopper.carrier_frequency.unwrap_or(1e4),
+            },
+        };
+    }
+
+    fn faults(&self, s: &Scenario, v: &Vehicle) -> Result<Vec<ScheduledFault>, ConfigError> {
+        let mut out = Vec::new();
+        for (k, f) in s.faults.iter().enumerate() {
+            let module = self
+                .fault_module(s, f, v)
+                .map_err(|e| self.locate(e.within(&format!("faults[{k}]"))))?;
+            let kind = fault_kind(f);
+            let seed = f.seed.unwrap_or(1 + k as u64);
+            match (f.magnet, f.mode) {
+                (Some(m), _) => out.push(ScheduledFault {
+                    time: f.time,
+                    module,
+                    magnet: m - 1,
+                    kind,
+                    seed,
+                }),
+                (None, Some(mode)) => out.extend(ScheduledFault::mode(f.time, module, mode, kind)),
+                (None, None) => {}
+            }
+        }
+        Ok(out)
+    }
+
+    fn fault_module(&self, s: &Scenario, f: &FaultEntry, v: &Vehicle) -> Result<usize, FieldError> {
+        if s.vehicle.kind != VehicleKind::Vehicle {
+            return Ok(0);
+        }
+        let bogies = v.carriers.len() / 2;
+        let bogie = f.bogie.unwrap_or(0);
+        if bogie >= bogies {
+            return Err(FieldError::new(
+                "bogie",
+                format!(
+                    "unknown bogie {bogie}: the vehicle has bogies 0..={}",
+                    bogies - 1
+                ),
+            ));
+        }
+        let side = f.side.unwrap_or(Side::Left);
+        v.carriers
+            .iter()
+            .position(|c| c.info.bogie == bogie && c.info.side == side)
+            .ok_or_else(|| FieldError::new("side", "no such module"))
+    }
+}
+
+fn fault_kind(f: &FaultEntry) -> FaultKind {
+    match f.kind.unwrap_or(FaultKindName::ChopperOff) {
+        FaultKindName::MagnetOpen => FaultKind::MagnetOpen,
+        FaultKindName::ChopperOff => FaultKind::ChopperOff,
+        FaultKindName::ChopperStuckOn => FaultKind::ChopperStuckOn,
+        FaultKindName::ChopperGainLoss => FaultKind::ChopperGainLoss {
+            fraction: f.fraction.unwrap_or(1.0),
+        },
+        FaultKindName::SensorStuck => FaultKind::SensorStuck,
+        FaultKindName::SensorNoise => FaultKind::SensorNoise {
+            std_dev: f.std_dev.unwrap_or(0.0),
+        },
+    }
+}
+
+/// The track of a scenario; a random profile is synthesized over the stretch
+/// the vehicle covers.
+fn track(s: &Scenario, v: &Vehicle) -> Track {
+    let t = &s.track;
+    let front = v
+        .carriers
+        .iter()
+        .map(|c| c.centre[0] + c.half_extents[0])
+        .fold(f64::MIN, f64::max);
+    let rear = v
+        .carriers
+        .iter()
+        .map(|c| c.centre[0] - c.half_extents[0])
+        .fold(f64::MAX, f64::min);
+    let start = t.start.unwrap_or(front + 0.5);
+    let profile = match t.profile {
+        ProfileKind::Flat => Profile::Flat,
+        ProfileKind::Step => Profile::Step {
+            at: t.at.unwrap_or(0.0),
+            height: t.height.unwrap_or(0.0),
+            length: t.length.unwrap_or(STEP_LENGTH),
+        },
+        ProfileKind::Sine => Profile::Sine {
+            amplitude: t.amplitude.unwrap_or(0.0),
+            wavelength: t.wavelength.unwrap_or(1.0),
+            start,
+        },
+        ProfileKind::Random => {
+            let d = Psd::default();
+            let spec = RandomSpec {
+                psd: Psd {
+                    a_v: t.a_v.unwrap_or(d.a_v),
+                    omega_c: t.omega_c.unwrap_or(d.omega_c),
+                    omega_r: t.omega_r.unwrap_or(d.omega_r),
+                },
+                wavelength_min: t.wavelength_min.unwrap_or(WAVELENGTH_MIN),
+                wavelength_max: t.wavelength_max.unwrap_or(WAVELENGTH_MAX),
+                components: t.components.unwrap_or(COMPONENTS),
+                seed: t.seed.unwrap_or(1),
+                start,
+                taper: t.taper.unwrap_or(TAPER),
+            };
+            let end = front + t.speed * s.duration + 1.0;
+            Profile::Random(Table::synthesize(&spec, rear - 1.0, end))
+        }
+    };
+    Track {
+        profile,
+        speed: t.speed,
+    }
+}
+
+/// The electrical step against the current loop: `dt ≤ (L/R)/10` and
+/// `dt · |fastest closed-loop pole| ≤ 0.25`.
+fn check_step(setup: &Setup) -> Result<(), FieldError> {
+    let dt = setup.steps.dt;
+    let tau = setup.coil_time_constant();
+    if dt > tau / MIN_STEPS_PER_TIME_CONSTANT {
+        return Err(FieldError::new(
+            "dt",
+            format!("step {dt} s is too large for the current loop: it must be at most L/R/10 = {:.3e} s", tau / 10.0),
+        ));
+    }
+    if let Some(w) = setup.fastest_pole() {
+        if dt * w > MAX_STEP_POLE {
+            return Err(FieldError::new(
+                "dt",
+                format!(
+                    "step {dt} s is too large for the current loop: dt·|pole| = {:.3} for its fastest closed-loop pole at {w:.0} rad/s, at most {MAX_STEP_POLE} (dt ≤ {:.2e} s)",
+                    dt * w,
+                    MAX_STEP_POLE / w
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// [`config::locate`], which finds `faults[2]`'s header but not its keys:
+/// this finds `faults[2].magnet` on its own line.
+fn locate(err: FieldError, text: &str, origin: &str) -> ConfigError {
+    let mut located = config::locate(err.clone(), text, origin);
+    if let Some((entry, key)) = array_field(&err.field) {
+        located.line = entry_line(text, entry.0, entry.1, key).or(located.line);
+    }
+    located
+}
+
+/// The key assigned on 1-based line `n`, if it is an assignment.
+fn key_on_line(text: &str, n: usize) -> Option<String> {
+    let line = text.lines().nth(n.checked_sub(1)?)?.trim();
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim().trim_matches('"');
+    (!key.is_empty() && !key.starts_with('[')).then(|| key.to_owned())
+}
+
+/// `faults[2].magnet` -> (("faults", 2), "magnet").
+fn array_field(field: &str) -> Option<((&str, usize), &str)> {
+    let (head, key) = field.split_once("].")?;
+    let (name, idx) = head.split_once('[')?;
+    Some(((name, idx.parse().ok()?), key))
+}
+
+/// Line of `key` in the `idx`-th `[[name]]` entry (or the entry's header).
+fn entry_line(text: &str, name: &str, idx: usize, key: &str) -> Option<usize> {
+    let header = format!("[[{name}]]");
+    let mut seen = 0;
+    let mut inside = false;
+    let mut header_line = None;
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.starts_with('[') {
+            if inside {
+                break;
+            }
+            if line == header {
+                if seen == idx {
+                    inside = true;
+                    header_line = Some(n + 1);
+                }
+                seen += 1;
+            }
+            continue;
+        }
+        if inside && line.split('=').next().map(str::trim) == Some(key) && line.contains('=') {
+            return Some(n + 1);
+        }
+    }
+    header_line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "name = \"m\"\nduration = 0.5\n\n[vehicle]\nkind = \"module\"\n";
+
+    fn err(text: &str) -> ConfigError {
+        ScenarioFile::parse(text, "s.toml").unwrap_err()
+    }
+
+    #[test]
+    fn minimal_module_resolves_to_the_seed_law() {
+        let f = ScenarioFile::parse(MINIMAL, "s.toml").unwrap();
+        let setup = f
+            .resolve(
+                Path::new("."),
+                &Overrides::default(),
+                &mut |_| unreachable!(),
+            )
+            .unwrap();
+        assert!(matches!(setup.law, LawSpec::Weighted { .. }));
+        assert_eq!(setup.steps.substeps(), 10);
+    }
+
+    #[test]
+    fn fault_errors_name_their_line() {
+        let text = format!("{MINIMAL}\n[[faults]]\ntime = 0.1\nmagnet = 1\nkind = \"chopper_off\"\n\n[[faults]]\ntime = 0.2\nmagnet = 5\nkind = \"chopper_off\"\n");
+        let e = err(&text);
+        assert_eq!(e.field, "faults[1].magnet");
+        assert_eq!(e.line, Some(14), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("s.toml:14: field `faults[1].magnet`: unknown magnet 5"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn fault_after_the_end_is_rejected() {
+        let text = format!("{MINIMAL}\n[[faults]]\ntime = 0.6\nmode = 9\n");
+        let e = err(&text);
+        assert_eq!(
+            (e.field.as_str(), e.line),
+            ("faults[0].time", Some(8)),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn too_large_a_step_is_rejected_against_the_closed_loop_pole() {
+        let text = MINIMAL.replace(
+            "duration = 0.5",
+            "duration = 0.5\ndt = 1e-3\nmechanical_dt = 1e-3\n[controller]\nrate = 1000.0\n",
+        );
+        let f = ScenarioFile::parse(&text, "s.toml").unwrap();
+        let e = f
+            .resolve(
+                Path::new("."),
+                &Overrides::default(),
+                &mut |_| unreachable!(),
+            )
+            .unwrap_err();
+        assert_eq!((e.field.as_str(), e.line), ("dt", Some(3)), "{e}");
+        assert!(e.reason.contains("too large for the current loop"), "{e}");
+    }
+}

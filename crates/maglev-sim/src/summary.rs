@@ -1,0 +1,297 @@
+//! What a run comes to, per suspension point: gap range, peak current and
+//! voltage, contacts, whether it settled, and the verdict.
+
+use crate::recorder::MagnetSample;
+use crate::vehicle::Vehicle;
+use serde::Serialize;
+use std::fmt;
+
+/// How a suspension point ended the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Levitated,
+    /// Resting on its landing skid at the end.
+    LandedOnSkids,
+    /// A magnet of the point struck the rail during the run.
+    RailStrike,
+    /// The simulation diverged here.
+    Diverged,
+}
+
+impl Verdict {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Levitated => "levitated",
+            Verdict::LandedOnSkids => "landed on skids",
+            Verdict::RailStrike => "rail strike",
+            Verdict::Diverged => "diverged",
+        }
+    }
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// How the run as a whole ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Completed,
+    Interrupted,
+    Diverged,
+}
+
+/// One suspension point (a module end, or a single point) over the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PointSummary {
+    pub name: String,
+    /// Module index (into the layout's modules).
+    pub module: usize,
+    /// Smallest and largest gap of the point's magnets (m).
+    pub min_gap: f64,
+    pub max_gap: f64,
+    /// Gap at the point's sensor at the end (m).
+    pub final_gap: f64,
+    /// Largest coil current (A) and largest chopper voltage magnitude (V).
+    pub max_current: f64,
+    pub max_voltage: f64,
+    /// Number of landings on the skid and of rail strikes.
+    pub skid_contacts: usize,
+    pub rail_contacts: usize,
+    /// The sensor gap stayed within [`SETTLE_BAND`] over the final window.
+    pub settled: bool,
+    pub verdict: Verdict,
+}
+
+/// The whole run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub name: String,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// Planned duration (s).
+    pub duration: f64,
+    pub outcome: Outcome,
+    pub points: Vec<PointSummary>,
+}
+
+impl Summary {
+    /// Whether every point is still levitated.
+    pub fn all_levitated(&self) -> bool {
+        self.points.iter().all(|p| p.verdict == Verdict::Levitated)
+    }
+}
+
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{}: {:?} at t = {:.4} s of {:.4} s",
+            self.name, self.outcome, self.time, self.duration
+        )?;
+        for p in &self.points {
+            writeln!(
+                f,
+                "{:<16} gap {:7.3}..{:7.3} mm  i_max {:7.2} A  |v|_max {:6.1} V  skid {} rail {}  {}{}",
+                p.name,
+                p.min_gap * 1e3,
+                p.max_gap * 1e3,
+                p.max_current,
+                p.max_voltage,
+                p.skid_contacts,
+                p.rail_contacts,
+                p.verdict,
+                if p.settled { ", settled" } else { "" }
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Peak-to-peak sensor-gap variation (m) over the final window below which a
+/// levitated point counts as settled: 0.1 mm, about 1 % of the nominal gap
+/// and well above the millivolt-level PWM ripple's effect on the gap.
+pub const SETTLE_BAND: f64 = 1e-4;
+/// Final window for the settling test: the last 20 % of the run, at most 0.2 s.
+const SETTLE_WINDOW: f64 = 0.2;
+/// History resolution of the sensor gaps for the settling test (s).
+const HISTORY_STEP: f64 = 1e-3;
+/// A point whose sensor gap is this close to the skid gap at the end rests on
+/// its skid (m): the skids give by the contact slop only.
+const LANDED_MARGIN: f64 = 2e-4;
+
+#[derive(Debug, Clone)]
+struct PointStats {
+    name: String,
+    module: usize,
+    /// Global magnet indices of the point.
+    magnets: std::ops::Range<usize>,
+    sensor: usize,
+    min_gap: f64,
+    max_gap: f64,
+    max_current: f64,
+    max_voltage: f64,
+    skid_contacts: usize,
+    rail_contacts: usize,
+    on_skid: bool,
+    diverged: bool,
+    history: Vec<(f64, f64)>,
+}
+
+/// Builds the [`Summary`] from every step of a run.
+#[derive(Debug, Clone)]
+pub struct SummaryBuilder {
+    name: String,
+    duration: f64,
+    skid_gap: f64,
+    points: Vec<PointStats>,
+    /// Point index of each (module, local magnet) and (module, skid).
+    point_of_magnet: Vec<Vec<usize>>,
+    next_history: f64,
+}
+
+impl SummaryBuilder {
+    pub fn new(name: &str, vehicle: &Vehicle, duration: f64) -> Self {
+        let offsets = vehicle.magnet_offsets();
+        let mut points = Vec::new();
+        let mut point_of_magnet = Vec::new();
+        for (c, carrier) in vehicle.carriers.iter().enumerate() {
+            let mut of = vec![0; carrier.magnet_x.len()];
+            for p in &carrier.points {
+                for j in p.magnets.clone() {
+                    of[j] = points.len();
+                }
+                points.push(PointStats {
+                    name: p.name.clone(),
+                    module: c,
+                    magnets: offsets[c] + p.magnets.start..offsets[c] + p.magnets.end,
+                    sensor: offsets[c] + p.sensor,
+                    min_gap: f64::INFINITY,
+                    max_gap: f64::NEG_INFINITY,
+                    max_current: 0.0,
+                    max_voltage: 0.0,
+                    skid_contacts: 0,
+                    rail_contacts: 0,
+                    on_skid: false,
+                    diverged: false,
+                    history: Vec::new(),
+                });
+            }
+            point_of_magnet.push(of);
+        }
+        Self {
+            name: name.to_owned(),
+            duration,
+            skid_gap: vehicle.skid_gap,
+            points,
+            point_of_magnet,
+            next_history: 0.0,
+        }
+    }
+
+    /// The point a magnet of a module belongs to.
+    pub fn point_of(&self, module: usize, magnet: usize) -> usize {
+        self.point_of_magnet[module][magnet]
+    }
+
+    /// The point of skid `k` of a module: the skids sit under the points,
+    /// in order.
+    pub fn point_of_skid(&self, module: usize, skid: usize) -> usize {
+        let first = self.point_of_magnet[module][0];
+        first + skid
+    }
+
+    pub fn observe(&mut self, t: f64, magnets: &[MagnetSample]) {
+        let keep = t + 1e-12 >= self.next_history;
+        if keep {
+            self.next_history += HISTORY_STEP;
+        }
+        for p in &mut self.points {
+            for m in &magnets[p.magnets.clone()] {
+                p.min_gap = p.min_gap.min(m.gap);
+                p.max_gap = p.max_gap.max(m.gap);
+                p.max_current = p.max_current.max(m.current);
+                p.max_voltage = p.max_voltage.max(m.voltage.abs());
+            }
+            if keep {
+                p.history.push((t, magnets[p.sensor].gap));
+            }
+        }
+    }
+
+    pub fn rail_contact(&mut self, point: usize) {
+        self.points[point].rail_contacts += 1;
+    }
+
+    pub fn skid_contact(&mut self, point: usize, touching: bool) {
+        let p = &mut self.points[point];
+        if touching && !p.on_skid {
+            p.skid_contacts += 1;
+        }
+        p.on_skid = touching;
+    }
+
+    /// The point starts resting on its skid (not counted as a landing).
+    pub fn rest_on_skid(&mut self, point: usize) {
+        self.points[point].on_skid = true;
+    }
+
+    pub fn diverged(&mut self, point: usize) {
+        self.points[point].diverged = true;
+    }
+
+    pub fn finish(&self, time: f64, outcome: Outcome) -> Summary {
+        let window = (0.2 * time).min(SETTLE_WINDOW);
+        let points = self
+            .points
+            .iter()
+            .map(|p| {
+                let final_gap = p.history.last().map_or(f64::NAN, |h| h.1);
+                let landed = p.on_skid || final_gap >= self.skid_gap - LANDED_MARGIN;
+                let verdict = if p.diverged {
+                    Verdict::Diverged
+                } else if p.rail_contacts > 0 {
+                    Verdict::RailStrike
+                } else if landed {
+                    Verdict::LandedOnSkids
+                } else {
+                    Verdict::Levitated
+                };
+                let tail: Vec<f64> = p
+                    .history
+                    .iter()
+                    .filter(|h| h.0 >= time - window)
+                    .map(|h| h.1)
+                    .collect();
+                let range = tail.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                    - tail.iter().cloned().fold(f64::INFINITY, f64::min);
+                PointSummary {
+                    name: p.name.clone(),
+                    module: p.module,
+                    min_gap: p.min_gap,
+                    max_gap: p.max_gap,
+                    final_gap,
+                    max_current: p.max_current,
+                    max_voltage: p.max_voltage,
+                    skid_contacts: p.skid_contacts,
+                    rail_contacts: p.rail_contacts,
+                    settled: verdict == Verdict::Levitated
+                        && tail.len() >= 5
+                        && range <= SETTLE_BAND,
+                    verdict,
+                }
+            })
+            .collect();
+        Summary {
+            name: self.name.clone(),
+            time,
+            duration: self.duration,
+            outcome,
+            points,
+        }
+    }
+}

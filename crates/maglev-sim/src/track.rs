@@ -1,0 +1,331 @@
+//! The guideway: vertical profile of the rail underside under a moving vehicle.
+//!
+//! The simulation runs in the vehicle's frame: the bodies stay near `x = 0`
+//! and the track passes under them at `speed`, so a body point at `x` sees
+//! the track coordinate `s = x + speed · t`. The profile is the height (m, up
+//! positive) of the rail underside at `s`; a higher rail is a larger gap. Both
+//! rails of the vehicle share one profile (a guideway beam's deflection moves
+//! both; cross-level is not modelled).
+
+use crate::rng::SplitMix64;
+use std::f64::consts::{PI, TAU};
+
+/// The shape of the rail.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Profile {
+    Flat,
+    /// The rail rises by `height` between `at` and `at + length` (a raised
+    /// cosine, so the gap rate stays finite).
+    Step {
+        at: f64,
+        height: f64,
+        length: f64,
+    },
+    /// `amplitude · sin(2π (s − start)/wavelength)` from `start` on.
+    Sine {
+        amplitude: f64,
+        wavelength: f64,
+        start: f64,
+    },
+    /// A random profile synthesized from a PSD, tabulated.
+    Random(Table),
+}
+
+/// The track: its profile and the vehicle speed over it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    pub profile: Profile,
+    /// Vehicle speed (m/s).
+    pub speed: f64,
+}
+
+impl Track {
+    pub fn flat() -> Self {
+        Self {
+            profile: Profile::Flat,
+            speed: 0.0,
+        }
+    }
+
+    pub fn is_flat(&self) -> bool {
+        matches!(self.profile, Profile::Flat)
+    }
+
+    /// Height of the rail underside (m) at track coordinate `s`.
+    pub fn height(&self, s: f64) -> f64 {
+        self.height_and_slope(s).0
+    }
+
+    /// Height (m) and slope `dz/ds` at `s`.
+    pub fn height_and_slope(&self, s: f64) -> (f64, f64) {
+        match &self.profile {
+            Profile::Flat => (0.0, 0.0),
+            Profile::Step { at, height, length } => {
+                let u = (s - at) / length;
+                if u <= 0.0 {
+                    (0.0, 0.0)
+                } else if u >= 1.0 {
+                    (*height, 0.0)
+                } else {
+                    let h = height * (1.0 - (PI * u).cos()) / 2.0;
+                    (h, height * PI * (PI * u).sin() / (2.0 * length))
+                }
+            }
+            Profile::Sine {
+                amplitude,
+                wavelength,
+                start,
+            } => {
+                if s <= *start {
+                    (0.0, 0.0)
+                } else {
+                    let k = TAU / wavelength;
+                    let (sin, cos) = (k * (s - start)).sin_cos();
+                    (amplitude * sin, amplitude * k * cos)
+                }
+            }
+            Profile::Random(table) => table.eval(s),
+        }
+    }
+
+    /// Height and its time rate `speed · dz/ds` at the point `x` at time `t`.
+    pub fn under(&self, x: f64, t: f64) -> (f64, f64) {
+        let (z, slope) = self.height_and_slope(x + self.speed * t);
+        (z, self.speed * slope)
+    }
+}
+
+/// The one-sided vertical-irregularity PSD
+/// `S(Ω) = A_v Ω_c² / ((Ω² + Ω_r²)(Ω² + Ω_c²))` (m²/(rad/m)), Ω in rad/m:
+/// the common form of the German track-irregularity spectra. The defaults
+/// are the "low irregularity" coefficients A_v = 4.032e-7 m·rad,
+/// Ω_c = 0.8246 rad/m, Ω_r = 0.0206 rad/m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Psd {
+    pub a_v: f64,
+    pub omega_c: f64,
+    pub omega_r: f64,
+}
+
+impl Default for Psd {
+    fn default() -> Self {
+        Self {
+            a_v: 4.032e-7,
+            omega_c: 0.8246,
+            omega_r: 0.0206,
+        }
+    }
+}
+
+impl Psd {
+    pub fn density(&self, omega: f64) -> f64 {
+        let w2 = omega * omega;
+        self.a_v * self.omega_c.powi(2)
+            / ((w2 + self.omega_r.powi(2)) * (w2 + self.omega_c.powi(2)))
+    }
+
+    /// `∫ S dΩ` over `[lo, hi]` in closed form (partial fractions), the
+    /// variance (m²) of a profile band-limited to it.
+    pub fn variance(&self, lo: f64, hi: f64) -> f64 {
+        let (c, r) = (self.omega_c, self.omega_r);
+        // Ω_c²/((Ω²+Ω_r²)(Ω²+Ω_c²)) = Ω_c²/(Ω_c²−Ω_r²) (1/(Ω²+Ω_r²) − 1/(Ω²+Ω_c²))
+        let prim = |w: f64| (w / r).atan() / r - (w / c).atan() / c;
+        self.a_v * c * c / (c * c - r * r) * (prim(hi) - prim(lo))
+    }
+}
+
+/// How to synthesize a random profile: the PSD, its band, and the seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RandomSpec {
+    pub psd: Psd,
+    /// Shortest and longest wavelength synthesized (m).
+    pub wavelength_min: f64,
+    pub wavelength_max: f64,
+    /// Number of sinusoids (log-spaced frequency bins).
+    pub components: usize,
+    pub seed: u64,
+    /// The profile is zero before `start` and fades in over `taper` (m), so
+    /// a run starts from a flat track under the vehicle.
+    pub start: f64,
+    pub taper: f64,
+}
+
+/// One sinusoid of a synthesized profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Component {
+    amplitude: f64,
+    omega: f64,
+    phase: f64,
+}
+
+/// A profile tabulated on a uniform grid: values and slopes, evaluated by
+/// cubic Hermite interpolation (a sum of hundreds of sinusoids per magnet
+/// and step would cost more than the rest of the simulation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    s0: f64,
+    ds: f64,
+    inv_ds: f64,
+    z: Vec<f64>,
+    slope: Vec<f64>,
+}
+
+impl Table {
+    /// Synthesizes `spec` over `[s_min, s_max]` by a seeded sum of sinusoids:
+    /// one per log-spaced bin, at a random frequency inside it, amplitude
+    /// `√(2 S(Ω) ΔΩ)`, random phase.
+    pub fn synthesize(spec: &RandomSpec, s_min: f64, s_max: f64) -> Self {
+        let components = components(spec);
+        let ds = spec.wavelength_min / 40.0;
+        let n = ((s_max - s_min) / ds).ceil() as usize + 2;
+        let mut z = Vec::with_capacity(n);
+        let mut slope = Vec::with_capacity(n);
+        for k in 0..n {
+            let s = s_min + k as f64 * ds;
+            let (zk, mk) = taper(spec, s, sum(&components, s - spec.start));
+            z.push(zk);
+            slope.push(mk);
+        }
+        Self {
+            s0: s_min,
+            ds,
+            inv_ds: 1.0 / ds,
+            z,
+            slope,
+        }
+    }
+
+    /// Height and slope at `s`; constant beyond the ends.
+    pub fn eval(&self, s: f64) -> (f64, f64) {
+        let u = (s - self.s0) * self.inv_ds;
+        if u <= 0.0 {
+            return (self.z[0], 0.0);
+        }
+        let last = self.z.len() - 1;
+        if u >= last as f64 {
+            return (self.z[last], 0.0);
+        }
+        let k = u as usize;
+        let t = u - k as f64;
+        let (y0, y1) = (self.z[k], self.z[k + 1]);
+        let (m0, m1) = (self.slope[k] * self.ds, self.slope[k + 1] * self.ds);
+        let (t2, t3) = (t * t, t * t * t);
+        let z = (2.0 * t3 - 3.0 * t2 + 1.0) * y0
+            + (t3 - 2.0 * t2 + t) * m0
+            + (-2.0 * t3 + 3.0 * t2) * y1
+            + (t3 - t2) * m1;
+        let dz = (6.0 * t2 - 6.0 * t) * y0
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (-6.0 * t2 + 6.0 * t) * y1
+            + (3.0 * t2 - 2.0 * t) * m1;
+        (z, dz * self.inv_ds)
+    }
+}
+
+fn components(spec: &RandomSpec) -> Vec<Component> {
+    let mut rng = SplitMix64::new(spec.seed);
+    let lo = TAU / spec.wavelength_max;
+    let hi = TAU / spec.wavelength_min;
+    let n = spec.components.max(1);
+    let ratio = (hi / lo).powf(1.0 / n as f64);
+    (0..n)
+        .map(|k| {
+            let a = lo * ratio.powi(k as i32);
+            let b = a * ratio;
+            let omega = a + (b - a) * rng.uniform();
+            Component {
+                amplitude: (2.0 * spec.psd.variance(a, b)).sqrt(),
+                omega,
+                phase: TAU * rng.uniform(),
+            }
+        })
+        .collect()
+}
+
+/// Sum of the sinusoids and its derivative at `s`.
+fn sum(components: &[Component], s: f64) -> (f64, f64) {
+    components.iter().fold((0.0, 0.0), |(z, m), c| {
+        let (sin, cos) = (c.omega * s + c.phase).sin_cos();
+        (z + c.amplitude * cos, m - c.amplitude * c.omega * sin)
+    })
+}
+
+/// Applies the fade-in window (raised cosine) to a value and its slope.
+fn taper(spec: &RandomSpec, s: f64, (z, m): (f64, f64)) -> (f64, f64) {
+    let u = (s - spec.start) / spec.taper.max(f64::MIN_POSITIVE);
+    if u <= 0.0 {
+        (0.0, 0.0)
+    } else if u >= 1.0 {
+        (z, m)
+    } else {
+        let w = (1.0 - (PI * u).cos()) / 2.0;
+        let dw = PI * (PI * u).sin() / (2.0 * spec.taper);
+        (w * z, w * m + dw * z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> RandomSpec {
+        RandomSpec {
+            psd: Psd::default(),
+            wavelength_min: 0.5,
+            wavelength_max: 50.0,
+            components: 200,
+            seed: 3,
+            start: 0.0,
+            taper: 1.0,
+        }
+    }
+
+    #[test]
+    fn synthesized_variance_matches_the_psd() {
+        let spec = spec();
+        let table = Table::synthesize(&spec, 0.0, 2000.0);
+        let n = 200_000;
+        let var: f64 = (0..n)
+            .map(|k| table.eval(10.0 + k as f64 * 0.00995).0.powi(2))
+            .sum::<f64>()
+            / n as f64;
+        let expect = spec.psd.variance(TAU / 50.0, TAU / 0.5);
+        // The band is dominated by its longest waves (50 m): 2 km holds
+        // only ~40 of them, so the sample variance scatters by ~20 %.
+        assert!((var / expect - 1.0).abs() < 0.3, "{var} vs {expect}");
+    }
+
+    #[test]
+    fn hermite_table_reproduces_the_sum_and_its_slope() {
+        let spec = spec();
+        let table = Table::synthesize(&spec, -5.0, 50.0);
+        let comps = components(&spec);
+        for k in 0..400 {
+            let s = 2.0 + k as f64 * 0.1173;
+            let (z, m) = table.eval(s);
+            let (ze, me) = sum(&comps, s - spec.start);
+            // 40 grid points per shortest wave: cubic Hermite error
+            // ~(2π/40)⁴/384 ≈ 2e-6 of an amplitude (~1e-4 m): below 1e-8 m;
+            // the slope loses one order.
+            assert!((z - ze).abs() < 1e-8, "{s}: {z} vs {ze}");
+            assert!((m - me).abs() < 1e-6, "{s}: {m} vs {me}");
+        }
+    }
+
+    #[test]
+    fn step_rises_smoothly() {
+        let t = Track {
+            profile: Profile::Step {
+                at: 1.0,
+                height: 0.002,
+                length: 0.2,
+            },
+            speed: 10.0,
+        };
+        assert_eq!(t.height(0.99), 0.0);
+        assert_eq!(t.height(1.21), 0.002);
+        assert!((t.height(1.1) - 0.001).abs() < 1e-15);
+        // At t = 0.01 s the point x = 0 is at s = 0.1: before the step.
+        assert_eq!(t.under(0.0, 0.01), (0.0, 0.0));
+    }
+}

@@ -1,0 +1,269 @@
+//! Each fault kind changes the physics the way it should.
+
+mod common;
+
+use maglev_control::chopper::FaultKind;
+use maglev_model::{Gap, ModuleParams, PointParams};
+use maglev_sim::fault::ScheduledFault;
+use maglev_sim::recorder::EventKind;
+use maglev_sim::setup::{ChopperModel, Initial};
+use maglev_sim::vehicle::CarModel;
+use maglev_sim::{Setup, Verdict};
+
+fn fault(time: f64, magnet: usize, kind: FaultKind) -> ScheduledFault {
+    ScheduledFault {
+        time,
+        module: 0,
+        magnet,
+        kind,
+        seed: 7,
+    }
+}
+
+fn module(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
+    let mut s = Setup::module(&ModuleParams::cms3(), CarModel::Body);
+    s.steps.duration = duration;
+    s.faults = faults;
+    s
+}
+
+#[test]
+fn open_coil_loses_its_current_at_once() {
+    let (mem, result) = common::run(
+        module(0.15, vec![fault(0.1, 0, FaultKind::MagnetOpen)]),
+        1e-4,
+    );
+    result.unwrap();
+    for s in &mem.samples {
+        let m = &s.magnets[0];
+        if s.time < 0.1 - 1e-9 {
+            // Levitating on the balanced current until the fault.
+            assert!(
+                (m.current - 26.07).abs() < 0.01,
+                "{}: {}",
+                s.time,
+                m.current
+            );
+        } else {
+            // From the fault's step on: no current, no force, exactly.
+            assert_eq!((m.current, m.force), (0.0, 0.0), "t = {}", s.time);
+        }
+    }
+}
+
+/// On its skids (the gap cannot move) a coil whose chopper stops decays
+/// with `L(a)/R`.
+#[test]
+fn chopper_off_decays_with_the_coil_time_constant() {
+    let p = PointParams::nudt();
+    let mut s = Setup::point(&p);
+    // 8 A pulls 490 N against a 4385 N weight: the point stays on its skids.
+    s.initial = Initial::OnSkids { current: 8.0 };
+    s.faults = vec![fault(0.0, 0, FaultKind::ChopperOff)];
+    s.steps.duration = 0.6;
+    let magnet = s.vehicle.coil.magnet;
+    let (mem, result) = common::run(s, 1e-3);
+    assert_eq!(result.unwrap().points[0].verdict, Verdict::LandedOnSkids);
+    let gap = mem.samples[1].magnets[0].gap;
+    let tau = magnet.inductance(Gap::from_m(gap)) / magnet.resistance;
+    // τ = 2C/(aR) = 0.487 s at 16 mm.
+    assert!((tau - 0.487).abs() < 2e-3, "{tau}");
+    for s in mem.samples.iter().filter(|s| s.time > 0.0) {
+        let expect = 8.0 * (-s.time / tau).exp();
+        let i = s.magnets[0].current;
+        assert_eq!(s.magnets[0].voltage, 0.0);
+        // The coil step is exact at a fixed gap; the skid contact lets the
+        // gap breathe by micrometres (1e-4 of 16 mm changes L by as much).
+        assert!(
+            (i / expect - 1.0).abs() < 1e-3,
+            "t = {}: {i} vs {expect}",
+            s.time
+        );
+    }
+}
+
+#[test]
+fn stuck_on_chopper_drives_its_magnet_into_the_rail() {
+    let (mem, result) = common::run(
+        module(0.2, vec![fault(0.05, 0, FaultKind::ChopperStuckOn)]),
+        1e-3,
+    );
+    let summary = result.unwrap();
+    let strike = mem
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::RailContact)
+        .expect("a rail strike");
+    assert_eq!(
+        (strike.module, strike.magnet),
+        (Some(0), Some(0)),
+        "{strike:?}"
+    );
+    // +330 V on 0.17 H: the magnet closes its 8 mm gap in tens of ms.
+    assert!(strike.time > 0.05 && strike.time < 0.1, "{strike:?}");
+    assert_eq!(summary.points[0].verdict, Verdict::RailStrike);
+    // Until it strikes, magnet 1 sees +U_dc whatever it is asked.
+    for s in mem
+        .samples
+        .iter()
+        .filter(|s| s.time >= 0.05 && s.time < strike.time)
+    {
+        assert_eq!(s.magnets[0].voltage, 330.0, "t = {}", s.time);
+    }
+}
+
+#[test]
+fn gain_loss_delivers_its_fraction_of_the_command() {
+    let mut setup = module(
+        0.2,
+        vec![fault(0.05, 1, FaultKind::ChopperGainLoss { fraction: 0.4 })],
+    );
+    setup.gap_reference = 0.0085;
+    let (mem, result) = common::run(setup, 1e-4);
+    assert!(result.unwrap().all_levitated());
+    for s in &mem.samples {
+        let m = &s.magnets[1];
+        let healthy = m.command.clamp(-330.0, 330.0);
+        let want = if s.time >= 0.05 - 1e-12 {
+            0.4 * healthy
+        } else {
+            healthy
+        };
+        // The averaged chopper applies it exactly over each step (the coil
+        // conducts throughout: the current never reaches zero here).
+        assert!(
+            (m.voltage - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "t = {}: {} vs {want}",
+            s.time,
+            m.voltage
+        );
+    }
+}
+
+/// A stuck gap sensor freezes its end's gap loop: asked to move to 8.5 mm,
+/// the end it measures no longer follows and falls onto its skid, where the
+/// healthy module moves.
+#[test]
+fn stuck_sensor_loses_its_end() {
+    let run = |faults| {
+        let mut s = module(0.6, faults);
+        s.gap_reference = 0.0085;
+        s.reference_ramp = 0.3;
+        common::run(s, 1e-3).1.unwrap()
+    };
+    let healthy = run(vec![]);
+    assert!(healthy.all_levitated(), "{healthy}");
+    let stuck = run(vec![fault(0.05, 0, FaultKind::SensorStuck)]);
+    assert_eq!(stuck.points[0].verdict, Verdict::LandedOnSkids, "{stuck}");
+}
+
+/// Gap-sensor noise reaches the voltages, not the verdict: 0.1 mm of noise
+/// is 0.1 mm · αK' ≈ 100 V of command noise on a loop that filters it.
+#[test]
+fn sensor_noise_shakes_the_voltages_not_the_module() {
+    let run = |faults| common::run(module(0.5, faults), 1e-3).1.unwrap();
+    let quiet = run(vec![]);
+    let noisy = run(vec![fault(
+        0.05,
+        3,
+        FaultKind::SensorNoise { std_dev: 1e-4 },
+    )]);
+    assert!(noisy.all_levitated(), "{noisy}");
+    let v = |s: &maglev_sim::Summary| s.points[1].max_voltage;
+    // Healthy and at rest the module holds 13 V; noisy, its end 2 sees
+    // command spikes of several 100 V (≥ 5 times).
+    assert!(
+        v(&noisy) > 5.0 * v(&quiet),
+        "{} vs {}",
+        v(&noisy),
+        v(&quiet)
+    );
+    // The gaps stay within 0.2 mm of 8 mm: the magnets filter the noise.
+    for p in &noisy.points {
+        assert!(p.min_gap > 7.8e-3 && p.max_gap < 8.2e-3, "{p:?}");
+    }
+}
+
+/// Seed 001's mode 9 (an actuator lost at each end) is tolerated; mode 3
+/// (both actuators of end 1) is not: end 1 lands on its skid.
+#[test]
+fn mode_nine_levitates_and_mode_three_lands() {
+    let (_, r9) = common::run(common::scenario("module-mode9.toml", None), 1e-3);
+    let s9 = r9.unwrap();
+    assert!(
+        s9.all_levitated() && s9.points.iter().all(|p| p.settled),
+        "{s9}"
+    );
+    let (_, r3) = common::run(common::scenario("module-mode3.toml", None), 1e-3);
+    let s3 = r3.unwrap();
+    assert_eq!(s3.points[0].verdict, Verdict::LandedOnSkids, "{s3}");
+    assert_eq!(s3.points[1].verdict, Verdict::Levitated, "{s3}");
+}
+
+/// The switching chopper: pulses (visible with a carrier slower than the
+/// step), and the same motion as the averaged chopper up to the ripple.
+#[test]
+fn pwm_chopper_switches_and_matches_the_averaged_one() {
+    let run = |chopper| {
+        let mut s = module(0.3, vec![fault(0.05, 0, FaultKind::ChopperOff)]);
+        s.chopper = chopper;
+        let (mem, result) = common::run(s, 1e-4);
+        assert!(result.unwrap().all_levitated());
+        mem
+    };
+    let averaged = run(ChopperModel::Averaged);
+    let pwm = run(ChopperModel::Pwm {
+        carrier_frequency: 2.5e3,
+    });
+    // At 2.5 kHz a period spans four 0.1 ms steps: the 13 V holding
+    // voltage is a 4 % pulse of 330 V in one of them, 0 V in the others.
+    let zero_steps = pwm
+        .samples
+        .iter()
+        .filter(|s| s.magnets[2].voltage == 0.0)
+        .count();
+    assert!(
+        zero_steps > pwm.samples.len() / 2,
+        "{zero_steps} of {}",
+        pwm.samples.len()
+    );
+    let deviation = common::max_gap_difference(&averaged, &pwm);
+    let excursion = common::max_excursion(&averaged, 0.008);
+    // The ripple is 330 V × 16 µs / 0.17 H ≈ 30 mA on 26 A (1e-3), its
+    // force ripple averages out over a period: the gaps agree to 1e-3 of
+    // the excursion.
+    assert!(
+        deviation < 1e-3 * excursion,
+        "{deviation:.3e} of {excursion:.3e}"
+    );
+}
+
+/// Mode 5 (magnets 1 and 3, one at each end) is tolerated when the
+/// choppers switch off (the currents fade with L/R), but a simultaneous coil
+/// break of both drops half the lift at once: at the assumed U_dc = 330 V
+/// the saturated loop swings into a limit cycle and strikes the rail; with
+/// 400 V of headroom it recovers (the threshold lies between 380 and 400 V).
+#[test]
+fn mode_five_coil_breaks_need_more_than_330_volts() {
+    let run = |dc: f64, kind| {
+        let mut s = Setup::module(&ModuleParams::cms3(), CarModel::Body).with_mode(
+            0.05,
+            0,
+            maglev_control::FaultMode::new(5).unwrap(),
+            kind,
+        );
+        s.vehicle.dc_voltage = dc;
+        s.steps.duration = 1.0;
+        common::run(s, 1e-3).1.unwrap()
+    };
+    assert!(run(330.0, FaultKind::ChopperOff).all_levitated());
+    let broken = run(330.0, FaultKind::MagnetOpen);
+    assert!(
+        broken
+            .points
+            .iter()
+            .any(|p| p.verdict == Verdict::RailStrike),
+        "{broken}"
+    );
+    assert!(run(400.0, FaultKind::MagnetOpen).all_levitated());
+}

@@ -1,0 +1,271 @@
+//! `maglev run`: simulate a scenario file on the rapier model.
+
+use super::{load_scenario, CmdResult};
+use crate::output::{num, print, Format, Table};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use maglev_rerun::{RerunConfig, RerunRecorder, Sink};
+use maglev_sim::csv::CsvRecorder;
+use maglev_sim::memory::MemoryRecorder;
+use maglev_sim::recorder::{Event, EventLevel, Recorder, Tee};
+use maglev_sim::scenario::Overrides;
+use maglev_sim::summary::Outcome;
+use maglev_sim::{RunControl, ScenarioFile, SimError, Simulation, Summary};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Runs a scenario (vehicle, controller, chopper, track, fault schedule) on
+/// the rigid-body model and prints a summary per suspension point: gap
+/// range, peak current and voltage, contacts, whether it settled, and the
+/// verdict (levitated / landed on skids / rail strike / diverged).
+///
+/// Exit code 0 when the run completes, whatever the verdict; 130 when
+/// interrupted (Ctrl-C; what was written stays readable); 3 when the
+/// simulation diverges; 2 on bad input.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML), e.g. scenarios/default.toml.
+    pub scenario: PathBuf,
+    /// Write the samples as CSV to FILE (instead of the scenario's output.csv).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Simulated time (s), instead of the scenario's.
+    #[arg(long, value_name = "SECONDS")]
+    pub duration: Option<f64>,
+    /// Electrical step (s), instead of the scenario's; the mechanical step
+    /// stays the same multiple of it.
+    #[arg(long, value_name = "SECONDS")]
+    pub dt: Option<f64>,
+    /// How to print the summary.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Save the traces as a Rerun recording (.rrd), readable even if the run
+    /// is interrupted; open it with `rerun FILE`.
+    #[arg(long, value_name = "FILE")]
+    pub rrd: Option<PathBuf>,
+    /// Stream the traces to a new Rerun viewer (`rerun` on PATH, from
+    /// `pip install rerun-sdk==0.36.3`). Without --rrd a missing viewer is an
+    /// error; with it, a warning.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Stream the traces over gRPC to a running viewer, e.g.
+    /// rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL")]
+    pub connect: Option<String>,
+}
+
+/// One suspension point of the summary, in display units.
+#[derive(Debug, serde::Serialize)]
+struct PointRow {
+    point: String,
+    min_gap_mm: f64,
+    max_gap_mm: f64,
+    final_gap_mm: f64,
+    max_current_a: f64,
+    max_voltage_v: f64,
+    skid_contacts: usize,
+    rail_contacts: usize,
+    settled: bool,
+    verdict: String,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct Report {
+    scenario: String,
+    outcome: Outcome,
+    /// Simulated time reached and planned (s).
+    time_s: f64,
+    duration_s: f64,
+    points: Vec<PointRow>,
+    /// Warnings and errors of the run (faults, contacts, divergence).
+    events: Vec<String>,
+}
+
+pub fn run(args: Args) -> CmdResult {
+    let overrides = Overrides {
+        duration: args.duration,
+        dt: args.dt,
+    };
+    let (file, setup) = load_scenario(&args.scenario, &overrides)?;
+    let duration = setup.steps.duration;
+    let mut sim = Simulation::new(setup)?;
+
+    let mut outputs = recorders(&args, &file)?;
+    // Keeps the events for the report; one sample per run is enough.
+    let mut log = MemoryRecorder::every(f64::MAX);
+    let mut tee = Tee::new();
+    for r in outputs.iter_mut() {
+        tee.push(r.as_mut());
+    }
+    tee.push(&mut log);
+
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
+    let bar = progress_bar(duration);
+    let mut progress = |t: f64| bar.set_position((t * 1e3) as u64);
+    let result = sim.run(
+        &mut tee,
+        RunControl {
+            stop: Some(&stop),
+            progress: Some(&mut progress),
+        },
+    );
+    bar.finish_and_clear();
+    drop(tee);
+
+    match result {
+        Ok(summary) => {
+            report(args.format, &summary, &log.events)?;
+            Ok(if summary.outcome == Outcome::Interrupted {
+                eprintln!(
+                    "interrupted at t = {:.4} s; the outputs are complete up to there",
+                    summary.time
+                );
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            })
+        }
+        Err(err) => match err.summary() {
+            Some(summary) => {
+                report(args.format, summary, &log.events)?;
+                eprintln!("error: {}", super::error_chain(&err));
+                Ok(ExitCode::from(
+                    if matches!(err, SimError::Diverged { .. }) {
+                        3
+                    } else {
+                        2
+                    },
+                ))
+            }
+            None => Err(err.into()),
+        },
+    }
+}
+
+/// The recorders a run writes to: the CSV file and the Rerun sinks asked for.
+fn recorders(
+    args: &Args,
+    file: &ScenarioFile,
+) -> Result<Vec<Box<dyn Recorder>>, Box<dyn std::error::Error>> {
+    let mut out: Vec<Box<dyn Recorder>> = Vec::new();
+    if let Some(path) = args.csv.as_deref().or(file.csv_path()) {
+        let f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        out.push(Box::new(CsvRecorder::new(f, file.trace_interval())));
+    }
+    let mut sinks: Vec<Sink> = args.rrd.iter().map(Sink::rrd).collect();
+    if args.spawn {
+        sinks.push(Sink::spawn());
+    }
+    sinks.extend(args.connect.iter().map(Sink::connect));
+    if !sinks.is_empty() {
+        let mut cfg = RerunConfig::default();
+        if let Some(dt) = file.trace_interval() {
+            cfg.trace_rate_hz = Some(1.0 / dt);
+        }
+        let (recorder, failures) = if args.rrd.is_some() {
+            RerunRecorder::open_lenient(&sinks, cfg)?
+        } else {
+            (RerunRecorder::open(&sinks, cfg)?, Vec::new())
+        };
+        for failure in failures {
+            eprintln!("warning: {failure} (the recording still goes to the .rrd file)");
+        }
+        out.push(Box::new(recorder));
+    }
+    Ok(out)
+}
+
+/// A bar of simulated milliseconds on stderr, hidden when that is no terminal.
+fn progress_bar(duration: f64) -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some((duration * 1e3).round() as u64), target);
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} ms simulated, {elapsed} (eta {eta})")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), serde_json::Error> {
+    let rows: Vec<PointRow> = summary
+        .points
+        .iter()
+        .map(|p| PointRow {
+            point: p.name.clone(),
+            min_gap_mm: p.min_gap * 1e3,
+            max_gap_mm: p.max_gap * 1e3,
+            final_gap_mm: p.final_gap * 1e3,
+            max_current_a: p.max_current,
+            max_voltage_v: p.max_voltage,
+            skid_contacts: p.skid_contacts,
+            rail_contacts: p.rail_contacts,
+            settled: p.settled,
+            verdict: p.verdict.to_string(),
+        })
+        .collect();
+    let mut table = Table::new(&[
+        "point",
+        "min gap mm",
+        "max gap mm",
+        "final gap mm",
+        "max i A",
+        "max |v| V",
+        "skid",
+        "rail",
+        "settled",
+        "verdict",
+    ]);
+    for r in &rows {
+        table.push(vec![
+            r.point.clone(),
+            num(r.min_gap_mm, 4),
+            num(r.max_gap_mm, 4),
+            num(r.final_gap_mm, 4),
+            num(r.max_current_a, 4),
+            num(r.max_voltage_v, 4),
+            r.skid_contacts.to_string(),
+            r.rail_contacts.to_string(),
+            if r.settled { "yes" } else { "no" }.to_owned(),
+            r.verdict.clone(),
+        ]);
+    }
+    let events: Vec<String> = events
+        .iter()
+        .filter(|e| e.level >= EventLevel::Warn)
+        .map(|e| {
+            let place = match (e.module, e.magnet) {
+                (Some(m), Some(k)) => format!("module {m} magnet {}: ", k + 1),
+                (Some(m), None) => format!("module {m}: "),
+                _ => String::new(),
+            };
+            format!("{:.4} s {place}{}", e.time, e.message)
+        })
+        .collect();
+    if format == Format::Table {
+        println!(
+            "{}: {:?} at t = {:.4} s of {:.4} s",
+            summary.name, summary.outcome, summary.time, summary.duration
+        );
+        for e in &events {
+            println!("  {e}");
+        }
+    }
+    let report = Report {
+        scenario: summary.name.clone(),
+        outcome: summary.outcome,
+        time_s: summary.time,
+        duration_s: summary.duration,
+        points: rows,
+        events,
+    };
+    print(format, &report, &table)
+}
