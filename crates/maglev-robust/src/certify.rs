@@ -1,0 +1,486 @@
+//! Robust stability of a module gain in each of the 16 fault modes.
+//!
+//! For every mode `L` and the law `U = L(R − αKX)` this reports
+//!
+//! * (a) the eigenvalue verdict at the nominal point and with seed 001's
+//!   `ΔA` ([`maglev_control::linear::mode_table`]);
+//! * (b) seed 001's LMI (15) with `D = F = I`, solved as posed, and the
+//!   reason it fails: (15) with `D = F = I` demands robustness to every
+//!   `‖ΔA‖ ≤ 1`, i.e. a complex stability radius above 1, and the radius of
+//!   the closed loop is computed (frequency domain, Hamiltonian-checked);
+//! * (c) quadratic stability over the gap polytope (vertex linearizations at
+//!   `(c1, c2) ∈ {7, 9}²` mm, a common `P`) with the largest decay rate the
+//!   bisection proves — the certificate that decides the verdict;
+//! * (d) the largest `δ` such that `A_cl + δ D E F`, `‖E‖ ≤ 1`, is
+//!   quadratically stable, where `ΔA = D F` factors seed 001's `ΔA` (in the
+//!   scaled coordinates; so `δ ≥ 1` covers it), by the bounded-real LMI and,
+//!   as a cross-check, in the frequency domain.
+//!
+//! Modes that lose both magnets of one end are not handed to the solver:
+//! no force can hold that end up, so no equilibrium and no gain exists.
+
+use crate::lmi::{Affine, LmiError, Problem, SolveOptions};
+use crate::polytope::{dynamic, linearize_at, GapBox};
+use crate::quadratic::{bounded_real, max_decay_rate};
+use crate::radius::{stability_radius, StabilityRadius};
+use crate::scaling::StateScaling;
+use maglev_control::linear::{self, ModeVerdict};
+use maglev_control::{seed001, FaultMode, ModuleGain};
+use maglev_model::module::{ModuleA, ModuleModel};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How the certificates are computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifyOptions {
+    /// The gap box of the polytope (default: seed 001's ±1 mm).
+    pub gaps: GapBox,
+    /// State scaling handed to the solver (default: mm, mm/s, A).
+    pub scaling: StateScaling,
+    /// Where the decay-rate search starts, as a fraction of the vertices'
+    /// own bound `min_v(−max Re λ(A_v))` (common rates are usually close to
+    /// it, so one solve often settles it).
+    pub decay_start: f64,
+    /// Relative width at which the decay-rate bisection stops.
+    pub decay_tol: f64,
+    /// Most SDP solves per mode for the decay rate.
+    pub max_solves: usize,
+    /// Side of the grid of interior gap points the certificate is re-checked on.
+    pub interior_grid: usize,
+    /// Relative accuracy of the stability radii.
+    pub radius_tol: f64,
+    /// The uncertainty of (b) and (d): seed 001's `ΔA` (SI).
+    pub delta_a: ModuleA,
+}
+
+impl CertifyOptions {
+    pub fn seed(model: &ModuleModel) -> Self {
+        Self {
+            gaps: GapBox::seed(model),
+            scaling: StateScaling::module_mm(),
+            decay_start: 0.985,
+            decay_tol: 0.02,
+            max_solves: 8,
+            interior_grid: 5,
+            radius_tol: 1e-4,
+            delta_a: seed001::delta_a(),
+        }
+    }
+}
+
+/// A verified quadratic-stability certificate over the gap polytope.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Certificate {
+    /// `min_v λmin(−(A_vᵀP + PA_v))` with `λmin(P) = 1`, in scaled
+    /// coordinates (1/s): how strictly the common `P` satisfies the vertex
+    /// LMIs, re-checked in f64.
+    pub margin: f64,
+    /// The decay rate claimed (1/s): `|x(t)| ≤ √cond(P) e^(−λt) |x(0)|`.
+    pub decay_rate: f64,
+    /// `min_v λmin(−(A_vᵀP + PA_v + 2λP))` at the claimed decay rate (> 0).
+    pub decay_margin: f64,
+    /// Where the bisection stopped looking: no verified `P` at this rate, or
+    /// the slowest vertex's own `−max Re λ`.
+    pub decay_upper: f64,
+    /// `λmax(P)/λmin(P)`.
+    pub p_condition: f64,
+    /// The smallest margin of the same `P` and rate at the linearizations on
+    /// an interior grid of gaps (not only the four corners); negative would
+    /// mean the corner polytope misses part of the nonlinear family.
+    pub interior_margin: f64,
+    /// SDPs solved.
+    pub solves: usize,
+    /// The common Lyapunov matrix `P` (rows), `λmin(P) = 1`, in the scaled
+    /// coordinates of [`ModuleCertificate::scaling`]: `V = x_sᵀ P x_s`.
+    pub p_scaled: Vec<Vec<f64>>,
+}
+
+/// The outcome of (c) for one mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "verdict", rename_all = "snake_case")]
+pub enum PolytopeOutcome {
+    Certified(Certificate),
+    /// Both magnets of one end failed: no equilibrium, no stabilizing gain.
+    UncontrollableEnd {
+        end: usize,
+        reason: String,
+    },
+    /// A vertex closed loop has an eigenvalue in the right half plane, so no
+    /// common Lyapunov matrix exists.
+    VertexUnstable {
+        corner_mm: [f64; 2],
+        max_re: f64,
+    },
+    /// No verified `P` was found; what the solver said.
+    NotCertified {
+        solver_status: String,
+        reason: String,
+    },
+}
+
+impl PolytopeOutcome {
+    pub fn certificate(&self) -> Option<&Certificate> {
+        match self {
+            PolytopeOutcome::Certified(c) => Some(c),
+            _ => None,
+        }
+    }
+}
+
+/// The outcome of (b): seed 001's LMI (15) with `D = F = I`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SeedLmi {
+    /// A verified solution was found.
+    pub feasible: bool,
+    /// clarabel's status, when the LMI was handed to it.
+    pub solver_status: Option<String>,
+    /// Complex stability radius of `A − αBLK` for `A + E`, SI units.
+    pub radius: Option<StabilityRadius>,
+    pub reason: String,
+}
+
+/// The outcome of (d).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StructuredBound {
+    /// A `δ` certified by the bounded-real LMI (re-checked in f64): tried at
+    /// 99 % of the frequency-domain radius, else the LMI's own optimum.
+    pub delta: Option<f64>,
+    /// The same quantity in the frequency domain, `1/‖F(sI − A)⁻¹D‖∞`.
+    pub radius: StabilityRadius,
+    /// `δ ≥ 1`: seed 001's `ΔA`, and every `D E F` with `‖E‖ ≤ 1`, is covered.
+    pub covers_seed_delta_a: bool,
+}
+
+/// Everything certified about one fault mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeCertificate {
+    /// (a): the eigenvalue verdict.
+    #[serde(flatten)]
+    pub eigen: ModeVerdict,
+    /// (b)
+    pub seed_lmi: SeedLmi,
+    /// (c): decides [`ModeCertificate::certified`].
+    pub polytope: PolytopeOutcome,
+    /// (d)
+    pub structured: Option<StructuredBound>,
+}
+
+impl ModeCertificate {
+    pub fn mode(&self) -> FaultMode {
+        self.eigen.mode
+    }
+
+    /// Quadratically stable over the gap polytope, verified in f64.
+    pub fn certified(&self) -> bool {
+        self.polytope.certificate().is_some()
+    }
+}
+
+/// The 16-mode report for one gain.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModuleCertificate {
+    pub alpha: f64,
+    pub gain: Vec<Vec<f64>>,
+    /// The gap box in mm.
+    pub gaps_mm: [f64; 2],
+    /// The state scaling `T` handed to the solver.
+    pub scaling: Vec<f64>,
+    pub modes: Vec<ModeCertificate>,
+}
+
+impl ModuleCertificate {
+    /// The modes whose polytope certificate holds.
+    pub fn certified_modes(&self) -> Vec<FaultMode> {
+        self.modes
+            .iter()
+            .filter(|m| m.certified())
+            .map(|m| m.mode())
+            .collect()
+    }
+}
+
+/// The gain and plant a mode is certified for.
+#[derive(Debug, Clone, Copy)]
+pub struct Loop<'a> {
+    pub model: &'a ModuleModel,
+    pub gain: &'a ModuleGain,
+    pub alpha: f64,
+}
+
+impl Loop<'_> {
+    /// `A − αBLK` at force balance with end gaps `ends`.
+    fn closed_at(&self, ends: [maglev_model::Gap; 2], mode: FaultMode) -> DMatrix<f64> {
+        let v = linearize_at(self.model, ends);
+        dynamic(&linear::closed_loop(
+            &v.a, &v.b, mode, self.alpha, self.gain,
+        ))
+    }
+
+    /// The scaled closed loops `T(A_v − αB_vLK)T⁻¹` at the corners of `gaps`.
+    pub fn vertex_closed_loops(
+        &self,
+        mode: FaultMode,
+        gaps: &GapBox,
+        scaling: &StateScaling,
+    ) -> Vec<DMatrix<f64>> {
+        gaps.corners()
+            .iter()
+            .map(|&c| scaling.system(&self.closed_at(c, mode)))
+            .collect()
+    }
+
+    /// `A − αBLK` at the seed's nominal point (the one of the eigenvalue table).
+    fn closed_nominal(&self, mode: FaultMode) -> DMatrix<f64> {
+        let (a, b) = self.model.linearize(&self.model.nominal_point());
+        dynamic(&linear::closed_loop(&a, &b, mode, self.alpha, self.gain))
+    }
+}
+
+/// Certifies `gain` in every fault mode in `modes` (all 16 for the report).
+pub fn certify_modes(
+    lp: Loop<'_>,
+    modes: &[FaultMode],
+    opts: &CertifyOptions,
+) -> Result<ModuleCertificate, LmiError> {
+    let (a, b) = lp.model.linearize(&lp.model.nominal_point());
+    let table = linear::mode_table(&a, &b, &opts.delta_a, lp.alpha, lp.gain);
+    // Modes are independent: certify them in parallel.
+    let out = modes
+        .par_iter()
+        .map(|&mode| {
+            let eigen = table[mode.index() as usize].clone();
+            certify_mode(lp, eigen, opts)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ModuleCertificate {
+        alpha: lp.alpha,
+        gain: lp
+            .gain
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect(),
+        gaps_mm: [opts.gaps.min.mm(), opts.gaps.max.mm()],
+        scaling: opts.scaling.diagonal().iter().copied().collect(),
+        modes: out,
+    })
+}
+
+/// All 16 modes.
+pub fn certify_all(lp: Loop<'_>, opts: &CertifyOptions) -> Result<ModuleCertificate, LmiError> {
+    let all: Vec<FaultMode> = FaultMode::all().collect();
+    certify_modes(lp, &all, opts)
+}
+
+/// The end (1 or 2) whose two magnets have both failed.
+pub fn lost_end(mode: FaultMode) -> Option<usize> {
+    if !mode.loses_an_end() {
+        None
+    } else if mode.is_failed(1) && mode.is_failed(2) {
+        Some(1)
+    } else {
+        Some(2)
+    }
+}
+
+fn certify_mode(
+    lp: Loop<'_>,
+    eigen: ModeVerdict,
+    opts: &CertifyOptions,
+) -> Result<ModeCertificate, LmiError> {
+    let mode = eigen.mode;
+    let s = &opts.scaling;
+    let nominal = s.system(&lp.closed_nominal(mode));
+    if let Some(end) = lost_end(mode) {
+        let lost = match (
+            mode.is_failed(1) && mode.is_failed(2),
+            mode.is_failed(3) && mode.is_failed(4),
+        ) {
+            (true, true) => "all four magnets failed: nothing can carry either end".to_owned(),
+            _ => {
+                let (k, l) = if end == 1 { (1, 2) } else { (3, 4) };
+                format!("magnets {k} and {l} both failed: nothing can carry end {end}")
+            }
+        };
+        return Ok(ModeCertificate {
+            seed_lmi: SeedLmi {
+                feasible: false,
+                solver_status: None,
+                radius: None,
+                reason: format!(
+                    "no P > 0 exists: the closed loop is not Hurwitz (max Re {:.4e} 1/s)",
+                    eigen.max_re_nominal
+                ),
+            },
+            polytope: PolytopeOutcome::UncontrollableEnd {
+                end,
+                reason: format!(
+                    "{lost}, so the module has no equilibrium and no gain can hold it (structural)"
+                ),
+            },
+            structured: None,
+            eigen,
+        });
+    }
+    let seed_lmi = seed_lmi_15(&nominal, s, opts.radius_tol)?;
+    let structured = structured_bound(&nominal, s, &opts.delta_a, opts.radius_tol)?;
+    let polytope = polytope_certificate(lp, mode, opts)?;
+    Ok(ModeCertificate {
+        eigen,
+        seed_lmi,
+        polytope,
+        structured,
+    })
+}
+
+/// (c): a common `P` for the scaled vertex closed loops, maximal decay rate.
+fn polytope_certificate(
+    lp: Loop<'_>,
+    mode: FaultMode,
+    opts: &CertifyOptions,
+) -> Result<PolytopeOutcome, LmiError> {
+    let corners = opts.gaps.corners();
+    let systems = lp.vertex_closed_loops(mode, &opts.gaps, &opts.scaling);
+    for (c, a) in corners.iter().zip(&systems) {
+        let max_re = crate::quadratic::abscissa(a);
+        if max_re >= 0.0 {
+            return Ok(PolytopeOutcome::VertexUnstable {
+                corner_mm: [c[0].mm(), c[1].mm()],
+                max_re,
+            });
+        }
+    }
+    let (search, status) =
+        max_decay_rate(&systems, opts.decay_start, opts.decay_tol, opts.max_solves)?;
+    let Some((best, _)) = search.best else {
+        return Ok(PolytopeOutcome::NotCertified {
+            reason: "no common P re-checked in f64 at λ = 0 over the four vertices".to_owned(),
+            solver_status: status,
+        });
+    };
+    // Claim 0.1 % less than the rate P proves, so the claim has a margin
+    // well above round-off.
+    let decay_rate = best.decay_rate * (1.0 - 1e-3);
+    let decay_margin = crate::lyapunov::lyapunov_margin(&best.p, &systems, decay_rate);
+    let interior: Vec<DMatrix<f64>> = opts
+        .gaps
+        .grid(opts.interior_grid)
+        .into_iter()
+        .map(|c| opts.scaling.system(&lp.closed_at(c, mode)))
+        .collect();
+    Ok(PolytopeOutcome::Certified(Certificate {
+        margin: best.margin,
+        decay_rate,
+        decay_margin,
+        decay_upper: search.upper,
+        p_condition: crate::lyapunov::condition(&best.p),
+        interior_margin: crate::lyapunov::lyapunov_margin(&best.p, &interior, decay_rate),
+        solves: search.solves,
+        p_scaled: best
+            .p
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect(),
+    }))
+}
+
+/// (b): seed 001's LMI (15), `[[PAᵀ + AP + εDDᵀ, (FP)ᵀ], [FP, −εI]] ≺ 0`,
+/// with `D = F = I` in SI, posed in scaled coordinates (`D_s = T`,
+/// `F_s = T⁻¹`, `P_s = T P T`), `P ≽ I` (it is homogeneous), `ε ≥ 0`.
+fn seed_lmi_15(
+    a_cl: &DMatrix<f64>,
+    s: &StateScaling,
+    radius_tol: f64,
+) -> Result<SeedLmi, LmiError> {
+    let n = a_cl.nrows();
+    let eye = DMatrix::identity(n, n);
+    let (d, f) = s.uncertainty(&eye, &eye);
+    // Its verdict comes from the radius; the solver only gets to try.
+    let mut prob = Problem::with_options(SolveOptions {
+        max_iter: 25,
+        ..SolveOptions::default()
+    });
+    let p = prob.symmetric(n);
+    let eps = prob.scalar();
+    let pe = p.expr();
+    prob.psd("P - I", pe.clone() - Affine::constant(eye.clone()), 0.0);
+    prob.psd("ε", Affine::from(eps), 0.0);
+    let m = pe.lmul(a_cl).sym() + Affine::scalar_times(eps, &d * d.transpose());
+    let lmi = Affine::sym_block(m, pe.rmul(&f.transpose()), -Affine::identity_times(n, eps));
+    prob.strict_nsd("LMI (15)", lmi);
+    let sol = prob.solve()?;
+    let radius = stability_radius(a_cl, &d, &f, radius_tol).ok();
+    let feasible = sol.verified();
+    let reason = match (&radius, feasible) {
+        (_, true) => "feasible: a verified (P, ε) was found".to_owned(),
+        (Some(r), false) if r.upper < 1.0 => format!(
+            "infeasible: (15) with D = F = I asks for every ‖ΔA‖ ≤ 1, i.e. a complex \
+             stability radius above 1, but the radius of A − αBLK' is at most {:.3e} \
+             (‖(jωI − A_cl)⁻¹‖ = {:.3e} at ω = {:.4} rad/s, SI units)",
+            r.upper,
+            1.0 / r.upper,
+            r.frequency
+        ),
+        (Some(r), false) => format!(
+            "no verified solution, though the stability radius is {:.3e}..{:.3e}",
+            r.lower, r.upper
+        ),
+        (None, false) => "infeasible: the closed loop is not Hurwitz".to_owned(),
+    };
+    Ok(SeedLmi {
+        feasible,
+        solver_status: Some(sol.status),
+        radius,
+        reason,
+    })
+}
+
+/// `ΔA = D F` from the singular value decomposition, `D = U√Σ`, `F = √Σ Vᵀ`
+/// (rank-revealing: singular values below `1e-12 σ1` are dropped).
+pub fn factor(delta_a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    let svd = delta_a.clone().svd(true, true);
+    let (u, vt) = (svd.u.expect("asked for U"), svd.v_t.expect("asked for Vᵀ"));
+    let s1 = svd.singular_values.max();
+    let r = svd
+        .singular_values
+        .iter()
+        .filter(|&&v| v > 1e-12 * s1)
+        .count();
+    let root: Vec<f64> = svd
+        .singular_values
+        .iter()
+        .take(r)
+        .map(|v| v.sqrt())
+        .collect();
+    let d = DMatrix::from_fn(u.nrows(), r, |i, j| u[(i, j)] * root[j]);
+    let f = DMatrix::from_fn(r, vt.ncols(), |i, j| root[i] * vt[(i, j)]);
+    (d, f)
+}
+
+/// (d): the largest `δ` with `A_cl + δ D E F` quadratically stable for all
+/// `‖E‖ ≤ 1`, where `D F` factors seed 001's `ΔA` in the scaled coordinates
+/// (`T ΔA T⁻¹`, gaps in mm, currents in A), so `E = I` is the seed's matrix.
+fn structured_bound(
+    a_cl: &DMatrix<f64>,
+    s: &StateScaling,
+    delta_a: &ModuleA,
+    radius_tol: f64,
+) -> Result<Option<StructuredBound>, LmiError> {
+    let (d, f) = factor(&s.system(&dynamic(delta_a)));
+    let Ok(radius) = stability_radius(a_cl, &d, &f, radius_tol) else {
+        return Ok(None);
+    };
+    // Feasibility 1 % above the frequency-domain norm; minimize γ only if
+    // that does not re-check.
+    let (_, br) = bounded_real(a_cl, &d, &f, Some(1.01 / radius.lower))?;
+    let br = match br {
+        Some(b) => Some(b),
+        None => bounded_real(a_cl, &d, &f, None)?.1,
+    };
+    let delta = br.map(|b| 1.0 / b.gamma);
+    Ok(Some(StructuredBound {
+        delta,
+        covers_seed_delta_a: delta.is_some_and(|d| d >= 1.0),
+        radius,
+    }))
+}

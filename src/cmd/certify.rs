@@ -1,0 +1,218 @@
+//! `maglev certify`: robust stability of a module gain in each fault mode —
+//! eigenvalues, seed 001's LMI (15), quadratic stability over the gap
+//! polytope, and a structured norm-bounded margin.
+
+use super::{load_or, module_gain, CmdResult};
+use crate::output::{num, print, Format, Table};
+use maglev_control::FaultMode;
+use maglev_model::module::ModuleModel;
+use maglev_model::{Gap, ModuleParams};
+use maglev_robust::certify::{
+    certify_modes, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome,
+};
+use maglev_robust::polytope::GapBox;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Certify a module gain in every fault mode: eigenvalues with and without
+/// seed 001's ΔA, seed 001's LMI (15) with D = F = I (and why it fails: the
+/// stability radius), quadratic stability over the gap polytope with the
+/// decay rate it proves (the verdict), and the largest scaling δ of seed
+/// 001's ΔA structure that is certified.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Module parameter file [default: the shipped CMS-3 module].
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Controller file with a weighted state-feedback gain
+    /// [default: seed 001's K' with α = 320].
+    #[arg(long, value_name = "FILE")]
+    pub controller: Option<PathBuf>,
+    /// Fault modes to certify, as indices (e.g. 0,1,9) [default: all 16].
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub modes: Vec<FaultMode>,
+    /// Half-width of the gap box around the nominal gap (mm).
+    #[arg(long, default_value_t = 1.0, value_name = "MM")]
+    pub gap_band: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+pub fn run(args: Args) -> CmdResult {
+    let params = load_or(
+        args.params.as_deref(),
+        ModuleParams::cms3,
+        ModuleParams::from_toml,
+    )?;
+    let (gain, alpha) = module_gain(args.controller.as_deref())?;
+    let model = ModuleModel::new(&params);
+    let mut opts = CertifyOptions::seed(&model);
+    opts.gaps = gap_box(&model, args.gap_band)?;
+    let modes: Vec<FaultMode> = if args.modes.is_empty() {
+        FaultMode::all().collect()
+    } else {
+        args.modes.clone()
+    };
+    let lp = Loop {
+        model: &model,
+        gain: &gain,
+        alpha,
+    };
+    let report = certify_modes(lp, &modes, &opts)?;
+    print(args.format, &report, &table(&report.modes))?;
+    if args.format == Format::Table {
+        println!("{}", footer(&report.modes, &opts, alpha));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `a0 ± band` (mm), checked to stay between the rail and the skids.
+pub fn gap_box(model: &ModuleModel, band: f64) -> Result<GapBox, String> {
+    let a0 = model.nominal_gap.mm();
+    if !(band.is_finite() && band > 0.0 && band < a0) {
+        return Err(format!(
+            "--gap-band must be in (0, {a0}) mm (the nominal gap), got {band}"
+        ));
+    }
+    Ok(GapBox {
+        min: Gap::from_mm(a0 - band),
+        max: Gap::from_mm(a0 + band),
+    })
+}
+
+fn failed_set(m: &ModeCertificate) -> String {
+    let f: Vec<String> = m.eigen.failed.iter().map(|k| k.to_string()).collect();
+    format!("{{{}}}", f.join(","))
+}
+
+fn table(modes: &[ModeCertificate]) -> Table {
+    let mut t = Table::new(&[
+        "mode",
+        "failed",
+        "seed",
+        "max Re",
+        "max Re +dA",
+        "radius SI",
+        "LMI (15)",
+        "margin",
+        "decay 1/s",
+        "delta dA",
+        "verdict",
+    ]);
+    for m in modes {
+        let cert = m.polytope.certificate();
+        let opt = |v: Option<f64>, sig| v.map_or("-".to_owned(), |x| num(x, sig));
+        t.push(vec![
+            m.mode().index().to_string(),
+            failed_set(m),
+            m.eigen.seed_name.unwrap_or("").to_owned(),
+            num(m.eigen.max_re_nominal, 4),
+            num(m.eigen.max_re_perturbed, 4),
+            opt(m.seed_lmi.radius.map(|r| r.upper), 3),
+            if m.seed_lmi.feasible {
+                "feasible"
+            } else {
+                "infeasible"
+            }
+            .to_owned(),
+            opt(cert.map(|c| c.margin), 3),
+            opt(cert.map(|c| c.decay_rate), 4),
+            opt(m.structured.as_ref().and_then(|s| s.delta), 3),
+            verdict(&m.polytope),
+        ]);
+    }
+    t
+}
+
+fn verdict(p: &PolytopeOutcome) -> String {
+    match p {
+        PolytopeOutcome::Certified(_) => "certified".to_owned(),
+        PolytopeOutcome::UncontrollableEnd { end, .. } => format!("uncontrollable end {end}"),
+        PolytopeOutcome::VertexUnstable { .. } => "vertex unstable".to_owned(),
+        PolytopeOutcome::NotCertified { .. } => "not certified".to_owned(),
+    }
+}
+
+fn footer(modes: &[ModeCertificate], opts: &CertifyOptions, alpha: f64) -> String {
+    let certified: Vec<String> = modes
+        .iter()
+        .filter(|m| m.certified())
+        .map(|m| m.mode().index().to_string())
+        .collect();
+    let mut lines = vec![
+        String::new(),
+        format!(
+            "{} of {} modes certified: quadratically stable over the gap box {:.1}..{:.1} mm \
+             (4 vertex linearizations at force balance, one P per mode, re-checked in f64): {}.",
+            certified.len(),
+            modes.len(),
+            opts.gaps.min.mm(),
+            opts.gaps.max.mm(),
+            if certified.is_empty() { "none".to_owned() } else { certified.join(",") }
+        ),
+        format!(
+            "alpha = {alpha}. max Re: spectral abscissa of A - aBLK (and + seed 001's dA), 1/s. \
+             margin: min_v lambda_min(-(A_v'P + P A_v)) with lambda_min(P) = 1, states in mm, mm/s, A. \
+             decay: the rate the common P proves, |x(t)| <= sqrt(cond P) e^(-decay t) |x(0)|."
+        ),
+        "radius SI: complex stability radius of A - aBLK for A + E, i.e. 1/sup_w |(jwI - A_cl)^-1| \
+         (upper bound, Hamiltonian-checked). delta dA: largest delta with A_cl + delta D E F \
+         quadratically stable for all |E| <= 1, D F = seed 001's dA (mm, A); >= 1 covers it."
+            .to_owned(),
+    ];
+    let radii: Vec<f64> = modes
+        .iter()
+        .filter_map(|m| m.seed_lmi.radius.map(|r| r.upper))
+        .collect();
+    if let Some(worst) = radii.iter().copied().reduce(f64::max) {
+        let feasible: Vec<String> = modes
+            .iter()
+            .filter(|m| m.seed_lmi.feasible)
+            .map(|m| m.mode().index().to_string())
+            .collect();
+        lines.push(format!(
+            "LMI (15) with D = F = I demands robustness to every |dA| <= 1, i.e. a complex stability \
+             radius above 1; the radii are at most {worst:.3e} (SI), so it is infeasible{} \
+             (clarabel's statuses are in the JSON output; they prove nothing).",
+            if feasible.is_empty() {
+                " in every mode".to_owned()
+            } else {
+                format!(", yet a verified solution was found for modes {}", feasible.join(","))
+            }
+        ));
+    }
+    let group = |pred: &dyn Fn(&ModeCertificate) -> Option<String>| {
+        let mut out: Vec<(String, Vec<String>)> = Vec::new();
+        for m in modes {
+            if let Some(reason) = pred(m) {
+                let idx = m.mode().index().to_string();
+                match out.iter_mut().find(|(r, _)| *r == reason) {
+                    Some((_, list)) => list.push(idx),
+                    None => out.push((reason, vec![idx])),
+                }
+            }
+        }
+        out
+    };
+    let reasons = group(&|m| match &m.polytope {
+        PolytopeOutcome::UncontrollableEnd { .. } => Some(
+            "both magnets of one end failed: nothing can carry that end, so there is no \
+             equilibrium and no gain can hold it (structural; no SDP is solved)"
+                .to_owned(),
+        ),
+        PolytopeOutcome::VertexUnstable { corner_mm, max_re } => Some(format!(
+            "the closed loop at gaps ({:.1}, {:.1}) mm has max Re {max_re:.4} 1/s",
+            corner_mm[0], corner_mm[1]
+        )),
+        PolytopeOutcome::NotCertified {
+            reason,
+            solver_status,
+        } => Some(format!("{reason} (clarabel: {solver_status})")),
+        PolytopeOutcome::Certified(_) => None,
+    });
+    for (reason, list) in reasons {
+        lines.push(format!("modes {}: {reason}.", list.join(",")));
+    }
+    lines.join("\n")
+}

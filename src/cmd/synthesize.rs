@@ -1,0 +1,261 @@
+//! `maglev synthesize`: fault-tolerant gain synthesis by LMI over the gap
+//! polytope, seed 001's weighting, and the certificate of the result.
+
+use super::{load_or, CmdResult};
+use crate::cmd::certify::gap_box;
+use crate::output::{num, Format, Table};
+use maglev_control::file::ControllerFile;
+use maglev_control::FaultMode;
+use maglev_model::module::ModuleModel;
+use maglev_model::ModuleParams;
+use maglev_robust::certify::{CertifyOptions, PolytopeOutcome};
+use maglev_robust::synthesis::{
+    design, tolerable_modes, Candidate, Design, Method, SynthesisOptions,
+};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Synthesize a fault-tolerant module gain: one common Lyapunov matrix for
+/// every tolerated fault mode and gap vertex (Y = KP), seed 001's weighting of
+/// it, and a gain weighted by construction (P-K iteration); each certified
+/// on all 16 modes. Writes the chosen gain as a controller file.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Module parameter file [default: the shipped CMS-3 module].
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Fault modes to tolerate, as indices [default: the 9 tolerable modes
+    /// 0,1,2,4,5,6,8,9,10].
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub modes: Vec<FaultMode>,
+    /// Write the controller file here [default: print it to stdout and the
+    /// report to stderr].
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Bound on the scaled gain norm |K_s| (V/mm, V/(mm/s), V/A per unit of
+    /// alpha) [default: 3 x that of seed 001's K'].
+    #[arg(long, value_name = "KAPPA")]
+    pub max_gain: Option<f64>,
+    /// Which gain to make and write: auto makes all three and writes the
+    /// first weighted gain certified on every tolerated mode; a method makes
+    /// only that one.
+    #[arg(long, value_enum, default_value_t = Pick::Auto)]
+    pub method: Pick,
+    /// Half-width of the gap box around the nominal gap (mm).
+    #[arg(long, default_value_t = 1.0, value_name = "MM")]
+    pub gap_band: f64,
+    /// Format of the report.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// The gain `--method` selects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Pick {
+    Auto,
+    /// The free LMI gain (not implementable by two end controllers).
+    Free,
+    /// The free gain after seed 001's weighting.
+    FreeWeighted,
+    /// The gain weighted by construction.
+    Weighted,
+}
+
+pub fn run(args: Args) -> CmdResult {
+    let params = load_or(
+        args.params.as_deref(),
+        ModuleParams::cms3,
+        ModuleParams::from_toml,
+    )?;
+    let model = ModuleModel::new(&params);
+    let mut opts = SynthesisOptions::seed(&model);
+    opts.gaps = gap_box(&model, args.gap_band)?;
+    if !args.modes.is_empty() {
+        if let Some(m) = args.modes.iter().find(|m| m.loses_an_end()) {
+            return Err(format!(
+                "--modes: {m} loses both magnets of one end; no gain can tolerate it (tolerable: {})",
+                list(&tolerable_modes())
+            )
+            .into());
+        }
+        opts.tolerated = args.modes.clone();
+    }
+    if let Some(k) = args.max_gain {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(format!("--max-gain must be positive, got {k}").into());
+        }
+        opts.max_gain = k;
+    }
+    opts.methods = match args.method {
+        Pick::Auto => opts.methods,
+        Pick::Free => vec![Method::Free],
+        Pick::FreeWeighted => vec![Method::FreeThenWeighted],
+        Pick::Weighted => vec![Method::WeightedIteration],
+    };
+    let mut certify = CertifyOptions::seed(&model);
+    certify.gaps = opts.gaps;
+    let d = design(&model, &opts, &certify)?;
+    let pick = pick(&d, args.method).ok_or_else(|| {
+        format!(
+            "no {:?} gain was synthesized for modes {}",
+            args.method,
+            list(&opts.tolerated)
+        )
+    })?;
+    let chosen = &d.candidates[pick];
+    let mut shipped = d.clone();
+    shipped.chosen = Some(pick);
+    let file = ControllerFile::weighted(
+        format!("synthesized: {}", chosen.method.describe()),
+        d.alpha,
+        &chosen.module_gain(),
+        Some(shipped.notes()),
+    );
+    let report = render(args.format, &d, pick)?;
+    match &args.out {
+        Some(path) => {
+            std::fs::write(path, file.to_toml()).map_err(|e| format!("{}: {e}", path.display()))?;
+            print!("{report}");
+            // stderr, so that a JSON or CSV report on stdout stays parseable.
+            eprintln!("wrote {}", path.display());
+        }
+        None => {
+            eprint!("{report}");
+            print!("{}", file.to_toml());
+        }
+    }
+    let _ = std::io::stdout().flush();
+    if chosen.covers(&d.tolerated) {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "warning: the written gain is not certified on every tolerated mode ({})",
+            list(&d.tolerated)
+        );
+        Ok(ExitCode::from(1))
+    }
+}
+
+fn pick(d: &Design, p: Pick) -> Option<usize> {
+    let method = match p {
+        Pick::Auto => return d.chosen,
+        Pick::Free => Method::Free,
+        Pick::FreeWeighted => Method::FreeThenWeighted,
+        Pick::Weighted => Method::WeightedIteration,
+    };
+    d.candidates.iter().position(|c| c.method == method)
+}
+
+fn list(modes: &[FaultMode]) -> String {
+    modes
+        .iter()
+        .map(|m| m.index().to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+fn short(m: Method) -> &'static str {
+    match m {
+        Method::Free => "free",
+        Method::FreeThenWeighted => "free+weighting",
+        Method::WeightedIteration => "weighted",
+    }
+}
+
+/// One row per mode, one column per candidate: the certified decay rate.
+fn mode_table(d: &Design) -> Table {
+    let mut header = vec![
+        "mode".to_owned(),
+        "failed".to_owned(),
+        "tolerated".to_owned(),
+    ];
+    header.extend(d.candidates.iter().map(|c| short(c.method).to_owned()));
+    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut t = Table::new(&refs);
+    for mode in FaultMode::all() {
+        let failed: Vec<String> = mode.failed().map(|k| k.to_string()).collect();
+        let mut row = vec![
+            mode.index().to_string(),
+            format!("{{{}}}", failed.join(",")),
+            if d.tolerated.contains(&mode) {
+                "yes"
+            } else {
+                ""
+            }
+            .to_owned(),
+        ];
+        for c in &d.candidates {
+            row.push(cell(c, mode));
+        }
+        t.push(row);
+    }
+    t
+}
+
+fn cell(c: &Candidate, mode: FaultMode) -> String {
+    let m = &c.report.modes[mode.index() as usize];
+    match &m.polytope {
+        PolytopeOutcome::Certified(cert) => num(cert.decay_rate, 4),
+        PolytopeOutcome::UncontrollableEnd { .. } => "no end".to_owned(),
+        PolytopeOutcome::VertexUnstable { .. } => "unstable".to_owned(),
+        PolytopeOutcome::NotCertified { .. } => "not cert.".to_owned(),
+    }
+}
+
+fn render(format: Format, d: &Design, pick: usize) -> Result<String, serde_json::Error> {
+    Ok(match format {
+        Format::Json => format!("{}\n", serde_json::to_string_pretty(d)?),
+        Format::Csv => mode_table(d).to_csv(),
+        Format::Table => {
+            let mut t = Table::new(&[
+                "method",
+                "weighted",
+                "|K_s|",
+                "common decay",
+                "worst decay",
+                "certified",
+                "written",
+            ]);
+            for (i, c) in d.candidates.iter().enumerate() {
+                let opt = |v: Option<f64>| v.map_or("-".to_owned(), |x| num(x, 4));
+                t.push(vec![
+                    short(c.method).to_owned(),
+                    if c.weighted { "yes" } else { "no" }.to_owned(),
+                    num(c.gain_norm, 4),
+                    opt(c.common_decay_rate),
+                    opt(c.worst_mode_decay_rate),
+                    format!("{}/{}", c.certified().len(), 16),
+                    if i == pick { "<-" } else { "" }.to_owned(),
+                ]);
+            }
+            format!(
+                "{}\nCertified decay rate (1/s) per mode, by method:\n{}\n{}\n",
+                t.to_text(),
+                mode_table(d).to_text(),
+                legend(d)
+            )
+        }
+    })
+}
+
+fn legend(d: &Design) -> String {
+    let mut lines = vec![format!(
+        "tolerated modes {}; |K_s| <= {:.3}; gaps {:.1}..{:.1} mm; alpha = {}.",
+        list(&d.tolerated),
+        d.max_gain,
+        d.gaps_mm[0],
+        d.gaps_mm[1],
+        d.alpha
+    )];
+    lines.push(
+        "common decay: one Lyapunov matrix for every tolerated mode and vertex (also covers \
+         switching between them); worst decay: the smallest per-mode certified rate over the \
+         tolerated modes (certify's criterion)."
+            .to_owned(),
+    );
+    for c in &d.candidates {
+        lines.push(format!("  {:<15} {}", short(c.method), c.method.describe()));
+    }
+    lines.join("\n")
+}

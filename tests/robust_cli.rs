@@ -1,0 +1,163 @@
+//! `maglev certify`, `maglev synthesize` and `maglev ellipsoid` run as
+//! documented, and reject malformed input with file:line: field: reason.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn maglev(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(args)
+        .output()
+        .expect("the maglev binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("maglev-robust-cli-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn certify_reports_nine_certified_modes_in_every_format() {
+    let table = maglev(&["certify"]);
+    assert!(table.status.success(), "{}", stderr(&table));
+    let text = stdout(&table);
+    assert!(text.contains("9 of 16 modes certified"), "{text}");
+    assert!(text.contains("uncontrollable end"), "{text}");
+    assert!(text.contains("LMI (15) with D = F = I"), "{text}");
+
+    let json = maglev(&["certify", "--format", "json", "--modes", "0,3,9"]);
+    assert!(json.status.success(), "{}", stderr(&json));
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 3);
+    let verdicts: Vec<&str> = modes
+        .iter()
+        .map(|m| m["polytope"]["verdict"].as_str().unwrap())
+        .collect();
+    assert_eq!(verdicts, ["certified", "uncontrollable_end", "certified"]);
+    assert!(modes[0]["polytope"]["decay_rate"].as_f64().unwrap() > 0.0);
+    assert_eq!(modes[0]["seed_lmi"]["feasible"], false);
+
+    let csv = maglev(&["certify", "--format", "csv", "--modes", "1"]);
+    let lines: Vec<String> = stdout(&csv).lines().map(str::to_owned).collect();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[0].starts_with("mode,failed,seed,"), "{}", lines[0]);
+    assert!(lines[1].starts_with("1,{1},L1,"), "{}", lines[1]);
+}
+
+#[test]
+fn malformed_controller_file_is_rejected_with_file_line_field_reason() {
+    let path = temp("bad.toml");
+    std::fs::write(
+        &path,
+        "name = \"bad\"\nlaw = \"weighted_state_feedback\"\nalpha = 320.0\n\
+         gain = [[1,2,3,4,5,6,7,8],[1,2,3,4,5,6,7],[1,2,3,4,5,6,7,8],[1,2,3,4,5,6,7,8]]\n",
+    )
+    .unwrap();
+    let out = maglev(&["certify", "--controller", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    let expect = format!(
+        "{}:4: field `gain`: row 2 must have 8 columns (c1, c2, c1', c2', i1..i4), got 7",
+        path.display()
+    );
+    assert!(err.contains(&expect), "{err}");
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn synthesize_writes_a_certified_controller_file() {
+    let path = temp("synth.toml");
+    let out = maglev(&[
+        "synthesize",
+        "--modes",
+        "0,1,8",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = stdout(&out);
+    assert!(report.contains("free+weighting"), "{report}");
+    assert!(stderr(&out).contains("wrote"), "{}", stderr(&out));
+    // The file loads as a controller file and certifies where promised.
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.contains("weighted_state_feedback") && text.contains("notes"),
+        "{text}"
+    );
+    let json = maglev(&[
+        "certify",
+        "--controller",
+        path.to_str().unwrap(),
+        "--modes",
+        "0,1,8",
+        "--format",
+        "json",
+    ]);
+    assert!(json.status.success(), "{}", stderr(&json));
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    for m in v["modes"].as_array().unwrap() {
+        assert_eq!(m["polytope"]["verdict"], "certified", "{m}");
+    }
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn synthesize_to_stdout_keeps_stdout_a_toml_file() {
+    let out = maglev(&["synthesize", "--modes", "0", "--method", "free"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let value: toml::Value = toml::from_str(&text).expect("stdout is the controller file");
+    assert_eq!(value["law"].as_str(), Some("weighted_state_feedback"));
+    assert!(stderr(&out).contains("method"), "the report goes to stderr");
+}
+
+#[test]
+fn synthesize_refuses_a_mode_that_loses_an_end() {
+    let out = maglev(&["synthesize", "--modes", "0,3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("mode 3 {1,2} loses both magnets of one end"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn ellipsoid_reports_the_grid_the_lmi_and_the_seed_differences() {
+    let out = maglev(&["ellipsoid"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    for needle in [
+        "seed 000 original",
+        "LMI design",
+        "unreachable",
+        "never passes",
+        "i = 4.0",
+    ] {
+        assert!(text.contains(needle), "missing `{needle}` in\n{text}");
+    }
+    let json = maglev(&[
+        "ellipsoid",
+        "--format",
+        "json",
+        "--n",
+        "10",
+        "--alpha",
+        "1e4",
+    ]);
+    assert!(json.status.success(), "{}", stderr(&json));
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["grid_si"]["points"], 121);
+    // With α = 1e4 and n = 10 the seed's optimum (i = 5 − 46) is still off the grid.
+    assert_eq!(v["seed_optimum_on_grid"], false);
+    let bad = maglev(&["ellipsoid", "--alpha", "-1"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
