@@ -27,6 +27,18 @@ enum Command {
     Linearize(cmd::linearize::Args),
     /// Time responses of the reduced models (seed 000 lift-off, seed 002 step).
     Step(cmd::step::Args),
+    /// Simulate a scenario file on the rigid-body model (rapier).
+    Run(cmd::run::Args),
+    /// Run a scenario under every fault mode it names; compare with the analyses.
+    Sweep(cmd::sweep::Args),
+    /// Join the shards of a sweep.
+    Merge(cmd::merge::Args),
+    /// Robust stability certificate of a module gain in each fault mode (LMI).
+    Certify(cmd::certify::Args),
+    /// Fault-tolerant gain synthesis by LMI; writes a controller file.
+    Synthesize(cmd::synthesize::Args),
+    /// Seed 000's saturation ellipsoid and its LMI counterpart.
+    Ellipsoid(cmd::ellipsoid::Args),
     // (more subcommands are registered here)
 }
 
@@ -37,6 +49,12 @@ fn main() -> ExitCode {
         Command::Place(args) => cmd::place::run(args),
         Command::Linearize(args) => cmd::linearize::run(args),
         Command::Step(args) => cmd::step::run(args),
+        Command::Run(args) => cmd::run::run(args),
+        Command::Sweep(args) => cmd::sweep::run(args),
+        Command::Merge(args) => cmd::merge::run(args),
+        Command::Certify(args) => cmd::certify::run(args),
+        Command::Synthesize(args) => cmd::synthesize::run(args),
+        Command::Ellipsoid(args) => cmd::ellipsoid::run(args),
         // (and dispatched here)
     };
     match result {

@@ -1,10 +1,16 @@
 //! One module per subcommand. Each has an `Args` (clap) and a
 //! `run(Args) -> CmdResult`; files are read and printed only here.
 
+pub mod certify;
+pub mod ellipsoid;
 pub mod linearize;
+pub mod merge;
 pub mod modes;
 pub mod place;
+pub mod run;
 pub mod step;
+pub mod sweep;
+pub mod synthesize;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -71,4 +77,17 @@ pub fn module_gain(
     file.module_gain().ok_or_else(|| {
         format!("{origin}: field `law`: a module needs law = \"weighted_state_feedback\"").into()
     })
+}
+
+/// Parses a scenario file and builds its [`maglev_sim::Setup`], reading the
+/// files it names relative to its own directory.
+pub fn load_scenario(
+    path: &Path,
+    overrides: &maglev_sim::scenario::Overrides,
+) -> Result<(maglev_sim::ScenarioFile, maglev_sim::Setup), Box<dyn std::error::Error>> {
+    let origin = path.display().to_string();
+    let file = maglev_sim::ScenarioFile::parse(&read_text(path)?, &origin)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let setup = file.resolve(base, overrides, &mut |p| std::fs::read_to_string(p))?;
+    Ok((file, setup))
 }

@@ -171,7 +171,7 @@ fn parse_complex(s: &str) -> Option<Complex<f64>> {
         .char_indices()
         .filter(|&(k, c)| k > 0 && (c == '+' || c == '-') && !body[..k].ends_with(['e', 'E']))
         .map(|(k, _)| k)
-        .last();
+        .next_back();
     match split {
         Some(k) => Some(Complex::new(
             body[..k].parse().ok()?,

@@ -1,0 +1,38 @@
+//! The 16-mode module sweep and the 20-point vehicle, 1 s of simulated time
+//! each, on all cores: the figures to set against the scipy reduced-model
+//! sweep of `bench/scipy_sweep.py` (see the README's benchmark section).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_control::chopper::FaultKind;
+use maglev_model::ModuleParams;
+use maglev_sim::recorder::Tee;
+use maglev_sim::{setup::Setup, vehicle::CarModel, RunControl, Simulation};
+use maglev_sweep::{cases, run_cases, Analyses, SweepSpec};
+use std::time::Duration;
+
+fn module_sweep(c: &mut Criterion) {
+    let base = Setup::module(&ModuleParams::cms3(), CarModel::Body);
+    let spec = SweepSpec::modes_of(0, FaultKind::ChopperOff, 0.1);
+    let all = cases(&spec, 1, 4);
+    // The certificates are computed once per sweep; time them with the runs.
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("module_16_modes_1s_with_certificates", |b| {
+        b.iter(|| {
+            let analyses = Analyses::of(&base).unwrap();
+            let results = run_cases(&base, &all, &spec, analyses.as_ref(), &|_| ()).unwrap();
+            assert_eq!(results.iter().filter(|r| r.agree).count(), 16);
+        })
+    });
+    g.bench_function("vehicle_1s", |b| {
+        let setup = Setup::train(&ModuleParams::cms3());
+        b.iter(|| {
+            let mut sim = Simulation::new(setup.clone()).unwrap();
+            sim.run(&mut Tee::new(), RunControl::default()).unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, module_sweep);
+criterion_main!(benches);

@@ -1,0 +1,822 @@
+//! maglev-sweep: fault sweeps of a base scenario.
+//!
+//! It owns which cases a sweep expands to ([`cases`]: the 16 modes of a
+//! module, every single magnet and chopper fault of a vehicle, Monte Carlo
+//! samples of the plant), how they are split into shards ([`Shard`]) and
+//! joined again ([`merge`]), how each case is run on the rapier simulation
+//! ([`run_case`], in parallel by [`run_cases`]), and how the three analyses
+//! (eigenvalues, conic certificate, simulation) are compared ([`agreement`]).
+//!
+//! Results depend only on the case, never on the thread or the shard that
+//! ran it, so a sharded sweep merged is the unsharded sweep, byte for byte.
+//!
+//! ```no_run
+//! use maglev_sweep::{cases, run_cases, Analyses, Spread, SweepSpec};
+//! use maglev_control::{chopper::FaultKind, FaultMode};
+//! use maglev_sim::{setup::Setup, vehicle::CarModel};
+//! let base = Setup::module(&maglev_model::ModuleParams::cms3(), CarModel::Body);
+//! let spec = SweepSpec::modes_of(0, FaultKind::ChopperOff, 0.1);
+//! let all = cases(&spec, 1, 4);
+//! let analyses = Analyses::of(&base).unwrap();
+//! let results = run_cases(&base, &all, &spec, analyses.as_ref(), &|_| ()).unwrap();
+//! assert_eq!(results.iter().filter(|r| r.agree).count(), 16);
+//! ```
+
+use maglev_control::chopper::FaultKind;
+use maglev_control::{linear, seed001, FaultMode, ModuleGain};
+use maglev_model::module::ModuleModel;
+use maglev_robust::certify::{certify_all, CertifyOptions, Loop, ModuleCertificate};
+use maglev_sim::control::LawSpec;
+use maglev_sim::fault::ScheduledFault;
+use maglev_sim::recorder::{Event, EventKind, Layout, Recorder, RecorderError, Sample, Tee};
+use maglev_sim::rng::SplitMix64;
+use maglev_sim::summary::Verdict;
+use maglev_sim::{RunControl, Setup, SimError, Simulation};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// One shard of a sweep: cases whose index `% count == index`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 0-based, as Slurm's `SLURM_ARRAY_TASK_ID` (with `--array=0-N`) and
+    /// Kubernetes' `JOB_COMPLETION_INDEX` give it.
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub fn owns(&self, case: usize) -> bool {
+        case % self.count == self.index
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+    /// `K/N` with `0 ≤ K < N`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let err = || format!("--shard: `{s}` is not K/N with 0 <= K < N (e.g. 0/4)");
+        let (k, n) = s.split_once('/').ok_or_else(err)?;
+        let (index, count): (usize, usize) = (
+            k.trim().parse().map_err(|_| err())?,
+            n.trim().parse().map_err(|_| err())?,
+        );
+        if count == 0 || index >= count {
+            return Err(err());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What fails in a case.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "fault", rename_all = "snake_case")]
+pub enum Fault {
+    /// An actuator-failure mode of one module (its failed actuators get
+    /// the sweep's mode fault kind).
+    Mode { module: usize, mode: FaultMode },
+    /// One fault of one magnet channel.
+    Channel {
+        module: usize,
+        /// 1-based magnet within the module.
+        magnet: usize,
+        kind: FaultKind,
+    },
+}
+
+impl Fault {
+    /// The actuator-failure mode the linear analyses see, if the fault is an
+    /// actuator loss (a chopper that applies 0 V or an open coil).
+    pub fn mode(&self, mode_kind: FaultKind) -> Option<(usize, FaultMode)> {
+        match *self {
+            Fault::Mode { module, mode } if mode_kind.disables_actuator() => Some((module, mode)),
+            Fault::Channel {
+                module,
+                magnet,
+                kind,
+            } if kind.disables_actuator() => FaultMode::from_failed(&[magnet]).map(|m| (module, m)),
+            _ => None,
+        }
+    }
+}
+
+/// Which cases a sweep runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSpec {
+    /// Module whose 16 modes are swept, when any.
+    pub modes_of: Option<usize>,
+    /// Only these modes (default all 16).
+    pub modes: Vec<FaultMode>,
+    /// Every single magnet failure (open coil) of every module.
+    pub single_magnet: bool,
+    /// Every single chopper fault kind on every channel.
+    pub single_chopper: bool,
+    /// The fault kind of a mode's failed actuators.
+    pub mode_kind: FaultKind,
+    /// When the faults strike (s).
+    pub fault_time: f64,
+    /// Monte Carlo samples per fault case beyond the nominal one.
+    pub monte_carlo: usize,
+    pub seed: u64,
+    /// Relative standard deviation of the Monte Carlo spread.
+    pub spread: Spread,
+}
+
+impl SweepSpec {
+    /// All 16 modes of module `module`, nominal plant only.
+    pub fn modes_of(module: usize, mode_kind: FaultKind, fault_time: f64) -> Self {
+        Self {
+            modes_of: Some(module),
+            modes: FaultMode::all().collect(),
+            single_magnet: false,
+            single_chopper: false,
+            mode_kind,
+            fault_time,
+            monte_carlo: 0,
+            seed: 1,
+            spread: Spread::NONE,
+        }
+    }
+}
+
+/// Relative standard deviations of the Monte Carlo parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// Magnet force constant `C` (all magnets of a sample alike).
+    pub magnet: f64,
+    /// Beam masses.
+    pub beam_mass: f64,
+    /// Car-body mass and the loads and spring preloads it puts on the beams.
+    pub car_mass: f64,
+}
+
+impl Spread {
+    pub const NONE: Spread = Spread {
+        magnet: 0.0,
+        beam_mass: 0.0,
+        car_mass: 0.0,
+    };
+}
+
+/// The chopper fault kinds a single-chopper sweep applies.
+pub const CHOPPER_KINDS: [FaultKind; 3] = [
+    FaultKind::ChopperOff,
+    FaultKind::ChopperStuckOn,
+    FaultKind::ChopperGainLoss { fraction: 0.5 },
+];
+
+/// One case of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    pub index: usize,
+    #[serde(flatten)]
+    pub fault: Fault,
+    /// Monte Carlo sample; 0 is the nominal plant.
+    pub sample: usize,
+}
+
+/// The cases of `spec` on a vehicle of `modules` modules of `magnets` each.
+pub fn cases(spec: &SweepSpec, modules: usize, magnets: usize) -> Vec<Case> {
+    let mut faults = Vec::new();
+    if let Some(module) = spec.modes_of {
+        faults.extend(spec.modes.iter().map(|&mode| Fault::Mode { module, mode }));
+    }
+    let channels =
+        || (0..modules).flat_map(|module| (1..=magnets).map(move |magnet| (module, magnet)));
+    if spec.single_magnet {
+        faults.extend(channels().map(|(module, magnet)| Fault::Channel {
+            module,
+            magnet,
+            kind: FaultKind::MagnetOpen,
+        }));
+    }
+    if spec.single_chopper {
+        for kind in CHOPPER_KINDS {
+            faults.extend(channels().map(|(module, magnet)| Fault::Channel {
+                module,
+                magnet,
+                kind,
+            }));
+        }
+    }
+    faults
+        .into_iter()
+        .flat_map(|fault| (0..=spec.monte_carlo).map(move |sample| (fault, sample)))
+        .enumerate()
+        .map(|(index, (fault, sample))| Case {
+            index,
+            fault,
+            sample,
+        })
+        .collect()
+}
+
+/// The linear and conic analyses of the base gain, once per sweep.
+#[derive(Debug, Clone)]
+pub struct Analyses {
+    pub verdicts: Vec<linear::ModeVerdict>,
+    pub certificates: ModuleCertificate,
+}
+
+impl Analyses {
+    /// Eigenvalues and certificates of all 16 modes for the weighted law of
+    /// `setup`; `None` for laws the module analyses do not cover.
+    pub fn of(setup: &Setup) -> Result<Option<Self>, Box<dyn std::error::Error + Send + Sync>> {
+        let (LawSpec::Weighted { gain, alpha }, Some(model)) = (&setup.law, &setup.module_model)
+        else {
+            return Ok(None);
+        };
+        Ok(Some(Self::for_gain(model, gain, *alpha)?))
+    }
+
+    pub fn for_gain(
+        model: &ModuleModel,
+        gain: &ModuleGain,
+        alpha: f64,
+    ) -> Result<Self, Box<dyn std::error::Error + Send + Sync>> {
+        let (a, b) = model.linearize(&model.nominal_point());
+        let verdicts = linear::mode_table(&a, &b, &seed001::delta_a(), alpha, gain);
+        let lp = Loop { model, gain, alpha };
+        let certificates = certify_all(lp, &CertifyOptions::seed(model))?;
+        Ok(Self {
+            verdicts,
+            certificates,
+        })
+    }
+}
+
+/// How the simulated case ended, over all suspension points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimOutcome {
+    Levitated,
+    LandedOnSkids,
+    RailStrike,
+    Diverged,
+}
+
+impl SimOutcome {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SimOutcome::Levitated => "levitated",
+            SimOutcome::LandedOnSkids => "landed on skids",
+            SimOutcome::RailStrike => "rail strike",
+            SimOutcome::Diverged => "diverged",
+        }
+    }
+}
+
+/// Everything a sweep reports about one case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    #[serde(flatten)]
+    pub case: Case,
+    pub label: String,
+    /// Eigenvalue verdict of the mode (`None`: not an actuator-loss fault).
+    pub linear_stable: Option<bool>,
+    /// Spectral abscissa of the nominal closed loop of the mode (1/s).
+    pub max_re: Option<f64>,
+    /// Quadratic stability over the 7..9 mm polytope, verified.
+    pub certified: Option<bool>,
+    pub certificate_margin: Option<f64>,
+    /// Decay rate the certificate proves (1/s).
+    pub decay_rate: Option<f64>,
+    pub outcome: SimOutcome,
+    /// Largest |gap − nominal| over all magnets after the fault (mm).
+    pub max_gap_deviation_mm: f64,
+    pub max_current: f64,
+    pub max_voltage: f64,
+    /// Time from the fault until every gap stays within [`SETTLE_BAND`] of
+    /// its final value (s), for a levitated case.
+    pub settle_time: Option<f64>,
+    /// Time from the fault to the first skid or rail contact (s).
+    pub contact_time: Option<f64>,
+    /// The analyses and the simulation agree (see [`agreement`]).
+    pub agree: bool,
+    /// Why they do not, when they do not.
+    pub disagreement: Option<String>,
+}
+
+/// The rules of DESIGN.md 1: a mode the certificate accepts must stay
+/// levitated, one the eigenvalues reject must come down; and a certified
+/// mode must be linearly stable.
+pub fn agreement(
+    linear_stable: Option<bool>,
+    certified: Option<bool>,
+    outcome: SimOutcome,
+) -> Option<String> {
+    let levitated = outcome == SimOutcome::Levitated;
+    if certified == Some(true) && !levitated {
+        return Some(format!(
+            "certified, but the simulation ended {}",
+            outcome.as_str()
+        ));
+    }
+    if linear_stable == Some(false) && levitated {
+        return Some("linearly unstable, but the simulation stayed levitated".into());
+    }
+    if certified == Some(true) && linear_stable == Some(false) {
+        return Some("certified, but an eigenvalue is in the right half plane".into());
+    }
+    None
+}
+
+/// The band (m) around its final value a gap must stay in to count as
+/// settled: 0.1 mm, about 1 % of the nominal gap (as `maglev run`'s summary).
+pub const SETTLE_BAND: f64 = maglev_sim::summary::SETTLE_BAND;
+
+/// Builds the setup of one case from the base setup of its sample.
+pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
+    let mut setup = base.clone();
+    let t = spec.fault_time;
+    match case.fault {
+        Fault::Mode { module, mode } => {
+            setup
+                .faults
+                .extend(ScheduledFault::mode(t, module, mode, spec.mode_kind));
+        }
+        Fault::Channel {
+            module,
+            magnet,
+            kind,
+        } => setup.faults.push(ScheduledFault {
+            time: t,
+            module,
+            magnet: magnet - 1,
+            kind,
+            seed: case.index as u64,
+        }),
+    }
+    setup.faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+    setup
+}
+
+/// Perturbs the plant (not the controller, which keeps the nominal model)
+/// for Monte Carlo sample `sample`; sample 0 is the nominal plant.
+pub fn perturb(setup: &mut Setup, spread: &Spread, seed: u64, sample: usize) {
+    if sample == 0 {
+        return;
+    }
+    let mut rng = SplitMix64::new(seed ^ (sample as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut factor = |sigma: f64| 1.0 + sigma * rng.normal();
+    let (fc, fb, fm) = (
+        factor(spread.magnet),
+        factor(spread.beam_mass),
+        factor(spread.car_mass),
+    );
+    let v = &mut setup.vehicle;
+    v.coil.magnet.force_constant *= fc;
+    for c in &mut v.carriers {
+        c.mass *= fb;
+        c.inertia = c.inertia.map(|i| i * fb);
+    }
+    if let Some(car) = &mut v.car {
+        car.mass *= fm;
+        car.inertia = car.inertia.map(|i| i * fm);
+    }
+    for s in &mut v.springs {
+        s.preload *= fm;
+    }
+    for l in &mut v.loads {
+        l.force *= fm;
+    }
+}
+
+/// A label a user reads: `mode 9 {1,4}`, `module 3 magnet 2: chopper stuck on`.
+pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
+    let what = match case.fault {
+        Fault::Mode { mode, .. } if modules == 1 => mode.to_string(),
+        Fault::Mode { module, mode } => format!("{} {mode}", names(module)),
+        Fault::Channel {
+            module,
+            magnet,
+            kind,
+        } => format!("{} magnet {magnet}: {}", names(module), kind.name()),
+    };
+    if case.sample == 0 {
+        what
+    } else {
+        format!("{what} [sample {}]", case.sample)
+    }
+}
+
+/// Runs one case and compares it with the analyses.
+pub fn run_case(
+    setup: Setup,
+    case: &Case,
+    label: String,
+    spec: &SweepSpec,
+    analyses: Option<&Analyses>,
+) -> Result<CaseResult, SimError> {
+    let nominal = setup.vehicle.nominal_gap;
+    let mut watch = CaseWatch::new(spec.fault_time, nominal);
+    let mut sim = Simulation::new(setup)?;
+    let mut tee = Tee::new();
+    tee.push(&mut watch);
+    let (outcome, summary) = match sim.run(&mut tee, RunControl::default()) {
+        Ok(s) => (
+            outcome_of(&s.points.iter().map(|p| p.verdict).collect::<Vec<_>>()),
+            s,
+        ),
+        Err(err) => match err.summary() {
+            Some(s) => (SimOutcome::Diverged, s.clone()),
+            None => return Err(err),
+        },
+    };
+    drop(tee);
+    let mode = case.fault.mode(spec.mode_kind).map(|(_, m)| m);
+    let verdict = mode.and_then(|m| analyses.map(|a| &a.verdicts[m.index() as usize]));
+    let cert = mode.and_then(|m| analyses.map(|a| &a.certificates.modes[m.index() as usize]));
+    let linear_stable = verdict.map(|v| v.stable);
+    let certified = cert.map(|c| c.certified());
+    let disagreement = agreement(linear_stable, certified, outcome);
+    Ok(CaseResult {
+        case: *case,
+        label,
+        linear_stable,
+        max_re: verdict.map(|v| v.max_re_nominal),
+        certified,
+        certificate_margin: cert
+            .and_then(|c| c.polytope.certificate())
+            .map(|c| c.margin),
+        decay_rate: cert
+            .and_then(|c| c.polytope.certificate())
+            .map(|c| c.decay_rate),
+        outcome,
+        max_gap_deviation_mm: watch.max_deviation() * 1e3,
+        max_current: summary
+            .points
+            .iter()
+            .map(|p| p.max_current)
+            .fold(0.0, f64::max),
+        max_voltage: summary
+            .points
+            .iter()
+            .map(|p| p.max_voltage)
+            .fold(0.0, f64::max),
+        settle_time: (outcome == SimOutcome::Levitated)
+            .then(|| watch.settle_time())
+            .flatten(),
+        contact_time: watch.first_contact.map(|t| t - spec.fault_time),
+        agree: disagreement.is_none(),
+        disagreement,
+    })
+}
+
+/// Runs `cases` in parallel on the current rayon pool, each on its own
+/// (perturbed) copy of `base`; `done` is called once per finished case. The
+/// results come back in the order of `cases`.
+pub fn run_cases(
+    base: &Setup,
+    cases: &[Case],
+    spec: &SweepSpec,
+    analyses: Option<&Analyses>,
+    done: &(dyn Fn(&CaseResult) + Sync),
+) -> Result<Vec<CaseResult>, CaseError> {
+    let modules = base.vehicle.carriers.len();
+    let names = |m: usize| {
+        let info = &base.vehicle.carriers[m].info;
+        format!("bogie{} {}", info.bogie, info.side)
+    };
+    cases
+        .par_iter()
+        .map(|case| {
+            let mut setup = case_setup(base, case, spec);
+            perturb(&mut setup, &spec.spread, spec.seed, case.sample);
+            let label = label(case, modules, &names);
+            let result =
+                run_case(setup, case, label.clone(), spec, analyses).map_err(|source| {
+                    CaseError {
+                        index: case.index,
+                        label,
+                        source: Box::new(source),
+                    }
+                })?;
+            done(&result);
+            Ok(result)
+        })
+        .collect()
+}
+
+/// A case whose simulation could not even start.
+#[derive(Debug, thiserror::Error)]
+#[error("case {index} ({label})")]
+pub struct CaseError {
+    pub index: usize,
+    pub label: String,
+    #[source]
+    pub source: Box<SimError>,
+}
+
+/// The worst verdict over the points decides the case.
+fn outcome_of(verdicts: &[Verdict]) -> SimOutcome {
+    let has = |v| verdicts.contains(&v);
+    if has(Verdict::Diverged) {
+        SimOutcome::Diverged
+    } else if has(Verdict::RailStrike) {
+        SimOutcome::RailStrike
+    } else if has(Verdict::LandedOnSkids) {
+        SimOutcome::LandedOnSkids
+    } else {
+        SimOutcome::Levitated
+    }
+}
+
+/// A recorder that keeps only what a sweep row needs: the gaps after the
+/// fault at 1 kHz (for the largest deviation and the settling time) and the
+/// first contact.
+#[derive(Debug, Clone)]
+pub struct CaseWatch {
+    fault_time: f64,
+    nominal: f64,
+    /// `(t, gaps)` from the fault on.
+    history: Vec<(f64, Vec<f64>)>,
+    pub first_contact: Option<f64>,
+}
+
+impl CaseWatch {
+    pub fn new(fault_time: f64, nominal: f64) -> Self {
+        Self {
+            fault_time,
+            nominal,
+            history: Vec::new(),
+            first_contact: None,
+        }
+    }
+
+    /// Largest |gap − nominal| of any magnet after the fault (m).
+    pub fn max_deviation(&self) -> f64 {
+        self.history
+            .iter()
+            .flat_map(|(_, g)| g.iter().map(|a| (a - self.nominal).abs()))
+            .fold(0.0, f64::max)
+    }
+
+    /// Time after the fault from which every gap stays within
+    /// [`SETTLE_BAND`] of its final value; `None` if that is only the last
+    /// sample (still moving at the end).
+    pub fn settle_time(&self) -> Option<f64> {
+        let (_, last) = self.history.last()?;
+        let outside = |g: &Vec<f64>| g.iter().zip(last).any(|(a, f)| (a - f).abs() > SETTLE_BAND);
+        match self.history.iter().rposition(|(_, g)| outside(g)) {
+            None => Some(0.0),
+            Some(k) if k + 2 < self.history.len() => Some(self.history[k + 1].0 - self.fault_time),
+            Some(_) => None,
+        }
+    }
+}
+
+impl Recorder for CaseWatch {
+    fn begin(&mut self, _: &Layout) -> Result<(), RecorderError> {
+        Ok(())
+    }
+
+    fn sample_interval(&self) -> Option<f64> {
+        Some(1e-3)
+    }
+
+    fn sample(&mut self, s: &Sample<'_>) -> Result<(), RecorderError> {
+        if s.time >= self.fault_time {
+            self.history
+                .push((s.time, s.magnets.iter().map(|m| m.gap).collect()));
+        }
+        Ok(())
+    }
+
+    fn event(&mut self, e: &Event) -> Result<(), RecorderError> {
+        let contact = matches!(e.kind, EventKind::SkidContact | EventKind::RailContact);
+        if contact && e.time >= self.fault_time && self.first_contact.is_none() {
+            self.first_contact = Some(e.time);
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _: &str) -> Result<(), RecorderError> {
+        Ok(())
+    }
+}
+
+/// What a sweep (or one shard of it) writes; `maglev merge` joins shards.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepReport {
+    pub scenario: String,
+    /// Hash of the scenario text and the sweep options: shards of one sweep
+    /// share it, and merge refuses to join different sweeps.
+    pub fingerprint: String,
+    /// Cases of the whole sweep (all shards).
+    pub total_cases: usize,
+    /// `None` for a whole sweep.
+    pub shard: Option<Shard>,
+    pub cases: Vec<CaseResult>,
+}
+
+impl SweepReport {
+    pub fn disagreements(&self) -> impl Iterator<Item = &CaseResult> {
+        self.cases.iter().filter(|c| !c.agree)
+    }
+}
+
+/// Why shards cannot be merged.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    #[error("no shard files given")]
+    Empty,
+    #[error("{0} is a whole sweep, not a shard")]
+    NotAShard(String),
+    #[error("{a} and {b} are shards of different sweeps (fingerprints {fa} and {fb})")]
+    Mismatch {
+        a: String,
+        b: String,
+        fa: String,
+        fb: String,
+    },
+    #[error("case {0} appears in more than one shard")]
+    Duplicate(usize),
+    #[error("cases missing (shards not given?): {0:?}")]
+    Missing(Vec<usize>),
+}
+
+/// Joins the shards of one sweep into the report the unsharded sweep gives.
+pub fn merge(shards: Vec<(String, SweepReport)>) -> Result<SweepReport, MergeError> {
+    let (first_name, first) = shards.first().ok_or(MergeError::Empty)?.clone();
+    let mut cases: Vec<Option<CaseResult>> = vec![None; first.total_cases];
+    for (name, report) in shards {
+        if report.shard.is_none() {
+            return Err(MergeError::NotAShard(name));
+        }
+        if report.fingerprint != first.fingerprint || report.total_cases != first.total_cases {
+            return Err(MergeError::Mismatch {
+                a: first_name.clone(),
+                b: name,
+                fa: first.fingerprint.clone(),
+                fb: report.fingerprint,
+            });
+        }
+        for c in report.cases {
+            let i = c.case.index;
+            if i >= cases.len() || cases[i].is_some() {
+                return Err(MergeError::Duplicate(i));
+            }
+            cases[i] = Some(c);
+        }
+    }
+    let missing: Vec<usize> = cases
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.is_none())
+        .map(|(i, _)| i)
+        .collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing(missing));
+    }
+    Ok(SweepReport {
+        scenario: first.scenario,
+        fingerprint: first.fingerprint,
+        total_cases: first.total_cases,
+        shard: None,
+        cases: cases.into_iter().flatten().collect(),
+    })
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint (std's hasher is not stable across
+/// releases, and shards may run on different machines).
+pub fn fingerprint(parts: &[&str]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for part in parts {
+        for b in part.bytes().chain([0xff]) {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> SweepSpec {
+        SweepSpec::modes_of(0, FaultKind::ChopperOff, 0.1)
+    }
+
+    #[test]
+    fn shards_partition_the_cases() {
+        let all = cases(&spec(), 1, 4);
+        assert_eq!(all.len(), 16);
+        let shards: Vec<Shard> = (0..3).map(|k| Shard { index: k, count: 3 }).collect();
+        for c in &all {
+            assert_eq!(shards.iter().filter(|s| s.owns(c.index)).count(), 1);
+        }
+        assert!("3/3".parse::<Shard>().is_err());
+        assert!("1/0".parse::<Shard>().is_err());
+        assert_eq!(
+            "2/5".parse::<Shard>().unwrap(),
+            Shard { index: 2, count: 5 }
+        );
+    }
+
+    #[test]
+    fn vehicle_cases_cover_every_channel_and_kind() {
+        let s = SweepSpec {
+            modes_of: Some(3),
+            single_magnet: true,
+            single_chopper: true,
+            monte_carlo: 2,
+            ..spec()
+        };
+        let all = cases(&s, 10, 4);
+        // (16 modes + 40 open coils + 3 × 40 chopper faults) × 3 samples.
+        assert_eq!(all.len(), (16 + 40 + 120) * 3);
+        assert!(all.iter().enumerate().all(|(i, c)| c.index == i));
+    }
+
+    #[test]
+    fn agreement_rules() {
+        use SimOutcome::*;
+        assert!(agreement(Some(true), Some(true), Levitated).is_none());
+        assert!(agreement(Some(true), Some(true), LandedOnSkids).is_some());
+        assert!(agreement(Some(false), Some(false), Levitated).is_some());
+        assert!(agreement(Some(false), Some(false), LandedOnSkids).is_none());
+        // Linearly stable but not certified: no claim either way.
+        assert!(agreement(Some(true), Some(false), RailStrike).is_none());
+        assert!(agreement(None, None, RailStrike).is_none());
+    }
+
+    #[test]
+    fn merge_rejects_gaps_and_overlaps() {
+        let report = |shard, idx: &[usize]| SweepReport {
+            scenario: "s".into(),
+            fingerprint: "f".into(),
+            total_cases: 3,
+            shard: Some(shard),
+            cases: idx
+                .iter()
+                .map(|&i| CaseResult {
+                    case: Case {
+                        index: i,
+                        fault: Fault::Mode {
+                            module: 0,
+                            mode: FaultMode::HEALTHY,
+                        },
+                        sample: 0,
+                    },
+                    label: String::new(),
+                    linear_stable: None,
+                    max_re: None,
+                    certified: None,
+                    certificate_margin: None,
+                    decay_rate: None,
+                    outcome: SimOutcome::Levitated,
+                    max_gap_deviation_mm: 0.0,
+                    max_current: 0.0,
+                    max_voltage: 0.0,
+                    settle_time: None,
+                    contact_time: None,
+                    agree: true,
+                    disagreement: None,
+                })
+                .collect(),
+        };
+        let a = Shard { index: 0, count: 2 };
+        let b = Shard { index: 1, count: 2 };
+        let merged = merge(vec![
+            ("a".into(), report(a, &[0, 2])),
+            ("b".into(), report(b, &[1])),
+        ])
+        .unwrap();
+        assert_eq!(
+            merged
+                .cases
+                .iter()
+                .map(|c| c.case.index)
+                .collect::<Vec<_>>(),
+            vec![0, 1, 2]
+        );
+        assert_eq!(merged.shard, None);
+        assert_eq!(
+            merge(vec![("a".into(), report(a, &[0, 2]))]),
+            Err(MergeError::Missing(vec![1]))
+        );
+        assert_eq!(
+            merge(vec![
+                ("a".into(), report(a, &[0, 2])),
+                ("b".into(), report(b, &[1, 2]))
+            ]),
+            Err(MergeError::Duplicate(2))
+        );
+    }
+
+    #[test]
+    fn fingerprint_is_stable() {
+        // FNV-1a of the empty input plus the separator byte.
+        assert_eq!(fingerprint(&["a"]), fingerprint(&["a"]));
+        assert_ne!(fingerprint(&["ab", "c"]), fingerprint(&["a", "bc"]));
+    }
+}

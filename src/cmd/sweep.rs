@@ -1,0 +1,283 @@
+//! `maglev sweep`: a base scenario under every fault it names, compared
+//! with the eigenvalue verdict and the conic certificate.
+
+use super::{load_scenario, CmdResult};
+use crate::output::{num, Format, Table};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use maglev_control::chopper::FaultKind;
+use maglev_control::FaultMode;
+use maglev_sim::scenario::Overrides;
+use maglev_sim::Setup;
+use maglev_sweep::{self as sweep, Analyses, CaseResult, Shard, Spread, SweepReport, SweepSpec};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Run a base scenario under every fault mode it names and compare the
+/// simulated outcome with the eigenvalue verdict and the conic certificate.
+///
+/// A module scenario sweeps its 16 actuator-failure modes by default; a
+/// vehicle scenario sweeps every single magnet failure and every single
+/// chopper fault (off, stuck on, half gain) on every channel, plus the 16
+/// modes of `--module K` when given. Exit code 0 when every case agrees, 1
+/// when any disagrees (the summary names them), 2 on bad input.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The base scenario (its own faults, if any, stay in every case).
+    pub scenario: PathBuf,
+    /// Sweep the 16 modes of this module (0-based, as in `maglev run`'s
+    /// summary) [default: module 0 of a lone module; none for a vehicle].
+    #[arg(long, value_name = "K")]
+    pub module: Option<usize>,
+    /// Only these modes, e.g. `0,1,9` or `3` [default: all 16].
+    #[arg(long, value_delimiter = ',', value_name = "M,..")]
+    pub modes: Option<Vec<FaultMode>>,
+    /// Every single open-coil magnet failure [default: on for a vehicle].
+    #[arg(long)]
+    pub single_magnet: bool,
+    /// Every single chopper fault kind on every channel [default: on for a vehicle].
+    #[arg(long)]
+    pub single_chopper: bool,
+    /// What a mode's failed actuators do: chopper-off (0 V, the seed's L)
+    /// or magnet-open (coil break).
+    #[arg(long, value_enum, default_value_t = ModeKind::ChopperOff)]
+    pub mode_kind: ModeKind,
+    /// When the faults strike (s).
+    #[arg(long, default_value_t = 0.1)]
+    pub fault_time: f64,
+    /// Simulated time of each case (s) [default: the scenario's].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Monte Carlo samples per fault case beyond the nominal plant.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub monte_carlo: usize,
+    /// Seed of the Monte Carlo samples (results depend on it and nothing else).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Relative standard deviation of the magnet force constant.
+    #[arg(long, default_value_t = 0.02)]
+    pub spread_magnet: f64,
+    /// Relative standard deviation of the beam masses.
+    #[arg(long, default_value_t = 0.05)]
+    pub spread_beam_mass: f64,
+    /// Relative standard deviation of the car-body mass.
+    #[arg(long, default_value_t = 0.10)]
+    pub spread_car_mass: f64,
+    /// Run only shard K of N (0-based K), for batch schedulers; join the
+    /// shards' `--out` files with `maglev merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Worker threads [default: one per core].
+    #[arg(long, short = 'j')]
+    pub jobs: Option<usize>,
+    /// Write the full report as JSON to this file (what `maglev merge` reads).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Format of what is printed.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// The fault a mode's failed actuators get.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModeKind {
+    ChopperOff,
+    MagnetOpen,
+}
+
+pub fn run(args: Args) -> CmdResult {
+    let overrides = Overrides {
+        duration: args.duration,
+        dt: None,
+    };
+    let (file, base) = load_scenario(&args.scenario, &overrides)?;
+    let spec = spec(&args, &base)?;
+    if spec.fault_time >= base.steps.duration {
+        return Err(format!(
+            "--fault-time {} s is not before the end of the run ({} s)",
+            spec.fault_time, base.steps.duration
+        )
+        .into());
+    }
+    let magnets = base.vehicle.carriers[0].magnet_x.len();
+    let all = sweep::cases(&spec, base.vehicle.carriers.len(), magnets);
+    if all.is_empty() {
+        return Err(
+            "the sweep has no cases: name --module, --single-magnet or --single-chopper".into(),
+        );
+    }
+    let analyses = Analyses::of(&base).map_err(|e| format!("certifying the base gain: {e}"))?;
+    let mine: Vec<_> = all
+        .iter()
+        .filter(|c| args.shard.is_none_or(|s| s.owns(c.index)))
+        .copied()
+        .collect();
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()?;
+    let bar = progress_bar(mine.len());
+    let results =
+        pool.install(|| sweep::run_cases(&base, &mine, &spec, analyses.as_ref(), &|_| bar.inc(1)));
+    bar.finish_and_clear();
+    let report = SweepReport {
+        scenario: file.origin.clone(),
+        fingerprint: sweep::fingerprint(&[
+            &file.text,
+            &format!("{spec:?}"),
+            &format!("{:?}", base.steps),
+        ]),
+        total_cases: all.len(),
+        shard: args.shard,
+        cases: results?,
+    };
+    if let Some(path) = &args.out {
+        std::fs::write(path, serde_json::to_string_pretty(&report)? + "\n")
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    print_report(args.format, &report)?;
+    Ok(exit_code(&report))
+}
+
+fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
+    let modules = base.vehicle.carriers.len();
+    let lone_module = modules == 1 && base.module_model.is_some();
+    let vehicle = modules > 1;
+    if let Some(m) = args.module {
+        if m >= modules {
+            return Err(format!(
+                "--module {m}: the scenario has {modules} module(s), 0..{}",
+                modules - 1
+            ));
+        }
+    }
+    let any_explicit = args.module.is_some() || args.single_magnet || args.single_chopper;
+    Ok(SweepSpec {
+        modes_of: args.module.or(lone_module.then_some(0)),
+        modes: args
+            .modes
+            .clone()
+            .unwrap_or_else(|| FaultMode::all().collect()),
+        single_magnet: args.single_magnet || (vehicle && !any_explicit),
+        single_chopper: args.single_chopper || (vehicle && !any_explicit),
+        mode_kind: match args.mode_kind {
+            ModeKind::ChopperOff => FaultKind::ChopperOff,
+            ModeKind::MagnetOpen => FaultKind::MagnetOpen,
+        },
+        fault_time: args.fault_time,
+        monte_carlo: args.monte_carlo,
+        seed: args.seed,
+        spread: Spread {
+            magnet: args.spread_magnet,
+            beam_mass: args.spread_beam_mass,
+            car_mass: args.spread_car_mass,
+        },
+    })
+}
+
+fn progress_bar(len: usize) -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(len as u64), target);
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} cases, {elapsed} (eta {eta})")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// 0 when every case agrees, 1 otherwise.
+pub fn exit_code(report: &SweepReport) -> ExitCode {
+    if report.disagreements().next().is_none() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+/// Prints the report as a table (with a summary), JSON or CSV.
+pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_json::Error> {
+    if format == Format::Json {
+        println!("{}", serde_json::to_string_pretty(report)?);
+        return Ok(());
+    }
+    let mut table = Table::new(&[
+        "case",
+        "fault",
+        "linear",
+        "max Re",
+        "certified",
+        "margin",
+        "decay",
+        "simulated",
+        "max dev mm",
+        "max A",
+        "max V",
+        "settle s",
+        "contact s",
+        "agree",
+    ]);
+    let opt = |x: Option<f64>, sig| x.map_or("-".to_owned(), |v| num(v, sig));
+    let flag = |b: Option<bool>, yes: &str, no: &str| {
+        b.map_or("-".to_owned(), |b| if b { yes } else { no }.to_owned())
+    };
+    for c in &report.cases {
+        table.push(vec![
+            c.case.index.to_string(),
+            c.label.clone(),
+            flag(c.linear_stable, "stable", "unstable"),
+            opt(c.max_re, 3),
+            flag(c.certified, "yes", "no"),
+            opt(c.certificate_margin, 3),
+            opt(c.decay_rate, 3),
+            c.outcome.as_str().to_owned(),
+            num(c.max_gap_deviation_mm, 3),
+            num(c.max_current, 3),
+            num(c.max_voltage, 3),
+            opt(c.settle_time, 3),
+            opt(c.contact_time, 3),
+            if c.agree { "yes" } else { "NO" }.to_owned(),
+        ]);
+    }
+    if format == Format::Csv {
+        print!("{}", table.to_csv());
+        return Ok(());
+    }
+    print!("{}", table.to_text());
+    println!("\n{}", summary(report));
+    Ok(())
+}
+
+fn summary(report: &SweepReport) -> String {
+    let count = |f: &dyn Fn(&CaseResult) -> bool| report.cases.iter().filter(|c| f(c)).count();
+    let levitated = count(&|c| c.outcome == sweep::SimOutcome::Levitated);
+    let certified = count(&|c| c.certified == Some(true));
+    let mut text = format!(
+        "{} cases{}: {levitated} levitated, {} came down; {certified} certified.",
+        report.cases.len(),
+        report.shard.map_or(String::new(), |s| format!(
+            " (shard {s} of {} in all)",
+            report.total_cases
+        )),
+        report.cases.len() - levitated,
+    );
+    let bad: Vec<&CaseResult> = report.disagreements().collect();
+    if bad.is_empty() {
+        text.push_str(" The eigenvalues, the certificates and the simulation agree on every case.");
+    } else {
+        text.push_str(&format!("\nDISAGREEMENT in {} case(s):", bad.len()));
+        for c in bad {
+            text.push_str(&format!(
+                "\n  case {} ({}): {}",
+                c.case.index,
+                c.label,
+                c.disagreement.as_deref().unwrap_or("")
+            ));
+        }
+    }
+    text
+}

@@ -1,0 +1,167 @@
+//! `maglev sweep` and `maglev merge` as a batch scheduler would use them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn maglev(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("maglev runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("maglev-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Three shards merged give the unsharded report exactly (the same cases in
+/// the same order with the same figures), whatever the thread count.
+#[test]
+fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
+    let dir = temp_dir("shards");
+    let base = [
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--duration",
+        "0.4",
+        "--format",
+        "csv",
+    ];
+    let whole = dir.join("whole.json");
+    let out = maglev(&[&base[..], &["--out", s(&whole), "-j", "2"]].concat());
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut shards = Vec::new();
+    for k in 0..3 {
+        let path = dir.join(format!("shard{k}.json"));
+        let shard = format!("{k}/3");
+        let out = maglev(
+            &[
+                &base[..],
+                &["--shard", &shard, "--out", s(&path), "-j", "1"],
+            ]
+            .concat(),
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        shards.push(path);
+    }
+    let merged = dir.join("merged.json");
+    // Shards in a scrambled order: merge sorts by case.
+    let out = maglev(&[
+        "merge",
+        s(&shards[2]),
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&merged),
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&whole).unwrap(),
+        std::fs::read_to_string(&merged).unwrap()
+    );
+
+    // A missing shard is refused, by name of the missing cases.
+    let out = maglev(&["merge", s(&shards[0]), s(&shards[1])]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cases missing"));
+    // A whole sweep is not a shard.
+    let out = maglev(&["merge", s(&whole)]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a shard"));
+}
+
+#[test]
+fn bad_sweep_arguments_are_one_line_errors() {
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--shard",
+        "3/3",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not K/N"));
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--module",
+        "4",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "error: --module 4: the scenario has 1 module(s), 0..0"
+    );
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--fault-time",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--fault-time 5 s"));
+}
+
+/// A Monte Carlo sweep is reproducible from its seed and differs with it.
+#[test]
+fn monte_carlo_depends_on_the_seed_only() {
+    let run = |seed: &str, jobs: &str| {
+        let out = maglev(&[
+            "sweep",
+            "scenarios/module-fault-sweep.toml",
+            "--modes",
+            "1",
+            "--duration",
+            "0.3",
+            "--monte-carlo",
+            "2",
+            "--seed",
+            seed,
+            "-j",
+            jobs,
+            "--format",
+            "json",
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["max_gap_deviation_mm"].as_f64().unwrap())
+            .collect::<Vec<_>>()
+    };
+    let a = run("7", "1");
+    assert_eq!(a.len(), 3, "nominal + 2 samples");
+    assert_eq!(a, run("7", "2"));
+    let b = run("8", "1");
+    assert_eq!(a[0], b[0], "sample 0 is the nominal plant");
+    assert_ne!(a[1], b[1]);
+}
