@@ -64,31 +64,6 @@ fn quarter_step_deviation(setup: &Setup) -> f64 {
     dev / exc
 }
 
-/// CPU time this thread has run (ns), from the scheduler: unlike the wall
-/// clock, it does not count the time other processes take on a shared
-/// machine.
-fn cpu_ns() -> Option<u64> {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()
-}
-
-/// Median CPU seconds per simulated second over `n` runs.
-fn cpu_per_simulated_second(setup: &Setup, n: usize) -> Option<f64> {
-    let mut t: Vec<f64> = (0..n)
-        .map(|_| {
-            let start = cpu_ns()?;
-            run(setup, None);
-            Some((cpu_ns()? - start) as f64 * 1e-9 / setup.steps.duration)
-        })
-        .collect::<Option<_>>()?;
-    t.sort_by(f64::total_cmp);
-    Some(t[n / 2])
-}
-
 fn realtime(c: &mut Criterion) {
     let cases = [
         ("module", scenario("default.toml", 1.0)),
@@ -99,12 +74,6 @@ fn realtime(c: &mut Criterion) {
             "{name}: max gap deviation from a quarter step = {:.2e} of the gap excursion",
             quarter_step_deviation(setup)
         );
-        if let Some(cpu) = cpu_per_simulated_second(setup, 9) {
-            eprintln!(
-                "{name}: {:.1} simulated s per CPU s (median of 9)",
-                1.0 / cpu
-            );
-        }
     }
     let mut group = c.benchmark_group("realtime");
     group.sample_size(10);

@@ -63,16 +63,20 @@ impl Coil {
         let (g0, g1) = (self.gap(a0).m(), self.gap(a1).m());
         let gm = self.gap(0.5 * (a0 + a1)).m();
         let two_c = 2.0 * self.magnet.force_constant;
+        let inv_two_c = 1.0 / two_c;
         // R/L at the midpoint gap; L(a) = 2C/a.
-        let lambda = self.magnet.resistance * gm / two_c;
+        let lambda = self.magnet.resistance * gm * inv_two_c;
         let psi0 = two_c * i0.max(0.0) / g0;
-        // Flux the coil would settle to at this voltage.
-        let psi_inf = v / lambda;
-        let decay = exp_neg(lambda * dt);
-        let mut psi1 = psi_inf + (psi0 - psi_inf) * decay;
+        // ψ(dt) = ψ0 e^{−λdt} + v (1 − e^{−λdt})/λ, the second term as
+        // v dt φ(λdt): no division by λ, exact as λ → 0.
+        let x = lambda * dt;
+        let phi = relax(x);
+        let mut psi1 = psi0 * (1.0 - x * phi) + v * dt * phi;
         let mut conducting = dt;
         if psi1 < 0.0 {
-            // The current reaches zero at t* and the diodes block after it.
+            // The current reaches zero at t* and the diodes block after it;
+            // ψ relaxes towards v/λ < 0.
+            let psi_inf = v / lambda;
             conducting = if psi0 > 0.0 {
                 ((psi0 - psi_inf) / -psi_inf).ln() / lambda
             } else {
@@ -80,7 +84,6 @@ impl Coil {
             };
             psi1 = 0.0;
         }
-        let inv_two_c = 1.0 / two_c;
         let current = psi1 * g1 * inv_two_c;
         let f0 = 0.5 * psi0 * psi0 * inv_two_c;
         let f1 = 0.5 * psi1 * psi1 * inv_two_c;
@@ -99,15 +102,16 @@ impl Coil {
     }
 }
 
-/// `e^{−x}` for `x ≥ 0`: the series for the small arguments of a coil
-/// step (`R dt/L` ≈ 3e-4 at 0.1 ms; five terms leave x⁶/720 < 2e-15 below
-/// 0.01), the library function above.
-fn exp_neg(x: f64) -> f64 {
-    if x < 1e-2 {
-        const THIRD: f64 = 1.0 / 3.0;
-        1.0 - x * (1.0 - x * 0.5 * (1.0 - x * THIRD * (1.0 - x * 0.25 * (1.0 - x * 0.2))))
+/// `φ(x) = (1 − e^{−x})/x` for `x ≥ 0`, so that `e^{−x} = 1 − xφ(x)`: the
+/// series for the small arguments of a coil step (`R dt/L` ≈ 3e-4 at
+/// 0.1 ms; four terms leave x⁴/120 < 1e-14 below 1e-3), the library
+/// function above.
+fn relax(x: f64) -> f64 {
+    if x < 1e-3 {
+        const SIXTH: f64 = 1.0 / 6.0;
+        1.0 - x * (0.5 - x * (SIXTH - x * (1.0 / 24.0)))
     } else {
-        (-x).exp()
+        -(-x).exp_m1() / x
     }
 }
 
@@ -184,9 +188,11 @@ mod tests {
             assert!((adv.impulse / 1e-4 / f - 1.0).abs() < 1e-12, "{a}");
             assert!((adv.current / i - 1.0).abs() < 1e-12, "{a}");
         }
-        for x in [0.0, 1e-6, 3e-4, 9.99e-3, 1e-2, 0.5] {
-            assert!((exp_neg(x) / (-x).exp() - 1.0).abs() < 1e-14, "{x}");
+        for x in [1e-9f64, 1e-6, 3e-4, 9.99e-4, 1e-3, 1e-2, 0.5] {
+            let exact = -(-x).exp_m1() / x;
+            assert!((relax(x) / exact - 1.0).abs() < 1e-14, "{x}");
         }
+        assert_eq!(relax(0.0), 1.0);
     }
 
     #[test]

@@ -66,6 +66,8 @@ use std::path::{Path, PathBuf};
 pub const MAX_STEP_POLE: f64 = 0.25;
 /// The electrical step must resolve the coil: `dt ≤ (L/R)/10`.
 pub const MIN_STEPS_PER_TIME_CONSTANT: f64 = 10.0;
+/// Rapier steps of travel the shortest track feature must span.
+pub const MIN_STEPS_PER_FEATURE: f64 = 5.0;
 /// Longest rapier step (s): the air springs and contacts are integrated at it.
 pub const MAX_MECHANICAL_DT: f64 = 5e-3;
 
@@ -726,6 +728,7 @@ impl ScenarioFile {
         setup.track = track(&s, &setup.vehicle);
         setup.faults = self.faults(&s, &setup.vehicle)?;
         check_step(&setup).map_err(|e| self.locate(e))?;
+        check_track(&s).map_err(|e| self.locate(e.within("track")))?;
         Ok(setup)
     }
 
@@ -1023,6 +1026,30 @@ fn check_step(setup: &Setup) -> Result<(), FieldError> {
                 ),
             ));
         }
+    }
+    Ok(())
+}
+
+/// Track features against the rapier step: the rail under a magnet is
+/// interpolated across each step from its ends (see `sim`), so the shortest
+/// feature must span [`MIN_STEPS_PER_FEATURE`] steps of travel.
+fn check_track(s: &Scenario) -> Result<(), FieldError> {
+    let t = &s.track;
+    let travel = t.speed * s.mechanical_dt();
+    let (field, feature) = match t.profile {
+        ProfileKind::Flat => return Ok(()),
+        ProfileKind::Step => ("length", t.length.unwrap_or(STEP_LENGTH)),
+        ProfileKind::Sine => ("wavelength", t.wavelength.unwrap_or(f64::INFINITY)),
+        ProfileKind::Random => ("wavelength_min", t.wavelength_min.unwrap_or(WAVELENGTH_MIN)),
+    };
+    if feature < MIN_STEPS_PER_FEATURE * travel {
+        return Err(FieldError::new(
+            field,
+            format!(
+                "{feature} m passes in less than {MIN_STEPS_PER_FEATURE} rapier steps at {} m/s ({travel} m a step): shorten mechanical_dt or lengthen the feature",
+                t.speed
+            ),
+        ));
     }
     Ok(())
 }

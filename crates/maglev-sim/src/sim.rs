@@ -112,11 +112,8 @@ struct Magnets {
     /// Range the predicted gap may take in a step: the rail (0) and the
     /// skids (the skid gap) stop it, the prediction knowing no contacts.
     bounds: Vec<(f64, f64)>,
-    /// Rail height and its rate under each magnet at the next electrical
-    /// step (computed for the coil step, reused by the next gaps), and the
-    /// step they belong to.
-    rail_ahead: Vec<(f64, f64)>,
-    rail_ahead_step: u64,
+    /// The rail under each magnet over the mechanical step.
+    rail: Vec<RailSpan>,
     /// Gap and gap rate at the current electrical step.
     gap: Vec<f64>,
     rate: Vec<f64>,
@@ -227,15 +224,7 @@ impl Magnets {
     /// body `b` plus last step's acceleration at the magnet (second order in
     /// `h`), bounded by the rail and the skids. Keeps the rail under it at
     /// `t + h` for the next step's gaps.
-    fn gap_ahead(
-        &mut self,
-        g: usize,
-        b: &BodyStep,
-        track: &Track,
-        t: f64,
-        tau: f64,
-        h: f64,
-    ) -> f64 {
+    fn gap_ahead(&self, g: usize, b: &BodyStep, tau: f64, h: f64) -> f64 {
         let r = self.lever[g];
         let acc = (b.accel + b.alpha.cross(r)).z;
         let z1 = self.point[g].z
@@ -243,9 +232,8 @@ impl Magnets {
             + b.motion.displacement(r).z
             + b.motion.velocity(r).z * h
             + 0.5 * acc * h * h;
-        self.rail_ahead[g] = track_under(track, self.point[g].x, t + h);
         let (lo, hi) = self.bounds[g];
-        (self.rail_ahead[g].0 - z1).clamp(lo, hi)
+        (self.rail[g].at(tau + h).0 - z1).clamp(lo, hi)
     }
 
     /// `n` magnets at rest at `gap` with currents `current`; the noise of a
@@ -282,8 +270,7 @@ impl Magnets {
             lever: vec![Vector::ZERO; n],
             velocity: vec![Vector::ZERO; n],
             bounds: vec![(0.0, v.skid_gap); n],
-            rail_ahead: vec![(0.0, 0.0); n],
-            rail_ahead_step: u64::MAX,
+            rail: vec![RailSpan::default(); n],
             gap: vec![gap; n],
             rate: vec![0.0; n],
             impulse: vec![0.0; n],
@@ -513,7 +500,7 @@ impl Simulation {
         for sub in 0..m {
             let t = self.time();
             let tau = sub as f64 * h;
-            self.update_gaps(t, tau);
+            self.update_gaps(tau);
             self.strike_faults(t, feed)?;
             if self.step.is_multiple_of(self.control_period()) {
                 self.control(t);
@@ -532,7 +519,6 @@ impl Simulation {
             }
             self.advance_motion(tau, h);
             self.step += 1;
-            self.magnets.rail_ahead_step = self.step;
         }
         self.check_finite()?;
         self.apply_forces();
@@ -557,9 +543,11 @@ impl Simulation {
             (b.accel, b.alpha) = a;
         }
         let v = &self.setup.vehicle;
+        let t0 = self.time();
         let mut near = false;
         for (c, carrier) in v.carriers.iter().enumerate() {
             let st = self.bodies[c].state;
+            let mut carrier_near = false;
             for (j, &x) in carrier.magnet_x.iter().enumerate() {
                 let g = self.offsets[c] + j;
                 let p = st.pose.transform_point(Vector::new(x, 0.0, 0.0));
@@ -568,15 +556,15 @@ impl Simulation {
                 self.magnets.lever[g] = r;
                 self.magnets.velocity[g] = st.linvel + st.angvel.cross(r);
                 self.magnets.impulse[g] = 0.0;
-                let a0 = track_under(
-                    &self.setup.track,
-                    p.x,
-                    self.step as f64 * self.setup.steps.dt,
-                )
-                .0 - p.z;
+                let rail =
+                    RailSpan::new(&self.setup.track, p.x, t0, self.setup.steps.mechanical_dt);
+                self.magnets.rail[g] = rail;
+                let a0 = rail.z0 - p.z;
                 self.magnets.bounds[g] = (a0.min(0.0), a0.max(v.skid_gap));
-                near |= a0 < NEAR_CONTACT || a0 > v.skid_gap - NEAR_CONTACT;
+                carrier_near |= a0 < NEAR_CONTACT || a0 > v.skid_gap - NEAR_CONTACT;
             }
+            self.world.watch(c, carrier_near);
+            near |= carrier_near;
         }
         self.near_contact = near || self.contacts.iter().any(|c| c.touching);
         self.hold_forces();
@@ -651,20 +639,14 @@ impl Simulation {
     }
 
     /// Gaps and rates at time `t`, `tau` into the mechanical step.
-    fn update_gaps(&mut self, t: f64, tau: f64) {
-        let track = &self.setup.track;
+    fn update_gaps(&mut self, tau: f64) {
         let mg = &mut self.magnets;
-        let cached = mg.rail_ahead_step == self.step;
         for g in 0..mg.gap.len() {
             let b = &self.bodies[mg.owner[g].0];
             let r = mg.lever[g];
             let z = mg.point[g].z + mg.velocity[g].z * tau + b.motion.displacement(r).z;
             let vz = mg.velocity[g].z + b.motion.velocity(r).z;
-            let (rail, rail_rate) = if cached {
-                mg.rail_ahead[g]
-            } else {
-                track_under(track, mg.point[g].x, t)
-            };
+            let (rail, rail_rate) = mg.rail[g].at(tau);
             let (lo, hi) = mg.bounds[g];
             let gap = rail - z;
             mg.gap[g] = gap.clamp(lo, hi);
@@ -738,7 +720,7 @@ impl Simulation {
         let averaged = AveragedChopper { dc_voltage: dc };
         let mg = &mut self.magnets;
         for g in 0..mg.gap.len() {
-            let a1 = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], &self.setup.track, t, tau, h);
+            let a1 = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
             let (a0, i0, cmd, channel) = (mg.gap[g], mg.current[g], mg.command[g], mg.channel[g]);
             let (healthy, saturated) = averaged.output(cmd);
             let v = channel.chopper_output(healthy, dc);
@@ -986,7 +968,7 @@ impl Simulation {
     fn observe_end(&mut self, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
         self.begin_step();
         let t = self.time();
-        self.update_gaps(t, 0.0);
+        self.update_gaps(0.0);
         let coil = self.setup.vehicle.coil;
         for g in 0..self.magnets.gap.len() {
             let s = &mut self.magnets.samples[g];
@@ -1061,6 +1043,57 @@ fn body_step(world: &SimWorld, h: RigidBodyHandle) -> BodyStep {
         motion: Motion::default(),
         accel: Vector::ZERO,
         alpha: Vector::ZERO,
+    }
+}
+
+/// The rail under a magnet over one mechanical step `[t0, t0 + H]`: height
+/// (m) and its rate (m/s) at both ends, interpolated by a cubic Hermite in
+/// between. The track passes by `speed · H` (2 cm at 20 m/s) in a step,
+/// less than two cells of a random profile's table: the interpolation error
+/// is below a nanometre, at one evaluation of the profile per magnet and
+/// step instead of one per electrical step.
+#[derive(Debug, Clone, Copy, Default)]
+struct RailSpan {
+    z0: f64,
+    r0: f64,
+    z1: f64,
+    r1: f64,
+    span: f64,
+    flat: bool,
+}
+
+impl RailSpan {
+    fn new(track: &Track, x: f64, t0: f64, span: f64) -> Self {
+        let (z0, r0) = track_under(track, x, t0);
+        let (z1, r1) = track_under(track, x, t0 + span);
+        let flat = (z0, r0, z1, r1) == (0.0, 0.0, 0.0, 0.0);
+        Self {
+            z0,
+            r0,
+            z1,
+            r1,
+            span,
+            flat,
+        }
+    }
+
+    /// Height and rate `tau` into the step.
+    fn at(&self, tau: f64) -> (f64, f64) {
+        if self.flat {
+            return (0.0, 0.0);
+        }
+        let u = tau / self.span;
+        let (u2, u3) = (u * u, u * u * u);
+        let (m0, m1) = (self.r0 * self.span, self.r1 * self.span);
+        let z = (2.0 * u3 - 3.0 * u2 + 1.0) * self.z0
+            + (u3 - 2.0 * u2 + u) * m0
+            + (-2.0 * u3 + 3.0 * u2) * self.z1
+            + (u3 - u2) * m1;
+        let dz = (6.0 * u2 - 6.0 * u) * self.z0
+            + (3.0 * u2 - 4.0 * u + 1.0) * m0
+            + (-6.0 * u2 + 6.0 * u) * self.z1
+            + (3.0 * u2 - 2.0 * u) * m1;
+        (z, dz / self.span)
     }
 }
 

@@ -30,6 +30,10 @@ use rapier3d::prelude::*;
 use std::collections::HashMap;
 use std::sync::Mutex;
 
+/// Longest motion in one step (m) the broad phase looks ahead for a carrier
+/// near a contact (see [`SimWorld::watch`]).
+const SOFT_CCD: f64 = 0.02;
+
 /// Contact force (N) above which a collider pair counts as touching.
 const TOUCH_FORCE: f64 = 1.0;
 
@@ -563,6 +567,20 @@ impl SimWorld {
             rb.set_position(pose, false);
         }
         touched
+    }
+
+    /// Makes the broad phase look ahead along carrier `c`'s motion, or stop
+    /// doing so. A magnet pulled at the rail can close millimetres in a
+    /// step, and the broad phase's leaves are fattened by 0.4 mm only (see
+    /// `integration_parameters`); looking ahead (rapier's soft CCD) costs a
+    /// predicted pose per collider and step, so only carriers near a contact
+    /// do it.
+    pub fn watch(&mut self, c: usize, near: bool) {
+        let rb = &mut self.physics.bodies[self.carriers[c].body];
+        let want = if near { SOFT_CCD } else { 0.0 };
+        if rb.soft_ccd_prediction() != want {
+            rb.set_soft_ccd_prediction(want);
+        }
     }
 
     /// Bodies rapier disabled because their state became non-finite.

@@ -98,6 +98,12 @@ fn malformed_scenarios_name_file_line_field_and_reason() {
         &format!("{}\n[[faults]]\ntime = 0.1\nbogie = 5\nside = \"left\"\nmagnet = 1\nkind = \"chopper_off\"\n", MODULE.replace("module", "vehicle")),
         "bad.toml:9: field `faults[0].bogie`: unknown bogie 5: the vehicle has bogies 0..=4",
     );
+    // A track feature the rapier step cannot resolve: 5 cm waves pass in
+    // 2.5 ms at 20 m/s, fewer than 5 steps of 1 ms.
+    rejects(
+        &format!("{MODULE}\n[track]\nprofile = \"sine\"\nspeed = 20.0\namplitude = 1e-4\nwavelength = 0.05\n"),
+        "bad.toml:11: field `track.wavelength`: 0.05 m passes in less than 5 rapier steps",
+    );
     // The weighted law on a single point.
     rejects(
         "name = \"p\"\nduration = 0.5\n[vehicle]\nkind = \"point\"\n[controller]\ngains = \"seed001\"\n",
