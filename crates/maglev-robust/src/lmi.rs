@@ -450,6 +450,8 @@ pub struct SolveOptions {
     /// duality gap to zero; the f64 re-check decides, and a point that fails
     /// it is solved again to full accuracy.
     pub early_stop: bool,
+    /// clarabel's iteration log on stdout.
+    pub verbose: bool,
 }
 
 impl Default for SolveOptions {
@@ -457,11 +459,9 @@ impl Default for SolveOptions {
         Self {
             max_iter: 100,
             tol: 1e-8,
-            linear_solver: match std::env::var("MAGLEV_KKT").as_deref() {
-                Ok("qdldl") => "qdldl",
-                _ => "faer",
-            },
+            linear_solver: "faer",
             early_stop: true,
+            verbose: false,
         }
     }
 }
@@ -674,14 +674,13 @@ impl Problem {
     fn solve_once(&self, early_stop: bool) -> Result<Solution, LmiError> {
         let (a, data) = self.standard_form()?;
         let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
             .max_iter(self.options.max_iter)
             .tol_gap_abs(self.options.tol)
             .tol_gap_rel(self.options.tol)
             .tol_feas(self.options.tol)
             .direct_solve_method(self.options.linear_solver.to_owned())
             .max_threads(1)
-            .verbose(std::env::var("MAGLEV_SDP_VERBOSE").is_ok())
+            .verbose(self.options.verbose)
             .build()
             .expect("the layer's settings are valid");
         let p = CscMatrix::zeros((self.n_vars, self.n_vars));

@@ -193,14 +193,17 @@ fn mirror_orbits(
             return None;
         }
     }
-    let mut reps = Vec::new();
-    for v in 0..systems.len() {
-        for l in 0..modes.len() {
-            if (v, l) <= (vertex_image[v], mode_image[l]) {
-                reps.push((v, l));
-            }
-        }
-    }
+    let reps = vertex_image
+        .iter()
+        .enumerate()
+        .flat_map(|(v, &v2)| {
+            mode_image
+                .iter()
+                .enumerate()
+                .filter(move |&(l, &l2)| (v, l) <= (v2, l2))
+                .map(move |(l, _)| (v, l))
+        })
+        .collect();
     Some(reps)
 }
 
