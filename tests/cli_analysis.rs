@@ -1,14 +1,9 @@
 //! End-to-end tests of the analysis commands as a user runs them.
 
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the maglev binary runs")
-}
+use common::{maglev, Scratch};
+use std::process::Output;
 
 fn stdout(out: &Output) -> String {
     assert!(
@@ -126,14 +121,12 @@ fn linearize_prints_the_module_matrices() {
 
 #[test]
 fn bad_parameter_file_gives_one_line_with_file_line_and_field() {
-    let dir = std::env::temp_dir().join(format!("maglev-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("bad.toml");
+    let dir = Scratch::new("bad-params");
     let text = std::fs::read_to_string("assets/params/cms3-module.toml")
         .unwrap()
         .replace("turns = 324.0", "turns = -324.0");
-    std::fs::write(&path, &text).unwrap();
-    let out = maglev(&["modes", "--params", path.to_str().unwrap()]);
+    let path = dir.write("bad.toml", &text);
+    let out = maglev(&["modes", "--params", &path]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     let line = text.lines().position(|l| l.starts_with("turns")).unwrap() + 1;
@@ -141,7 +134,7 @@ fn bad_parameter_file_gives_one_line_with_file_line_and_field() {
         err.trim(),
         format!(
             "error: {}:{line}: field `magnet.turns`: must be a positive finite number, got -324",
-            path.display()
+            path
         )
     );
     assert_eq!(err.lines().count(), 1);
@@ -149,15 +142,12 @@ fn bad_parameter_file_gives_one_line_with_file_line_and_field() {
 
 #[test]
 fn controller_file_with_the_wrong_law_is_rejected() {
-    let dir = std::env::temp_dir().join(format!("maglev-test-law-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("c.toml");
-    std::fs::write(
-        &path,
+    let dir = Scratch::new("wrong-law");
+    let path = dir.write(
+        "c.toml",
         "name = \"x\"\nlaw = \"double_loop\"\n[gains]\nkp = 1.0\nkd = 1.0\nki = 0.0\nkc = 1.0\n",
-    )
-    .unwrap();
-    let out = maglev(&["modes", "--controller", path.to_str().unwrap()]);
+    );
+    let out = maglev(&["modes", "--controller", &path]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("field `law`"), "{err}");

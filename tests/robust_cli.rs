@@ -1,15 +1,10 @@
 //! `maglev certify`, `maglev synthesize` and `maglev ellipsoid` run as
 //! documented, and reject malformed input with file:line: field: reason.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .output()
-        .expect("the maglev binary runs")
-}
+use common::{maglev, Scratch};
+use std::process::Output;
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -17,10 +12,6 @@ fn stdout(o: &Output) -> String {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("maglev-robust-cli-{}-{name}", std::process::id()))
 }
 
 #[test]
@@ -54,7 +45,8 @@ fn certify_reports_nine_certified_modes_in_every_format() {
 
 #[test]
 fn malformed_controller_file_is_rejected_with_file_line_field_reason() {
-    let path = temp("bad.toml");
+    let dir = Scratch::new("robust-bad");
+    let path = dir.path("bad.toml");
     std::fs::write(
         &path,
         "name = \"bad\"\nlaw = \"weighted_state_feedback\"\nalpha = 320.0\n\
@@ -74,7 +66,8 @@ fn malformed_controller_file_is_rejected_with_file_line_field_reason() {
 
 #[test]
 fn synthesize_writes_a_certified_controller_file() {
-    let path = temp("synth.toml");
+    let dir = Scratch::new("robust-synth");
+    let path = dir.path("synth.toml");
     let out = maglev(&[
         "synthesize",
         "--modes",

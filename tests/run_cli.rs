@@ -1,43 +1,13 @@
 //! `maglev run`'s interface: CSV, overrides, exit codes and error messages.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the maglev binary runs")
-}
-
-/// A scratch directory of this test, removed at the end.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("maglev-run-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-
-    fn write(&self, name: &str, text: &str) -> String {
-        let path = self.0.join(name);
-        std::fs::write(&path, text).unwrap();
-        path.display().to_string()
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        std::fs::remove_dir_all(&self.0).ok();
-    }
-}
+use common::{maglev, Scratch};
 
 #[test]
 fn csv_and_overrides() {
     let dir = Scratch::new("csv");
-    let csv = dir.0.join("trace.csv").display().to_string();
+    let csv = dir.path("trace.csv").display().to_string();
     let out = maglev(&[
         "run",
         "scenarios/module-mode9.toml",

@@ -1,15 +1,9 @@
 //! `maglev run` on every shipped scenario, as a user runs them (short
 //! durations where the physics allows).
 
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the maglev binary runs")
-}
+use common::maglev;
 
 /// Runs a scenario with `--format json` and returns the report.
 fn run_json(scenario: &str, extra: &[&str]) -> serde_json::Value {

@@ -1,21 +1,9 @@
 //! `maglev sweep` and `maglev merge` as a batch scheduler would use them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("maglev runs")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("maglev-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{maglev, Scratch};
+use std::path::Path;
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -25,7 +13,7 @@ fn s(p: &Path) -> &str {
 /// the same order with the same figures), whatever the thread count.
 #[test]
 fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
-    let dir = temp_dir("shards");
+    let dir = Scratch::new("shards");
     let base = [
         "sweep",
         "scenarios/module-fault-sweep.toml",
@@ -34,7 +22,7 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
         "--format",
         "csv",
     ];
-    let whole = dir.join("whole.json");
+    let whole = dir.path("whole.json");
     let out = maglev(&[&base[..], &["--out", s(&whole), "-j", "2"]].concat());
     assert_eq!(
         out.status.code(),
@@ -44,7 +32,7 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
     );
     let mut shards = Vec::new();
     for k in 0..3 {
-        let path = dir.join(format!("shard{k}.json"));
+        let path = dir.path(&format!("shard{k}.json"));
         let shard = format!("{k}/3");
         let out = maglev(
             &[
@@ -61,7 +49,7 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
         );
         shards.push(path);
     }
-    let merged = dir.join("merged.json");
+    let merged = dir.path("merged.json");
     // Shards in a scrambled order: merge sorts by case.
     let out = maglev(&[
         "merge",
