@@ -1,10 +1,13 @@
 //! The regression suite over every fault mode: the CMS-3 module under seed
-//! 001's K' must give, in all three analyses, the verdicts reviewed in
-//! `assets/regression/module-modes.toml`. A failing mode prints the mode,
-//! what was expected and what was measured.
+//! 001's K' and under the synthesized fault-tolerant gain must give, in all
+//! three analyses, the verdicts reviewed in `assets/regression/*.toml`; every
+//! single magnet failure of the vehicle must be tolerated. A failing case
+//! prints the mode, what was expected and what was measured.
 
+mod common;
+
+use common::maglev;
 use serde::Deserialize;
-use std::process::Command;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -25,13 +28,7 @@ struct ExpectedMode {
 }
 
 fn sweep(args: &[&str]) -> serde_json::Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .arg("sweep")
-        .args(args)
-        .args(["--format", "json"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("maglev runs");
+    let out = maglev(&[&["sweep"], args, &["--format", "json"]].concat());
     assert!(
         out.status.code() == Some(0) || out.status.code() == Some(1),
         "sweep failed: {}",
@@ -40,10 +37,21 @@ fn sweep(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("sweep prints JSON")
 }
 
-fn expectations(path: &str) -> Expectations {
-    let text = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path))
-        .unwrap();
-    toml::from_str(&text).unwrap()
+/// A reviewed expectations file under `assets/regression/`.
+fn expectations<T: serde::de::DeserializeOwned>(name: &str) -> T {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/regression")
+        .join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Sweeps the 16 modes of the file's scenario and checks them all.
+fn check_sweep(name: &str) {
+    let exp: Expectations = expectations(name);
+    let report = sweep(&[&exp.scenario]);
+    let failures = check_modes(&report, &exp);
+    assert!(failures.is_empty(), "{name}:\n{}", failures.join("\n"));
 }
 
 /// Checks every case of a 16-mode report against the reviewed file and
@@ -105,10 +113,15 @@ fn check_modes(report: &serde_json::Value, exp: &Expectations) -> Vec<String> {
 
 #[test]
 fn every_fault_mode_of_the_module_with_the_seed_gain() {
-    let exp = expectations("assets/regression/module-modes.toml");
-    let report = sweep(&[&exp.scenario]);
-    let failures = check_modes(&report, &exp);
-    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+    check_sweep("module-modes.toml");
+}
+
+/// The gain `maglev synthesize` ships must do what it was made for: hold the
+/// 9 tolerable modes (certified and levitated), and it cannot save the 7
+/// that lose an end.
+#[test]
+fn every_fault_mode_of_the_module_with_the_synthesized_gain() {
+    check_sweep("module-modes-synthesized.toml");
 }
 
 #[derive(Debug, Deserialize)]
@@ -126,9 +139,7 @@ struct VehicleExpectations {
 /// levitated within the reviewed band.
 #[test]
 fn every_single_magnet_failure_of_the_vehicle_is_tolerated() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/regression/vehicle-single-magnet.toml");
-    let exp: VehicleExpectations = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let exp: VehicleExpectations = expectations("vehicle-single-magnet.toml");
     let duration = exp.duration_s.to_string();
     let report = sweep(&[&exp.scenario, "--single-magnet", "--duration", &duration]);
     let cases = report["cases"].as_array().unwrap();
