@@ -193,9 +193,12 @@ pub fn single_run(paths: &RunPaths, layout: &Layout, series: SeriesLayout) -> Bl
         .with_time_panel(time_panel())
 }
 
-/// The blueprint of several runs logged into one recording.
+/// The blueprint of several runs logged into one recording: an overview
+/// tab (every run's gaps in a grid, the events of all runs and, if given,
+/// the report document at `report`), then a tab per run.
 pub fn multi_run<'a>(
     runs: impl IntoIterator<Item = (&'a RunPaths, &'a Layout)> + Clone,
+    report: Option<&str>,
     series: SeriesLayout,
 ) -> Blueprint {
     let overview_plots: Vec<ContainerLike> = runs
@@ -211,9 +214,18 @@ pub fn multi_run<'a>(
             .map(|(p, _)| include(&p.events()))
             .collect::<Vec<_>>(),
     );
+    let side: ContainerLike = match report {
+        Some(path) => Vertical::new([
+            TextDocumentView::new("report").with_origin(path).into(),
+            events.into(),
+        ])
+        .with_row_shares([3.0f32, 2.0])
+        .into(),
+        None => events.into(),
+    };
     let overview: ContainerLike = Horizontal::new([
         Grid::new(overview_plots).with_grid_columns(columns).into(),
-        events.into(),
+        side,
     ])
     .with_name("overview")
     .with_column_shares([4.0f32, 1.0])

@@ -78,6 +78,7 @@ pub mod blueprint;
 mod error;
 pub mod paths;
 pub mod pose;
+pub mod readback;
 mod recorder;
 mod sink;
 
@@ -85,7 +86,8 @@ pub use error::RerunError;
 pub use paths::{Quantity, RunPaths, SeriesLayout, SeriesSpec, Source, SIM_TIME};
 pub use pose::UpAxis;
 pub use recorder::{
-    MultiRunRecording, RerunConfig, RerunRecorder, FAILED_COLOR, HEALTHY_COLOR, SATURATED_COLOR,
+    MultiRunRecording, RerunConfig, RerunRecorder, FAILED_COLOR, HEALTHY_COLOR, REPORT,
+    SATURATED_COLOR,
 };
 pub use sink::{ConnectTimeouts, Sink, SpawnConfig, DEFAULT_VIEWER_PORT};
 

@@ -13,6 +13,10 @@
 //! | `events` | every event of the run (TextLog, levels INFO/WARN/ERROR) |
 //! | `world/track`, `world/car_body`, `world/bogie{b}/{side}` | Boxes3D: one box per body (a module's entity holds its beam and magnets as instances, labelled), posed per sample by the boxes' centers and quaternions |
 //! | `scenario`, `summary` | TextDocuments (markdown) |
+//!
+//! A [`crate::MultiRunRecording`] holds one such tree per run under the
+//! run's prefix, and at its root `report` (a markdown document about all
+//! runs, e.g. a sweep's verdict table).
 
 use maglev_sim::recorder::{BodyKind, Layout, ModuleInfo};
 use rerun::EntityPath;

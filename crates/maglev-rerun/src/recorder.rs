@@ -180,6 +180,43 @@ fn open_stream(
 #[derive(Default)]
 struct RunRegistry {
     runs: Vec<(RunPaths, Layout)>,
+    /// Whether a report document was logged (see [`MultiRunRecording::log_report`]).
+    report: bool,
+}
+
+impl RunRegistry {
+    /// Adds or replaces a run, keeping the runs in prefix order (so the
+    /// tabs do not depend on which thread began first).
+    fn register(&mut self, paths: &RunPaths, layout: &Layout) {
+        self.runs.retain(|(p, _)| p != paths);
+        self.runs.push((paths.clone(), layout.clone()));
+        self.runs.sort_by(|a, b| a.0.prefix().cmp(b.0.prefix()));
+    }
+
+    fn blueprint(&self, series: SeriesLayout) -> rerun::blueprint::Blueprint {
+        blueprint::multi_run(
+            self.runs.iter().map(|(p, l)| (p, l)),
+            self.report.then_some(REPORT),
+            series,
+        )
+    }
+}
+
+/// The entity of a multi-run recording's report document.
+pub const REPORT: &str = "report";
+
+fn send_blueprint(
+    rec: &RecordingStream,
+    bp: rerun::blueprint::Blueprint,
+) -> Result<(), RerunError> {
+    bp.send(
+        rec,
+        rerun::blueprint::BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    Ok(())
 }
 
 /// Logs several runs into one recording, each under its own entity prefix
@@ -232,6 +269,21 @@ impl MultiRunRecording {
     /// The shared stream.
     pub fn stream(&self) -> &RecordingStream {
         &self.rec
+    }
+
+    /// Logs a markdown document about all runs (e.g. the sweep's table of
+    /// verdicts) at [`REPORT`] and shows it on the overview tab.
+    pub fn log_report(&self, markdown: &str) -> Result<(), RerunError> {
+        self.rec.log_static(
+            entity(REPORT),
+            &TextDocument::new(markdown).with_media_type(MediaType::markdown()),
+        )?;
+        let mut reg = self.registry.lock().unwrap_or_else(|e| e.into_inner());
+        reg.report = true;
+        if self.cfg.blueprint {
+            send_blueprint(&self.rec, reg.blueprint(self.cfg.series_layout))?;
+        }
+        Ok(())
     }
 
     /// Wait until the sinks took everything logged so far.
@@ -332,22 +384,12 @@ impl RerunRecorder {
             let bp = match &self.registry {
                 Some(reg) => {
                     let mut reg = reg.lock().unwrap_or_else(|e| e.into_inner());
-                    reg.runs.retain(|(p, _)| p != &self.paths);
-                    reg.runs.push((self.paths.clone(), layout.clone()));
-                    blueprint::multi_run(
-                        reg.runs.iter().map(|(p, l)| (p, l)),
-                        self.cfg.series_layout,
-                    )
+                    reg.register(&self.paths, layout);
+                    reg.blueprint(self.cfg.series_layout)
                 }
                 None => blueprint::single_run(&self.paths, layout, self.cfg.series_layout),
             };
-            bp.send(
-                &self.rec,
-                rerun::blueprint::BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            )?;
+            send_blueprint(&self.rec, bp)?;
         }
         self.run = Some(run);
         Ok(())

@@ -352,6 +352,9 @@ fn several_runs_in_one_recording() {
         drive(&mut rec, &layout, 1000, DT, &events, &fails);
         rec.finish(&format!("mode {mode}")).unwrap();
     }
+    sweep
+        .log_report("# Sweep\n\n| mode | verdict |\n|---|---|\n| 0 | yes |\n")
+        .unwrap();
     sweep.flush().unwrap();
     drop(sweep);
 
@@ -378,6 +381,7 @@ fn several_runs_in_one_recording() {
         !back.has("vehicle/bogie0/left/magnet1/gap"),
         "nothing at the root"
     );
+    assert!(back.has(maglev_rerun::REPORT), "the report document");
     let names = back.blueprint_strings(ViewBlueprint::descriptor_display_name().component);
     assert!(
         names.iter().any(|n| n == "modes/mode00 (mode) gaps [mm]"),
@@ -393,6 +397,7 @@ fn several_runs_in_one_recording() {
             .any(|n| n == "modes/mode09: bogie0 left gaps [mm]"),
         "{names:?}"
     );
+    assert!(names.iter().any(|n| n == "report"), "{names:?}");
 }
 
 #[test]

@@ -77,7 +77,7 @@ fn run_arrives_at_a_grpc_server() {
                     saw_other_store = true;
                 }
             }
-            back.push(msg);
+            back.push(msg).expect("a data chunk");
         }
     }
     assert!(!saw_other_store);

@@ -3,18 +3,24 @@
 
 #![allow(dead_code)]
 
-use std::collections::BTreeMap;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+pub use maglev_rerun::readback::{ns, Readback};
 use maglev_sim::recorder::{
     BodyInfo, BodyKind, BodyPose, Event, Layout, MagnetHealth, MagnetSample, ModuleInfo, Recorder,
     Sample, Side,
 };
-use rerun::external::re_log_encoding::DecoderApp;
-use rerun::log::{Chunk, LogMsg};
-use rerun::{ComponentIdentifier, StoreKind};
+
+/// Decodes a whole `.rrd`; a test fails with the decoder's message.
+pub fn read_rrd(path: &Path) -> Readback {
+    maglev_rerun::readback::read_rrd(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Like [`read_rrd`], tolerant of decode errors (for files being written).
+pub fn try_read_rrd(path: &Path) -> Result<Readback, String> {
+    maglev_rerun::readback::read_rrd(path)
+}
 
 /// A directory under the system temp dir, removed on drop.
 pub struct TempDir(PathBuf);
@@ -215,154 +221,4 @@ pub fn drive(
             next_event += 1;
         }
     }
-}
-
-/// Everything read back from an `.rrd`.
-#[derive(Default)]
-pub struct Readback {
-    /// Chunks of the recording store(s), by entity path.
-    pub recording: BTreeMap<String, Vec<Chunk>>,
-    /// Chunks of blueprint stores.
-    pub blueprint: Vec<Chunk>,
-    pub recording_store_ids: Vec<String>,
-}
-
-fn path_key(chunk: &Chunk) -> String {
-    chunk
-        .entity_path()
-        .to_string()
-        .trim_start_matches('/')
-        .to_owned()
-}
-
-impl Readback {
-    pub fn push(&mut self, msg: LogMsg) {
-        if let LogMsg::ArrowMsg(store_id, arrow) = msg {
-            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk from arrow msg");
-            match store_id.kind() {
-                StoreKind::Recording => {
-                    let id = format!("{store_id:?}");
-                    if !self.recording_store_ids.contains(&id) {
-                        self.recording_store_ids.push(id);
-                    }
-                    self.recording
-                        .entry(path_key(&chunk))
-                        .or_default()
-                        .push(chunk);
-                }
-                StoreKind::Blueprint => self.blueprint.push(chunk),
-            }
-        }
-    }
-
-    pub fn has(&self, path: &str) -> bool {
-        self.recording.contains_key(path)
-    }
-
-    /// (time ns on sim_time, f64 values) of every row of `component` at `path`,
-    /// sorted by time.
-    pub fn f64_rows(&self, path: &str, component: ComponentIdentifier) -> Vec<(i64, Vec<f64>)> {
-        let mut rows = Vec::new();
-        for chunk in self.recording.get(path).map(Vec::as_slice).unwrap_or(&[]) {
-            let Some(times) = chunk
-                .timelines()
-                .get(&rerun::TimelineName::from(maglev_rerun::SIM_TIME))
-            else {
-                continue;
-            };
-            let times = times.times_raw();
-            for (i, values) in chunk.iter_slices::<f64>(component).enumerate() {
-                rows.push((times[i], values.to_vec()));
-            }
-        }
-        rows.sort_by_key(|r| r.0);
-        rows
-    }
-
-    /// (time ns or None if static, strings) of every row of `component` at `path`.
-    pub fn string_rows(
-        &self,
-        path: &str,
-        component: ComponentIdentifier,
-    ) -> Vec<(Option<i64>, Vec<String>)> {
-        let mut rows = Vec::new();
-        for chunk in self.recording.get(path).map(Vec::as_slice).unwrap_or(&[]) {
-            let times = chunk
-                .timelines()
-                .get(&rerun::TimelineName::from(maglev_rerun::SIM_TIME))
-                .map(|t| t.times_raw().to_vec());
-            for (i, values) in chunk.iter_slices::<String>(component).enumerate() {
-                rows.push((
-                    times.as_ref().map(|t| t[i]),
-                    values.iter().map(|s| s.as_str().to_owned()).collect(),
-                ));
-            }
-        }
-        rows
-    }
-
-    /// Number of temporal rows (over all chunks) at `path` that carry `component`.
-    pub fn count_rows(&self, path: &str, component: ComponentIdentifier) -> usize {
-        self.count(path, component, false)
-    }
-
-    /// Number of static rows at `path` that carry `component`.
-    pub fn count_static(&self, path: &str, component: ComponentIdentifier) -> usize {
-        self.count(path, component, true)
-    }
-
-    fn count(&self, path: &str, component: ComponentIdentifier, is_static: bool) -> usize {
-        self.recording
-            .get(path)
-            .map(|chunks| {
-                chunks
-                    .iter()
-                    .filter(|c| c.is_static() == is_static)
-                    .map(|c| {
-                        c.iter_component_indices(
-                            rerun::TimelineName::from(maglev_rerun::SIM_TIME),
-                            component,
-                        )
-                        .count()
-                    })
-                    .sum()
-            })
-            .unwrap_or(0)
-    }
-
-    /// Every string of `component` anywhere in the blueprint stores.
-    pub fn blueprint_strings(&self, component: ComponentIdentifier) -> Vec<String> {
-        let mut out = Vec::new();
-        for chunk in &self.blueprint {
-            for values in chunk.iter_slices::<String>(component) {
-                out.extend(values.iter().map(|s| s.as_str().to_owned()));
-            }
-        }
-        out
-    }
-}
-
-/// Decode a whole `.rrd` (finished or not) with Rerun's own decoder.
-pub fn read_rrd(path: &Path) -> Readback {
-    let file = std::fs::File::open(path).expect("open rrd");
-    let mut out = Readback::default();
-    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
-        out.push(msg.expect("decode rrd message"));
-    }
-    out
-}
-
-/// Like [`read_rrd`] but tolerant of decode errors (for files being written).
-pub fn try_read_rrd(path: &Path) -> Result<Readback, String> {
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut out = Readback::default();
-    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
-        out.push(msg.map_err(|e| e.to_string())?);
-    }
-    Ok(out)
-}
-
-/// Nanoseconds of `t` seconds, as `TimeColumn::new_duration_secs` stores them.
-pub fn ns(t: f64) -> i64 {
-    (t * 1e9).round() as i64
 }
