@@ -76,6 +76,23 @@ impl Table {
         out
     }
 
+    /// A GitHub-flavoured markdown table (for documents in a Rerun
+    /// recording); `|` in cells is escaped.
+    pub fn to_markdown(&self) -> String {
+        let mut out = String::new();
+        let line = |out: &mut String, cells: &[String]| {
+            let cells: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();
+            let _ = writeln!(out, "| {} |", cells.join(" | "));
+        };
+        line(&mut out, &self.header);
+        let rule: Vec<String> = self.header.iter().map(|_| "---".to_owned()).collect();
+        line(&mut out, &rule);
+        for row in &self.rows {
+            line(&mut out, row);
+        }
+        out
+    }
+
     /// RFC 4180 CSV: cells with commas, quotes or newlines are quoted.
     pub fn to_csv(&self) -> String {
         let mut out = String::new();
@@ -123,6 +140,25 @@ pub fn num(x: f64, sig: usize) -> String {
     }
 }
 
+/// A progress bar of `len` units on stderr, hidden when stderr is no
+/// terminal (so pipes and CI logs stay clean). `unit` follows the count,
+/// e.g. "cases" or "ms simulated".
+pub fn progress_bar(len: u64, unit: &str) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(len), target);
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})");
+    if let Ok(style) = ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,6 +168,16 @@ mod tests {
         let mut t = Table::new(&["a", "b"]);
         t.push(vec!["1,4".into(), "x".into()]);
         assert_eq!(t.to_csv(), "a,b\n\"1,4\",x\n");
+    }
+
+    #[test]
+    fn markdown_escapes_pipes() {
+        let mut t = Table::new(&["mode", "fault"]);
+        t.push(vec!["3".into(), "{1|2}".into()]);
+        assert_eq!(
+            t.to_markdown(),
+            "| mode | fault |\n| --- | --- |\n| 3 | {1\\|2} |\n"
+        );
     }
 
     #[test]

@@ -153,3 +153,60 @@ fn monte_carlo_depends_on_the_seed_only() {
     assert_eq!(a[0], b[0], "sample 0 is the nominal plant");
     assert_ne!(a[1], b[1]);
 }
+
+/// `--rrd` puts every case in one recording, each under its own subtree,
+/// with the verdict table at `report`; it only watches, so the report is the
+/// same as without it.
+#[test]
+fn sweep_recording_has_one_subtree_per_mode() {
+    use maglev_rerun::readback::{ns, read_rrd};
+    use maglev_rerun::rerun::{Scalars, TextLog};
+
+    let dir = Scratch::new("sweep-rrd");
+    let rrd = dir.path("sweep.rrd");
+    let base = [
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--modes",
+        "0,3,9",
+        "--duration",
+        "0.3",
+        "--format",
+        "json",
+    ];
+    let plain = maglev(&base);
+    let logged = maglev(&[&base[..], &["--rrd", s(&rrd)]].concat());
+    assert_eq!(
+        logged.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&logged.stderr)
+    );
+    assert_eq!(plain.stdout, logged.stdout, "logging changes no figure");
+
+    let back = read_rrd(&rrd).unwrap();
+    assert_eq!(back.recording_store_ids.len(), 1, "one recording");
+    for mode in ["mode00", "mode03", "mode09"] {
+        // 0.3 s at the default 1 kHz trace rate: samples at 0, 1, .., 300 ms.
+        let gap = format!("{mode}/vehicle/bogie0/left/magnet1/gap");
+        let rows = back.f64_rows(&gap, Scalars::descriptor_scalars().component);
+        assert!((300..=301).contains(&rows.len()), "{gap}: {}", rows.len());
+        assert!(back.has(&format!("{mode}/summary")), "{mode}: summary");
+    }
+    assert!(
+        !back.has("vehicle/bogie0/left/magnet1/gap"),
+        "no run at the root"
+    );
+    // Mode 3 = actuators 1 and 2: their chopper faults at --fault-time 0.1 s.
+    let faults: Vec<_> = back
+        .string_rows("mode03/events", TextLog::descriptor_text().component)
+        .into_iter()
+        .filter(|(_, text)| text[0].starts_with("fault"))
+        .collect();
+    assert_eq!(faults.len(), 2, "{faults:?}");
+    assert!(
+        faults.iter().all(|(t, _)| *t == Some(ns(0.1))),
+        "{faults:?}"
+    );
+    assert!(back.has(maglev_rerun::REPORT), "the verdict table");
+}

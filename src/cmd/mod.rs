@@ -11,6 +11,7 @@ pub mod run;
 pub mod step;
 pub mod sweep;
 pub mod synthesize;
+pub mod viewer;
 
 use std::path::Path;
 use std::process::ExitCode;

@@ -1,16 +1,15 @@
 //! `maglev run`: simulate a scenario file on the rapier model.
 
+use super::viewer::ViewerArgs;
 use super::{load_scenario, CmdResult};
-use crate::output::{num, print, Format, Table};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use maglev_rerun::{RerunConfig, RerunRecorder, Sink};
+use crate::output::{num, print, progress_bar, Format, Table};
+use maglev_rerun::{RerunConfig, RerunRecorder};
 use maglev_sim::csv::CsvRecorder;
 use maglev_sim::memory::MemoryRecorder;
 use maglev_sim::recorder::{Event, EventLevel, Recorder, Tee};
 use maglev_sim::scenario::Overrides;
 use maglev_sim::summary::Outcome;
 use maglev_sim::{RunControl, ScenarioFile, SimError, Simulation, Summary};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -41,19 +40,8 @@ pub struct Args {
     /// How to print the summary.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Save the traces as a Rerun recording (.rrd), readable even if the run
-    /// is interrupted; open it with `rerun FILE`.
-    #[arg(long, value_name = "FILE")]
-    pub rrd: Option<PathBuf>,
-    /// Stream the traces to a new Rerun viewer (`rerun` on PATH, from
-    /// `pip install rerun-sdk==0.36.3`). Without --rrd a missing viewer is an
-    /// error; with it, a warning.
-    #[arg(long)]
-    pub spawn: bool,
-    /// Stream the traces over gRPC to a running viewer, e.g.
-    /// rerun+http://127.0.0.1:9876/proxy.
-    #[arg(long, value_name = "URL")]
-    pub connect: Option<String>,
+    #[command(flatten)]
+    pub viewer: ViewerArgs,
 }
 
 /// One suspension point of the summary, in display units.
@@ -104,7 +92,7 @@ pub fn run(args: Args) -> CmdResult {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
     ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
-    let bar = progress_bar(duration);
+    let bar = progress_bar((duration * 1e3).round() as u64, "ms simulated");
     let mut progress = |t: f64| bar.set_position((t * 1e3) as u64);
     let result = sim.run(
         &mut tee,
@@ -156,43 +144,22 @@ fn recorders(
         let f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
         out.push(Box::new(CsvRecorder::new(f, file.trace_interval())));
     }
-    let mut sinks: Vec<Sink> = args.rrd.iter().map(Sink::rrd).collect();
-    if args.spawn {
-        sinks.push(Sink::spawn());
-    }
-    sinks.extend(args.connect.iter().map(Sink::connect));
-    if !sinks.is_empty() {
-        let mut cfg = RerunConfig::default();
-        if let Some(dt) = file.trace_interval() {
-            cfg.trace_rate_hz = Some(1.0 / dt);
-        }
-        let (recorder, failures) = if args.rrd.is_some() {
-            RerunRecorder::open_lenient(&sinks, cfg)?
-        } else {
-            (RerunRecorder::open(&sinks, cfg)?, Vec::new())
-        };
-        for failure in failures {
-            eprintln!("warning: {failure} (the recording still goes to the .rrd file)");
-        }
-        out.push(Box::new(recorder));
-    }
+    let cfg = rerun_config(file);
+    let recorder = args.viewer.open(
+        |sinks| RerunRecorder::open(sinks, cfg.clone()),
+        |sinks| RerunRecorder::open_lenient(sinks, cfg.clone()),
+    )?;
+    out.extend(recorder.map(|r| Box::new(r) as Box<dyn Recorder>));
     Ok(out)
 }
 
-/// A bar of simulated milliseconds on stderr, hidden when that is no terminal.
-fn progress_bar(duration: f64) -> ProgressBar {
-    let target = if std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let bar = ProgressBar::with_draw_target(Some((duration * 1e3).round() as u64), target);
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} ms simulated, {elapsed} (eta {eta})")
-    {
-        bar.set_style(style);
+/// The Rerun settings of a scenario: its trace rate, if it sets one.
+pub fn rerun_config(file: &ScenarioFile) -> RerunConfig {
+    let mut cfg = RerunConfig::default();
+    if let Some(dt) = file.trace_interval() {
+        cfg.trace_rate_hz = Some(1.0 / dt);
     }
-    bar
+    cfg
 }
 
 fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), serde_json::Error> {

@@ -1,15 +1,19 @@
 //! `maglev sweep`: a base scenario under every fault it names, compared
 //! with the eigenvalue verdict and the conic certificate.
 
+use super::run::rerun_config;
+use super::viewer::ViewerArgs;
 use super::{load_scenario, CmdResult};
-use crate::output::{num, Format, Table};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use crate::output::{num, progress_bar, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
+use maglev_rerun::MultiRunRecording;
+use maglev_sim::recorder::Recorder;
 use maglev_sim::scenario::Overrides;
 use maglev_sim::Setup;
-use maglev_sweep::{self as sweep, Analyses, CaseResult, Shard, Spread, SweepReport, SweepSpec};
-use std::io::IsTerminal;
+use maglev_sweep::{
+    self as sweep, Analyses, CaseResult, Hooks, Shard, Spread, SweepReport, SweepSpec,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -76,6 +80,10 @@ pub struct Args {
     /// Format of what is printed.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Log every case's traces into one Rerun recording, each case under
+    /// its own subtree (`mode09/vehicle/...`), with the verdict table.
+    #[command(flatten)]
+    pub viewer: ViewerArgs,
 }
 
 /// The fault a mode's failed actuators get.
@@ -116,9 +124,21 @@ pub fn run(args: Args) -> CmdResult {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
         .build()?;
-    let bar = progress_bar(mine.len());
-    let results =
-        pool.install(|| sweep::run_cases(&base, &mine, &spec, analyses.as_ref(), &|_| bar.inc(1)));
+    let recording = args.viewer.open(
+        |sinks| MultiRunRecording::open(sinks, rerun_config(&file)),
+        |sinks| MultiRunRecording::open_lenient(sinks, rerun_config(&file)),
+    )?;
+    let bar = progress_bar(mine.len() as u64, "cases");
+    let recorder = |_: &sweep::Case, slug: &str| -> Box<dyn Recorder> {
+        Box::new(recording.as_ref().expect("only with a recording").run(slug))
+    };
+    let hooks = Hooks {
+        done: Some(&|_| bar.inc(1)),
+        recorder: recording
+            .is_some()
+            .then_some(&recorder as &sweep::RecorderFor),
+    };
+    let results = pool.install(|| sweep::run_cases(&base, &mine, &spec, analyses.as_ref(), &hooks));
     bar.finish_and_clear();
     let report = SweepReport {
         scenario: file.origin.clone(),
@@ -134,6 +154,15 @@ pub fn run(args: Args) -> CmdResult {
     if let Some(path) = &args.out {
         std::fs::write(path, serde_json::to_string_pretty(&report)? + "\n")
             .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    if let Some(recording) = &recording {
+        let table = report_table(&report).to_markdown();
+        recording.log_report(&format!(
+            "# {}\n\n{table}\n{}\n",
+            file.origin,
+            summary(&report)
+        ))?;
+        recording.flush()?;
     }
     print_report(args.format, &report)?;
     Ok(exit_code(&report))
@@ -175,21 +204,6 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
     })
 }
 
-fn progress_bar(len: usize) -> ProgressBar {
-    let target = if std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let bar = ProgressBar::with_draw_target(Some(len as u64), target);
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} cases, {elapsed} (eta {eta})")
-    {
-        bar.set_style(style);
-    }
-    bar
-}
-
 /// 0 when every case agrees, 1 otherwise.
 pub fn exit_code(report: &SweepReport) -> ExitCode {
     if report.disagreements().next().is_none() {
@@ -205,6 +219,18 @@ pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_js
         println!("{}", serde_json::to_string_pretty(report)?);
         return Ok(());
     }
+    let table = report_table(report);
+    if format == Format::Csv {
+        print!("{}", table.to_csv());
+        return Ok(());
+    }
+    print!("{}", table.to_text());
+    println!("\n{}", summary(report));
+    Ok(())
+}
+
+/// One row per case, as printed.
+fn report_table(report: &SweepReport) -> Table {
     let mut table = Table::new(&[
         "case",
         "fault",
@@ -243,13 +269,7 @@ pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_js
             if c.agree { "yes" } else { "NO" }.to_owned(),
         ]);
     }
-    if format == Format::Csv {
-        print!("{}", table.to_csv());
-        return Ok(());
-    }
-    print!("{}", table.to_text());
-    println!("\n{}", summary(report));
-    Ok(())
+    table
 }
 
 fn summary(report: &SweepReport) -> String {

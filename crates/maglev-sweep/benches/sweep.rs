@@ -7,7 +7,7 @@ use maglev_control::chopper::FaultKind;
 use maglev_model::ModuleParams;
 use maglev_sim::recorder::Tee;
 use maglev_sim::{setup::Setup, vehicle::CarModel, RunControl, Simulation};
-use maglev_sweep::{cases, run_cases, Analyses, SweepSpec};
+use maglev_sweep::{cases, run_cases, Analyses, Hooks, SweepSpec};
 use std::time::Duration;
 
 fn module_sweep(c: &mut Criterion) {
@@ -20,7 +20,8 @@ fn module_sweep(c: &mut Criterion) {
     g.bench_function("module_16_modes_1s_with_certificates", |b| {
         b.iter(|| {
             let analyses = Analyses::of(&base).unwrap();
-            let results = run_cases(&base, &all, &spec, analyses.as_ref(), &|_| ()).unwrap();
+            let results =
+                run_cases(&base, &all, &spec, analyses.as_ref(), &Hooks::default()).unwrap();
             assert_eq!(results.iter().filter(|r| r.agree).count(), 16);
         })
     });

@@ -4,21 +4,22 @@
 //! module, every single magnet and chopper fault of a vehicle, Monte Carlo
 //! samples of the plant), how they are split into shards ([`Shard`]) and
 //! joined again ([`merge`]), how each case is run on the rapier simulation
-//! ([`run_case`], in parallel by [`run_cases`]), and how the three analyses
+//! ([`run_case`], in parallel by [`run_cases`], with [`Hooks`] for progress
+//! and per-case trace recorders), and how the three analyses
 //! (eigenvalues, conic certificate, simulation) are compared ([`agreement`]).
 //!
 //! Results depend only on the case, never on the thread or the shard that
 //! ran it, so a sharded sweep merged is the unsharded sweep, byte for byte.
 //!
 //! ```no_run
-//! use maglev_sweep::{cases, run_cases, Analyses, Spread, SweepSpec};
+//! use maglev_sweep::{cases, run_cases, Analyses, Hooks, Spread, SweepSpec};
 //! use maglev_control::{chopper::FaultKind, FaultMode};
 //! use maglev_sim::{setup::Setup, vehicle::CarModel};
 //! let base = Setup::module(&maglev_model::ModuleParams::cms3(), CarModel::Body);
 //! let spec = SweepSpec::modes_of(0, FaultKind::ChopperOff, 0.1);
 //! let all = cases(&spec, 1, 4);
 //! let analyses = Analyses::of(&base).unwrap();
-//! let results = run_cases(&base, &all, &spec, analyses.as_ref(), &|_| ()).unwrap();
+//! let results = run_cases(&base, &all, &spec, analyses.as_ref(), &Hooks::default()).unwrap();
 //! assert_eq!(results.iter().filter(|r| r.agree).count(), 16);
 //! ```
 
@@ -407,19 +408,67 @@ pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> St
     }
 }
 
-/// Runs one case and compares it with the analyses.
+/// A name for a case that is also a valid entity-path part and file name:
+/// `mode09`, `bogie2_left_mode09`, `bogie2_left_magnet3_chopper_stuck_on`,
+/// with `_s03` for Monte Carlo sample 3. Zero-padded so that names sort in
+/// case order.
+pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
+    let mode = |m: FaultMode| format!("mode{:02}", m.index());
+    let what = match case.fault {
+        Fault::Mode { mode: m, .. } if modules == 1 => mode(m),
+        Fault::Mode { module, mode: m } => format!("{} {}", names(module), mode(m)),
+        Fault::Channel {
+            module,
+            magnet,
+            kind,
+        } => format!("{} magnet{magnet} {}", names(module), kind.name()),
+    };
+    let mut slug = String::new();
+    for c in what.chars() {
+        if c.is_ascii_alphanumeric() {
+            slug.push(c.to_ascii_lowercase());
+        } else if !slug.ends_with('_') {
+            slug.push('_');
+        }
+    }
+    if case.sample > 0 {
+        slug.push_str(&format!("_s{:02}", case.sample));
+    }
+    slug
+}
+
+/// What a caller of [`run_cases`] sees of the cases while they run.
+#[derive(Default)]
+pub struct Hooks<'a> {
+    /// Called once per finished case (e.g. to advance a progress bar).
+    pub done: Option<&'a (dyn Fn(&CaseResult) + Sync)>,
+    /// A recorder for the traces of a case, given the case and its
+    /// [`slug`] (e.g. a Rerun run logged under that prefix). It only
+    /// watches: the results are the same with or without it.
+    pub recorder: Option<&'a RecorderFor<'a>>,
+}
+
+/// Makes the trace recorder of one case, given the case and its [`slug`].
+pub type RecorderFor<'a> = dyn Fn(&Case, &str) -> Box<dyn Recorder> + Sync + 'a;
+
+/// Runs one case and compares it with the analyses; `traces`, if given,
+/// records the run as well.
 pub fn run_case(
     setup: Setup,
     case: &Case,
     label: String,
     spec: &SweepSpec,
     analyses: Option<&Analyses>,
+    traces: Option<&mut dyn Recorder>,
 ) -> Result<CaseResult, SimError> {
     let nominal = setup.vehicle.nominal_gap;
     let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
     tee.push(&mut watch);
+    if let Some(traces) = traces {
+        tee.push(traces);
+    }
     let (outcome, summary) = match sim.run(&mut tee, RunControl::default()) {
         Ok(s) => (
             outcome_of(&s.points.iter().map(|p| p.verdict).collect::<Vec<_>>()),
@@ -471,14 +520,14 @@ pub fn run_case(
 }
 
 /// Runs `cases` in parallel on the current rayon pool, each on its own
-/// (perturbed) copy of `base`; `done` is called once per finished case. The
-/// results come back in the order of `cases`.
+/// (perturbed) copy of `base`, calling the [`Hooks`]. The results come back
+/// in the order of `cases`.
 pub fn run_cases(
     base: &Setup,
     cases: &[Case],
     spec: &SweepSpec,
     analyses: Option<&Analyses>,
-    done: &(dyn Fn(&CaseResult) + Sync),
+    hooks: &Hooks,
 ) -> Result<Vec<CaseResult>, CaseError> {
     let modules = base.vehicle.carriers.len();
     let names = |m: usize| {
@@ -491,15 +540,22 @@ pub fn run_cases(
             let mut setup = case_setup(base, case, spec);
             perturb(&mut setup, &spec.spread, spec.seed, case.sample);
             let label = label(case, modules, &names);
+            let mut traces = hooks
+                .recorder
+                .map(|make| make(case, &slug(case, modules, &names)));
+            // (Shortens the boxed recorder's lifetime to this call.)
+            let traces = traces.as_mut().map(|t| &mut **t as &mut dyn Recorder);
             let result =
-                run_case(setup, case, label.clone(), spec, analyses).map_err(|source| {
+                run_case(setup, case, label.clone(), spec, analyses, traces).map_err(|source| {
                     CaseError {
                         index: case.index,
                         label,
                         source: Box::new(source),
                     }
                 })?;
-            done(&result);
+            if let Some(done) = hooks.done {
+                done(&result);
+            }
             Ok(result)
         })
         .collect()
@@ -735,6 +791,35 @@ mod tests {
         // (16 modes + 40 open coils + 3 × 40 chopper faults) × 3 samples.
         assert_eq!(all.len(), (16 + 40 + 120) * 3);
         assert!(all.iter().enumerate().all(|(i, c)| c.index == i));
+    }
+
+    /// Slugs name the recording's subtrees: unique per case, path-safe, and
+    /// sorting in case order within a kind.
+    #[test]
+    fn slugs_are_unique_and_path_safe() {
+        let s = SweepSpec {
+            modes_of: Some(3),
+            single_magnet: true,
+            single_chopper: true,
+            monte_carlo: 1,
+            ..spec()
+        };
+        let all = cases(&s, 10, 4);
+        let names = |m: usize| format!("bogie{} {}", m / 2, ["left", "right"][m % 2]);
+        let slugs: Vec<String> = all.iter().map(|c| slug(c, 10, &names)).collect();
+        let unique: std::collections::BTreeSet<_> = slugs.iter().collect();
+        assert_eq!(unique.len(), all.len());
+        assert!(slugs
+            .iter()
+            .all(|s| s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')));
+        assert!(slugs.contains(&"bogie1_right_mode09".to_owned()));
+        assert!(slugs.contains(&"bogie0_left_magnet2_chopper_stuck_on_s01".to_owned()));
+        let lone: Vec<String> = cases(&spec(), 1, 4)
+            .iter()
+            .map(|c| slug(c, 1, &names))
+            .collect();
+        assert_eq!(lone[9], "mode09");
+        assert!(lone.windows(2).all(|w| w[0] < w[1]));
     }
 
     #[test]

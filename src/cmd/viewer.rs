@@ -1,0 +1,57 @@
+//! Where a command's Rerun recording goes: the `--rrd`, `--spawn` and
+//! `--connect` options that `run`, `sweep` and `certify` share.
+
+use maglev_rerun::{RerunError, Sink};
+use std::path::PathBuf;
+
+/// The Rerun sinks of a command.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ViewerArgs {
+    /// Save the traces as a Rerun recording (.rrd), readable even if the run
+    /// is interrupted; open it with `rerun FILE`.
+    #[arg(long, value_name = "FILE")]
+    pub rrd: Option<PathBuf>,
+    /// Stream the traces to a new Rerun viewer (`rerun` on PATH, from
+    /// `pip install rerun-sdk==0.36.3`). Without --rrd a missing viewer is an
+    /// error; with it, a warning.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Stream the traces over gRPC to a running viewer, e.g.
+    /// rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL")]
+    pub connect: Option<String>,
+}
+
+impl ViewerArgs {
+    /// The sinks asked for, `.rrd` first.
+    pub fn sinks(&self) -> Vec<Sink> {
+        let mut sinks: Vec<Sink> = self.rrd.iter().map(Sink::rrd).collect();
+        if self.spawn {
+            sinks.push(Sink::spawn());
+        }
+        sinks.extend(self.connect.iter().map(Sink::connect));
+        sinks
+    }
+
+    /// Opens the sinks with `strict` (every sink must open) or, when an
+    /// `.rrd` file is among them, with `lenient` (a viewer that cannot be
+    /// reached is a warning on stderr). `None` when no sink was asked for.
+    pub fn open<T>(
+        &self,
+        strict: impl FnOnce(&[Sink]) -> Result<T, RerunError>,
+        lenient: impl FnOnce(&[Sink]) -> Result<(T, Vec<RerunError>), RerunError>,
+    ) -> Result<Option<T>, RerunError> {
+        let sinks = self.sinks();
+        if sinks.is_empty() {
+            return Ok(None);
+        }
+        if self.rrd.is_none() {
+            return strict(&sinks).map(Some);
+        }
+        let (recording, failures) = lenient(&sinks)?;
+        for failure in failures {
+            eprintln!("warning: {failure} (the recording still goes to the .rrd file)");
+        }
+        Ok(Some(recording))
+    }
+}
