@@ -154,3 +154,52 @@ fn ellipsoid_reports_the_grid_the_lmi_and_the_seed_differences() {
     let bad = maglev(&["ellipsoid", "--alpha", "-1"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// `certify --rrd`: one subtree per mode with its eigenvalues (8 states,
+/// so 8 points, with and without seed 001's ΔA) and its certificate, and
+/// the charts across the modes.
+#[test]
+fn certify_recording_has_every_mode() {
+    use maglev_rerun::readback::read_rrd;
+    use maglev_rerun::rerun::{BarChart, Points2D, TextDocument};
+
+    let dir = Scratch::new("certify-rrd");
+    let rrd = dir.path("certify.rrd");
+    let out = maglev(&["certify", "--rrd", rrd.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let back = read_rrd(&rrd).unwrap();
+    let labels = Points2D::descriptor_labels().component;
+    let text = TextDocument::descriptor_text().component;
+    for mode in 0..16 {
+        let base = format!("mode{mode:02}/analysis");
+        for points in ["eigenvalues", "eigenvalues_delta_a"] {
+            let rows = back.string_rows(&format!("{base}/{points}"), labels);
+            assert_eq!(rows.len(), 1, "{base}/{points}: one static row");
+            assert_eq!(rows[0].1.len(), 8, "{base}/{points}: {:?}", rows[0].1);
+        }
+        let doc = back.string_rows(&format!("{base}/certificate"), text);
+        let expected = if [3, 7, 11, 12, 13, 14, 15].contains(&mode) {
+            "uncontrollable end"
+        } else {
+            "certified"
+        };
+        assert!(
+            doc[0].1[0].contains(expected),
+            "mode {mode}: {}",
+            doc[0].1[0]
+        );
+    }
+    let values = BarChart::descriptor_values().component;
+    for chart in ["max_re", "max_re_delta_a", "decay_rate", "margin"] {
+        assert_eq!(
+            back.count_static(&format!("analysis/{chart}"), values),
+            1,
+            "{chart}"
+        );
+    }
+    let report = back.string_rows(maglev_rerun::REPORT, text);
+    assert!(
+        report[0].1[0].contains("9 of 16 modes certified"),
+        "{report:?}"
+    );
+}

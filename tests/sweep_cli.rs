@@ -209,4 +209,12 @@ fn sweep_recording_has_one_subtree_per_mode() {
         "{faults:?}"
     );
     assert!(back.has(maglev_rerun::REPORT), "the verdict table");
+    // The swept modes' analyses sit beside their traces, and only theirs.
+    for mode in ["mode00", "mode03", "mode09"] {
+        assert!(back.has(&format!("{mode}/analysis/certificate")), "{mode}");
+    }
+    assert!(
+        !back.has("mode01/analysis/certificate"),
+        "mode 1 was not swept"
+    );
 }

@@ -2,13 +2,16 @@
 //! eigenvalues, seed 001's LMI (15), quadratic stability over the gap
 //! polytope, and a structured norm-bounded margin.
 
+use super::viewer::ViewerArgs;
 use super::{load_or, module_gain, CmdResult};
 use crate::output::{num, print, Format, Table};
-use maglev_control::FaultMode;
-use maglev_model::module::ModuleModel;
+use maglev_control::{linear, FaultMode};
+use maglev_model::module::{ModuleA, ModuleModel};
 use maglev_model::{Gap, ModuleParams};
+use maglev_rerun::analysis::{ModeAnalysis, ModeChart};
+use maglev_rerun::{MultiRunRecording, RerunConfig};
 use maglev_robust::certify::{
-    certify_modes, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome,
+    certify_modes, Certificate, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome,
 };
 use maglev_robust::polytope::GapBox;
 use std::path::PathBuf;
@@ -37,6 +40,11 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Log the modes into a Rerun recording: each mode's eigenvalue plane
+    /// and certificate under `mode{NN}/analysis`, bar charts across the modes
+    /// and this table as the report.
+    #[command(flatten)]
+    pub viewer: ViewerArgs,
 }
 
 pub fn run(args: Args) -> CmdResult {
@@ -60,11 +68,142 @@ pub fn run(args: Args) -> CmdResult {
         alpha,
     };
     let report = certify_modes(lp, &modes, &opts)?;
-    print(args.format, &report, &table(&report.modes))?;
+    let table = table(&report.modes);
+    let footer = footer(&report.modes, &opts, alpha);
+    let recording = args.viewer.open(
+        |sinks| MultiRunRecording::open(sinks, RerunConfig::default()),
+        |sinks| MultiRunRecording::open_lenient(sinks, RerunConfig::default()),
+    )?;
+    if let Some(recording) = recording {
+        let (analyses, charts) =
+            recording_analyses(&lp, &opts.delta_a, &report.modes, &mode_prefix);
+        recording.log_analyses(&analyses, &charts)?;
+        recording.log_report(&format!(
+            "# maglev certify\n\n{}\n{}\n",
+            table.to_markdown(),
+            footer.trim().replace('\n', "\n\n")
+        ))?;
+        recording.flush()?;
+    }
+    print(args.format, &report, &table)?;
     if args.format == Format::Table {
-        println!("{}", footer(&report.modes, &opts, alpha));
+        println!("{footer}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The subtree of a lone module's mode, as the sweep names its cases.
+pub fn mode_prefix(mode: FaultMode) -> String {
+    format!("mode{:02}", mode.index())
+}
+
+/// The modes' analyses as recording data: the eigenvalues at the nominal
+/// point (with and without `delta_a`), a markdown certificate per mode, and
+/// bar charts across the modes, each mode under `prefix(mode)`.
+pub fn recording_analyses(
+    lp: &Loop,
+    delta_a: &ModuleA,
+    modes: &[ModeCertificate],
+    prefix: &dyn Fn(FaultMode) -> String,
+) -> (Vec<ModeAnalysis>, Vec<ModeChart>) {
+    let (a, b) = lp.model.linearize(&lp.model.nominal_point());
+    let eig = |a: &ModuleA, mode| -> Vec<(f64, f64)> {
+        linear::eigenvalues(&linear::closed_loop(a, &b, mode, lp.alpha, lp.gain))
+            .iter()
+            .map(|l| (l.re, l.im))
+            .collect()
+    };
+    let analyses = modes
+        .iter()
+        .map(|m| ModeAnalysis {
+            prefix: prefix(m.mode()),
+            title: format!("mode {} {}", m.mode().index(), failed_set(m)),
+            eigenvalues: eig(&a, m.mode()),
+            eigenvalues_delta_a: eig(&(a + delta_a), m.mode()),
+            document: certificate_markdown(m),
+        })
+        .collect();
+    let chart = |name: &str, title: &str, f: &dyn Fn(&ModeCertificate) -> f64| ModeChart {
+        name: name.to_owned(),
+        title: title.to_owned(),
+        modes: modes.iter().map(|m| m.mode().index() as f64).collect(),
+        values: modes.iter().map(f).collect(),
+    };
+    let cert =
+        |m: &ModeCertificate, f: fn(&Certificate) -> f64| m.polytope.certificate().map_or(0.0, f);
+    let charts = vec![
+        chart("max_re", "max Re λ, nominal [1/s]", &|m| {
+            m.eigen.max_re_nominal
+        }),
+        chart("max_re_delta_a", "max Re λ with ΔA [1/s]", &|m| {
+            m.eigen.max_re_perturbed
+        }),
+        chart("decay_rate", "proven decay rate [1/s] (0: none)", &|m| {
+            cert(m, |c| c.decay_rate)
+        }),
+        chart("margin", "certificate margin (0: none)", &|m| {
+            cert(m, |c| c.margin)
+        }),
+    ];
+    (analyses, charts)
+}
+
+/// One mode's verdicts in all analyses, for a user reading it in the viewer.
+fn certificate_markdown(m: &ModeCertificate) -> String {
+    let e = &m.eigen;
+    let mut doc = format!(
+        "# Mode {} {}{}\n\n**{}**\n\n",
+        m.mode().index(),
+        failed_set(m),
+        e.seed_name
+            .map_or(String::new(), |n| format!(" (seed 001: {n})")),
+        verdict(&m.polytope),
+    );
+    doc.push_str(&format!(
+        "- (a) eigenvalues: max Re {:.4} 1/s nominal, {:.4} 1/s with seed 001's ΔA: {}\n",
+        e.max_re_nominal,
+        e.max_re_perturbed,
+        if e.stable { "stable" } else { "unstable" }
+    ));
+    doc.push_str(&format!(
+        "- (b) seed 001's LMI (15), D = F = I: {}; {}\n",
+        if m.seed_lmi.feasible {
+            "feasible"
+        } else {
+            "infeasible"
+        },
+        m.seed_lmi.reason
+    ));
+    let polytope = match &m.polytope {
+        PolytopeOutcome::Certified(c) => format!(
+            "quadratically stable over the gap box, margin {:.4}, decay rate {:.4} 1/s \
+             (cond P = {:.3e}; interior-grid margin {:.4}), re-checked in f64",
+            c.margin, c.decay_rate, c.p_condition, c.interior_margin
+        ),
+        PolytopeOutcome::UncontrollableEnd { reason, .. } => reason.clone(),
+        PolytopeOutcome::VertexUnstable { corner_mm, max_re } => format!(
+            "the closed loop at gaps ({:.1}, {:.1}) mm has max Re {max_re:.4} 1/s",
+            corner_mm[0], corner_mm[1]
+        ),
+        PolytopeOutcome::NotCertified {
+            reason,
+            solver_status,
+        } => format!("{reason} (clarabel: {solver_status})"),
+    };
+    doc.push_str(&format!("- (c) polytope: {polytope}\n"));
+    if let Some(s) = &m.structured {
+        doc.push_str(&format!(
+            "- (d) structured ΔA: δ = {} (frequency domain {:.4}); {}\n",
+            s.delta.map_or("-".to_owned(), |d| format!("{d:.4}")),
+            s.radius.upper,
+            if s.covers_seed_delta_a {
+                "covers seed 001's ΔA"
+            } else {
+                "does not cover seed 001's ΔA"
+            }
+        ));
+    }
+    doc
 }
 
 /// `a0 ± band` (mm), checked to stay between the rail and the skids.

@@ -1,6 +1,7 @@
 //! `maglev sweep`: a base scenario under every fault it names, compared
 //! with the eigenvalue verdict and the conic certificate.
 
+use super::certify::recording_analyses;
 use super::run::rerun_config;
 use super::viewer::ViewerArgs;
 use super::{load_scenario, CmdResult};
@@ -8,6 +9,8 @@ use crate::output::{num, progress_bar, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
 use maglev_rerun::MultiRunRecording;
+use maglev_robust::certify::Loop;
+use maglev_sim::control::LawSpec;
 use maglev_sim::recorder::Recorder;
 use maglev_sim::scenario::Overrides;
 use maglev_sim::Setup;
@@ -156,6 +159,9 @@ pub fn run(args: Args) -> CmdResult {
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     if let Some(recording) = &recording {
+        if let Some(analyses) = &analyses {
+            log_mode_analyses(recording, &base, &mine, analyses)?;
+        }
         let table = report_table(&report).to_markdown();
         recording.log_report(&format!(
             "# {}\n\n{table}\n{}\n",
@@ -166,6 +172,47 @@ pub fn run(args: Args) -> CmdResult {
     }
     print_report(args.format, &report)?;
     Ok(exit_code(&report))
+}
+
+/// The eigenvalues and certificates of the swept modes, each under the
+/// subtree of its case's traces.
+fn log_mode_analyses(
+    recording: &MultiRunRecording,
+    base: &Setup,
+    cases: &[sweep::Case],
+    analyses: &Analyses,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (LawSpec::Weighted { gain, alpha }, Some(model)) = (&base.law, &base.module_model) else {
+        return Ok(());
+    };
+    let lp = Loop {
+        model,
+        gain,
+        alpha: *alpha,
+    };
+    let slug_of = |mode: FaultMode| {
+        cases
+            .iter()
+            .find(|c| {
+                c.sample == 0 && matches!(c.fault, sweep::Fault::Mode { mode: m, .. } if m == mode)
+            })
+            .map(|c| sweep::case_slug(base, c))
+    };
+    let swept: Vec<_> = analyses
+        .certificates
+        .modes
+        .iter()
+        .filter(|m| slug_of(m.mode()).is_some())
+        .cloned()
+        .collect();
+    if swept.is_empty() {
+        return Ok(());
+    }
+    let delta_a = maglev_control::seed001::delta_a();
+    let prefix = |mode| slug_of(mode).unwrap_or_default();
+    let (modes, charts) = recording_analyses(&lp, &delta_a, &swept, &prefix);
+    recording.log_analyses(&modes, &charts)?;
+    Ok(())
 }
 
 fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {

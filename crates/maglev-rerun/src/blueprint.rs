@@ -14,14 +14,20 @@
 //! ```
 //!
 //! Several runs (a fault-mode sweep): an "overview" tab with one gap plot per
-//! run and the events of all runs, then one tab per run laid out as above.
+//! run, the events of all runs and the report, then one tab per run laid out
+//! as above. Mode analyses (`maglev certify`, or a sweep's) add an
+//! "analyses" tab (an eigenvalue plane per mode beside bar charts across the
+//! modes) and a "certificates" tab.
 
 use maglev_sim::recorder::Layout;
+use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, Tabs, TextDocumentView, TextLogView,
-    TimePanel, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel,
+    Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView,
+    Vertical,
 };
 
+use crate::analysis::{ModeAnalysis, ModeChart};
 use crate::paths::{Quantity, RunPaths, SeriesLayout, Source, SIM_TIME};
 
 /// The scalar entities of `quantity` (of one module, or of all).
@@ -182,23 +188,40 @@ pub fn run_container(paths: &RunPaths, layout: &Layout, series: SeriesLayout) ->
         .into()
 }
 
+/// The panels start collapsed so the plots get the window; the time panel
+/// keeps its one-line scrubber on `sim_time`.
 fn time_panel() -> TimePanel {
-    TimePanel::new().with_timeline(SIM_TIME)
+    TimePanel::new()
+        .with_timeline(SIM_TIME)
+        .with_state(PanelState::Collapsed)
 }
 
 /// The blueprint of a lone run.
 pub fn single_run(paths: &RunPaths, layout: &Layout, series: SeriesLayout) -> Blueprint {
     Blueprint::new(run_container(paths, layout, series))
         .with_auto_views(false)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
         .with_time_panel(time_panel())
 }
 
+/// What a multi-run recording shows besides its runs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extras<'a> {
+    /// The entity of a report document about all runs.
+    pub report: Option<&'a str>,
+    /// The analyses of the fault modes (see [`crate::analysis`]).
+    pub modes: &'a [ModeAnalysis],
+    /// Figures across the modes, as bar charts.
+    pub charts: &'a [ModeChart],
+}
+
 /// The blueprint of several runs logged into one recording: an overview
-/// tab (every run's gaps in a grid, the events of all runs and, if given,
-/// the report document at `report`), then a tab per run.
+/// tab (every run's gaps in a grid, the events of all runs and the report),
+/// an analyses tab when there are mode analyses, then a tab per run.
 pub fn multi_run<'a>(
     runs: impl IntoIterator<Item = (&'a RunPaths, &'a Layout)> + Clone,
-    report: Option<&str>,
+    extras: &Extras,
     series: SeriesLayout,
 ) -> Blueprint {
     let overview_plots: Vec<ContainerLike> = runs
@@ -206,34 +229,95 @@ pub fn multi_run<'a>(
         .into_iter()
         .map(|(p, l)| all_gaps_plot(p, l, series).into())
         .collect();
-    let n = overview_plots.len();
-    let columns = (n as f64).sqrt().ceil().max(1.0) as u32;
-    let events = TextLogView::new("events of all runs").with_contents(
-        runs.clone()
-            .into_iter()
-            .map(|(p, _)| include(&p.events()))
-            .collect::<Vec<_>>(),
-    );
-    let side: ContainerLike = match report {
-        Some(path) => Vertical::new([
-            TextDocumentView::new("report").with_origin(path).into(),
-            events.into(),
-        ])
-        .with_row_shares([3.0f32, 2.0])
-        .into(),
-        None => events.into(),
+    let report = || -> ContainerLike {
+        TextDocumentView::new("report")
+            .with_origin(extras.report.unwrap_or_default())
+            .into()
     };
-    let overview: ContainerLike = Horizontal::new([
-        Grid::new(overview_plots).with_grid_columns(columns).into(),
-        side,
-    ])
-    .with_name("overview")
-    .with_column_shares([4.0f32, 1.0])
-    .into();
-
-    let mut tabs = vec![overview];
+    let mut tabs: Vec<ContainerLike> = Vec::new();
+    if !overview_plots.is_empty() {
+        let columns = (overview_plots.len() as f64).sqrt().ceil().max(1.0) as u32;
+        let events = TextLogView::new("events of all runs").with_contents(
+            runs.clone()
+                .into_iter()
+                .map(|(p, _)| include(&p.events()))
+                .collect::<Vec<_>>(),
+        );
+        let side: ContainerLike = match extras.report {
+            Some(_) => Vertical::new([report(), events.into()])
+                .with_row_shares([3.0f32, 2.0])
+                .into(),
+            None => events.into(),
+        };
+        tabs.push(
+            Horizontal::new([
+                Grid::new(overview_plots).with_grid_columns(columns).into(),
+                side,
+            ])
+            .with_name("overview")
+            .with_column_shares([4.0f32, 1.0])
+            .into(),
+        );
+    } else if extras.report.is_some() && extras.modes.is_empty() {
+        tabs.push(report());
+    }
+    if !extras.modes.is_empty() {
+        // Without runs the report goes with the analyses.
+        let report = (tabs.is_empty() && extras.report.is_some()).then(report);
+        tabs.extend(analyses_tabs(extras.modes, extras.charts, report));
+    }
     tabs.extend(runs.into_iter().map(|(p, l)| run_container(p, l, series)));
     Blueprint::new(Tabs::new(tabs))
         .with_auto_views(false)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
         .with_time_panel(time_panel())
+}
+
+/// The eigenvalue planes of every mode beside the charts across modes, and
+/// the certificate documents.
+fn analyses_tabs(
+    modes: &[ModeAnalysis],
+    charts: &[ModeChart],
+    report: Option<ContainerLike>,
+) -> [ContainerLike; 2] {
+    let planes: Vec<ContainerLike> = modes
+        .iter()
+        .map(|m| {
+            Spatial2DView::new(format!("{}: eigenvalues (symlog)", m.title))
+                .with_origin(m.path(""))
+                .into()
+        })
+        .collect();
+    let columns = (planes.len() as f64).sqrt().ceil().max(1.0) as u32;
+    let mut side: Vec<ContainerLike> = charts
+        .iter()
+        .map(|c| {
+            BarChartView::new(c.title.clone())
+                .with_origin(c.path())
+                .into()
+        })
+        .collect();
+    side.extend(report);
+    let documents: Vec<ContainerLike> = modes
+        .iter()
+        .map(|m| {
+            TextDocumentView::new(format!("{}: certificate", m.title))
+                .with_origin(m.path("certificate"))
+                .into()
+        })
+        .collect();
+    [
+        Horizontal::new([
+            Grid::new(planes).with_grid_columns(columns).into(),
+            Vertical::new(side).into(),
+        ])
+        .with_name("analyses")
+        .with_column_shares([3.0f32, 2.0])
+        .into(),
+        Grid::new(documents)
+            .with_name("certificates")
+            .with_grid_columns(columns)
+            .into(),
+    ]
 }

@@ -21,7 +21,9 @@
 //! - The default [`blueprint`], generated from the [`Layout`]: one gap plot
 //!   per module, the currents, the 3D view and the event log.
 //! - [`MultiRunRecording`]: several runs (e.g. the 16 fault modes) in one
-//!   recording, each under its own entity prefix, shown side by side.
+//!   recording, each under its own entity prefix, shown side by side, with a
+//!   report document and the modes' eigenvalues and certificates
+//!   ([`analysis`]).
 //!
 //! The entity path scheme is documented in [`paths`]: magnets are
 //! `vehicle/bogie{b}/{left,right}/magnet{m}/{gap,current,voltage,force,command}`
@@ -74,6 +76,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod analysis;
 pub mod blueprint;
 mod error;
 pub mod paths;

@@ -18,6 +18,7 @@ use rerun::{
     SeriesPoints, TextDocument, TextLog, TimeColumn, ViewCoordinates,
 };
 
+use crate::analysis::{self, ModeAnalysis, ModeChart};
 use crate::paths::{entity, Quantity, RunPaths, SeriesLayout, Source, SIM_TIME};
 use crate::pose::{exaggerate, UpAxis};
 use crate::sink::{open_sink, ConnectTimeouts, OpenOptions, Sink};
@@ -182,6 +183,9 @@ struct RunRegistry {
     runs: Vec<(RunPaths, Layout)>,
     /// Whether a report document was logged (see [`MultiRunRecording::log_report`]).
     report: bool,
+    /// The mode analyses logged (see [`MultiRunRecording::log_analyses`]).
+    modes: Vec<ModeAnalysis>,
+    charts: Vec<ModeChart>,
 }
 
 impl RunRegistry {
@@ -194,11 +198,12 @@ impl RunRegistry {
     }
 
     fn blueprint(&self, series: SeriesLayout) -> rerun::blueprint::Blueprint {
-        blueprint::multi_run(
-            self.runs.iter().map(|(p, l)| (p, l)),
-            self.report.then_some(REPORT),
-            series,
-        )
+        let extras = blueprint::Extras {
+            report: self.report.then_some(REPORT),
+            modes: &self.modes,
+            charts: &self.charts,
+        };
+        blueprint::multi_run(self.runs.iter().map(|(p, l)| (p, l)), &extras, series)
     }
 }
 
@@ -278,8 +283,28 @@ impl MultiRunRecording {
             entity(REPORT),
             &TextDocument::new(markdown).with_media_type(MediaType::markdown()),
         )?;
+        self.update(|reg| reg.report = true)
+    }
+
+    /// Logs the linear and conic analyses of fault modes, each under its
+    /// mode's prefix, and charts across the modes; shown on an "analyses"
+    /// and a "certificates" tab (see [`crate::analysis`]).
+    pub fn log_analyses(
+        &self,
+        modes: &[ModeAnalysis],
+        charts: &[ModeChart],
+    ) -> Result<(), RerunError> {
+        analysis::log(&self.rec, modes, charts)?;
+        self.update(|reg| {
+            reg.modes = modes.to_vec();
+            reg.charts = charts.to_vec();
+        })
+    }
+
+    /// Changes the registry and re-sends the blueprint.
+    fn update(&self, change: impl FnOnce(&mut RunRegistry)) -> Result<(), RerunError> {
         let mut reg = self.registry.lock().unwrap_or_else(|e| e.into_inner());
-        reg.report = true;
+        change(&mut reg);
         if self.cfg.blueprint {
             send_blueprint(&self.rec, reg.blueprint(self.cfg.series_layout))?;
         }

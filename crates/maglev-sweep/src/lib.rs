@@ -437,6 +437,18 @@ pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> Str
     slug
 }
 
+/// `bogie{b} {side}`: how labels and slugs name module `m` of `base`.
+fn module_name(base: &Setup, m: usize) -> String {
+    let info = &base.vehicle.carriers[m].info;
+    format!("bogie{} {}", info.bogie, info.side)
+}
+
+/// The [`slug`] of `case` on the vehicle of `base`: the subtree its traces
+/// (and its mode's analyses) are logged under.
+pub fn case_slug(base: &Setup, case: &Case) -> String {
+    slug(case, base.vehicle.carriers.len(), &|m| module_name(base, m))
+}
+
 /// What a caller of [`run_cases`] sees of the cases while they run.
 #[derive(Default)]
 pub struct Hooks<'a> {
@@ -530,10 +542,7 @@ pub fn run_cases(
     hooks: &Hooks,
 ) -> Result<Vec<CaseResult>, CaseError> {
     let modules = base.vehicle.carriers.len();
-    let names = |m: usize| {
-        let info = &base.vehicle.carriers[m].info;
-        format!("bogie{} {}", info.bogie, info.side)
-    };
+    let names = |m: usize| module_name(base, m);
     cases
         .par_iter()
         .map(|case| {
