@@ -3,10 +3,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_control::seed001;
+use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
 use maglev_model::point::PointModel;
 use maglev_model::{ModuleParams, PointParams};
-use maglev_robust::certify::{certify_all, CertifyOptions, Loop};
+use maglev_robust::certify::{certify_all, polytope_certificates, CertifyOptions, Loop};
 use maglev_robust::ellipsoid::{grid_search, Grid, SaturatedPlant};
 use maglev_robust::synthesis::{design, free_gain, SynthesisOptions};
 use maglev_robust::StateScaling;
@@ -26,6 +27,12 @@ fn certify(c: &mut Criterion) {
     g.sample_size(20).measurement_time(Duration::from_secs(10));
     g.bench_function("all 16 modes, K'", |b| {
         b.iter(|| black_box(certify_all(lp, &opts).unwrap()))
+    });
+    // What the cvxpy + clarabel reference times: the 16 polytopic
+    // quadratic-stability certificates (c) alone.
+    let all: Vec<FaultMode> = FaultMode::all().collect();
+    g.bench_function("polytope (c) only, 16 modes, K'", |b| {
+        b.iter(|| black_box(polytope_certificates(lp, &all, &opts).unwrap()))
     });
     g.finish();
 }

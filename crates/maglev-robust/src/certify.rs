@@ -4,13 +4,17 @@
 //!
 //! * (a) the eigenvalue verdict at the nominal point and with seed 001's
 //!   `ΔA` ([`maglev_control::linear::mode_table`]);
-//! * (b) seed 001's LMI (15) with `D = F = I`, solved as posed, and the
-//!   reason it fails: (15) with `D = F = I` demands robustness to every
-//!   `‖ΔA‖ ≤ 1`, i.e. a complex stability radius above 1, and the radius of
-//!   the closed loop is computed (frequency domain, Hamiltonian-checked);
+//! * (b) seed 001's LMI (15) with `D = F = I`, and the reason it fails:
+//!   (15) with `D = F = I` demands robustness to every `‖ΔA‖ ≤ 1`, i.e. a
+//!   complex stability radius above 1, and the radius of the closed loop is
+//!   computed (frequency domain, Hamiltonian-checked); when it is below 1
+//!   that settles (15), otherwise the LMI is handed to the solver as posed;
 //! * (c) quadratic stability over the gap polytope (vertex linearizations at
-//!   `(c1, c2) ∈ {7, 9}²` mm, a common `P`) with the largest decay rate the
-//!   bisection proves — the certificate that decides the verdict;
+//!   `(c1, c2) ∈ {7, 9}²` mm, a common `P`) with the largest decay rate
+//!   found — the certificate that decides the verdict. `P` comes from the
+//!   method of centers ([`crate::centers`], dense Newton steps, no conic
+//!   solver), or, when that finds none, from the SDP bisection; either way
+//!   it is re-checked in f64;
 //! * (d) the largest `δ` such that `A_cl + δ D E F`, `‖E‖ ≤ 1`, is
 //!   quadratically stable, where `ΔA = D F` factors seed 001's `ΔA` (in the
 //!   scaled coordinates; so `δ ≥ 1` covers it), by the bounded-real LMI and,
@@ -19,6 +23,7 @@
 //! Modes that lose both magnets of one end are not handed to the solver:
 //! no force can hold that end up, so no equilibrium and no gain exists.
 
+use crate::centers::max_decay_rate_centers;
 use crate::lmi::{Affine, LmiError, Problem, SolveOptions};
 use crate::polytope::{dynamic, linearize_at, GapBox};
 use crate::quadratic::{bounded_real, max_decay_rate};
@@ -38,13 +43,14 @@ pub struct CertifyOptions {
     pub gaps: GapBox,
     /// State scaling handed to the solver (default: mm, mm/s, A).
     pub scaling: StateScaling,
-    /// Where the decay-rate search starts, as a fraction of the vertices'
-    /// own bound `min_v(−max Re λ(A_v))` (common rates are usually close to
-    /// it, so one solve often settles it).
+    /// Where the SDP decay-rate search (the fallback) starts, as a fraction
+    /// of the vertices' own bound `min_v(−max Re λ(A_v))` (common rates are
+    /// usually close to it, so one solve often settles it).
     pub decay_start: f64,
-    /// Relative width at which the decay-rate bisection stops.
+    /// Relative width at which the decay-rate bisection stops; the method
+    /// of centers stops within a quarter of it of its upper bound.
     pub decay_tol: f64,
-    /// Most SDP solves per mode for the decay rate.
+    /// Most SDP solves per mode for the decay rate (fallback).
     pub max_solves: usize,
     /// Side of the grid of interior gap points the certificate is re-checked on.
     pub interior_grid: usize,
@@ -80,8 +86,10 @@ pub struct Certificate {
     pub decay_rate: f64,
     /// `min_v λmin(−(A_vᵀP + PA_v + 2λP))` at the claimed decay rate (> 0).
     pub decay_margin: f64,
-    /// Where the bisection stopped looking: no verified `P` at this rate, or
-    /// the slowest vertex's own `−max Re λ`.
+    /// An upper bound on the rate a common `P` can prove: the slowest
+    /// vertex's own `−max Re λ` or the dual bound of the method of centers
+    /// (the smaller); after the SDP fallback, where its bisection found no
+    /// verified `P`.
     pub decay_upper: f64,
     /// `λmax(P)/λmin(P)`.
     pub p_condition: f64,
@@ -89,7 +97,8 @@ pub struct Certificate {
     /// an interior grid of gaps (not only the four corners); negative would
     /// mean the corner polytope misses part of the nonlinear family.
     pub interior_margin: f64,
-    /// SDPs solved.
+    /// SDPs solved: 0 when the method of centers ([`crate::centers`])
+    /// found the certificate, else the bisection's solves.
     pub solves: usize,
     /// The common Lyapunov matrix `P` (rows), `λmin(P) = 1`, in the scaled
     /// coordinates of [`ModuleCertificate::scaling`]: `V = x_sᵀ P x_s`.
@@ -272,6 +281,26 @@ pub fn certify_all(lp: Loop<'_>, opts: &CertifyOptions) -> Result<ModuleCertific
     certify_modes(lp, &all, opts)
 }
 
+/// (c) alone for every mode in `modes`: the polytopic quadratic-stability
+/// certificates (what a cvxpy reference computes), in parallel, without
+/// the eigenvalue table, seed 001's LMI (15) or the norm-bounded bound.
+pub fn polytope_certificates(
+    lp: Loop<'_>,
+    modes: &[FaultMode],
+    opts: &CertifyOptions,
+) -> Result<Vec<PolytopeOutcome>, LmiError> {
+    modes
+        .par_iter()
+        .map(|&mode| match lost_end(mode) {
+            Some(end) => Ok(PolytopeOutcome::UncontrollableEnd {
+                end,
+                reason: "both magnets of one end failed (structural)".to_owned(),
+            }),
+            None => polytope_certificate(lp, mode, opts),
+        })
+        .collect()
+}
+
 /// The end (1 or 2) whose two magnets have both failed.
 pub fn lost_end(mode: FaultMode) -> Option<usize> {
     if !mode.loses_an_end() {
@@ -333,6 +362,12 @@ fn certify_mode(
     })
 }
 
+/// The method of centers stops within this fraction of
+/// [`CertifyOptions::decay_tol`] of its upper bound.
+const CENTERS_TOL: f64 = 0.25;
+/// Most Newton steps of the method of centers per mode.
+const CENTERS_STEPS: usize = 300;
+
 /// (c): a common `P` for the scaled vertex closed loops, maximal decay rate.
 fn polytope_certificate(
     lp: Loop<'_>,
@@ -350,13 +385,28 @@ fn polytope_certificate(
             });
         }
     }
-    let (search, status) =
-        max_decay_rate(&systems, opts.decay_start, opts.decay_tol, opts.max_solves)?;
-    let Some((best, _)) = search.best else {
-        return Ok(PolytopeOutcome::NotCertified {
-            reason: "no common P re-checked in f64 at λ = 0 over the four vertices".to_owned(),
-            solver_status: status,
-        });
+    // The method of centers first (dense Newton steps, no conic solver);
+    // the SDP bisection only when it finds no P proving a positive rate.
+    let centers = max_decay_rate_centers(&systems, CENTERS_TOL * opts.decay_tol, CENTERS_STEPS);
+    let from_centers = centers
+        .best
+        .as_ref()
+        .filter(|(_, rate)| *rate > 0.0)
+        .and_then(|(p, _)| crate::quadratic::normalize(p, &systems));
+    let (best, upper, solves) = match from_centers {
+        Some(c) => (c, centers.upper, 0),
+        None => {
+            let (search, status) =
+                max_decay_rate(&systems, opts.decay_start, opts.decay_tol, opts.max_solves)?;
+            let Some((best, _)) = search.best else {
+                return Ok(PolytopeOutcome::NotCertified {
+                    reason: "no common P re-checked in f64 at λ = 0 over the four vertices"
+                        .to_owned(),
+                    solver_status: status,
+                });
+            };
+            (best, search.upper, search.solves)
+        }
     };
     // Claim 0.1 % less than the rate P proves, so the claim has a margin
     // well above round-off.
@@ -372,10 +422,10 @@ fn polytope_certificate(
         margin: best.margin,
         decay_rate,
         decay_margin,
-        decay_upper: search.upper,
+        decay_upper: upper,
         p_condition: crate::lyapunov::condition(&best.p),
         interior_margin: crate::lyapunov::lyapunov_margin(&best.p, &interior, decay_rate),
-        solves: search.solves,
+        solves,
         p_scaled: best
             .p
             .row_iter()
@@ -395,7 +445,19 @@ fn seed_lmi_15(
     let n = a_cl.nrows();
     let eye = DMatrix::identity(n, n);
     let (d, f) = s.uncertainty(&eye, &eye);
-    // Its verdict comes from the radius; the solver only gets to try.
+    let radius = stability_radius(a_cl, &d, &f, radius_tol).ok();
+    // (15) with D = F = I is feasible iff ‖(sI − A)⁻¹‖∞ < 1 (bounded-real
+    // lemma), i.e. iff the radius exceeds 1: a radius bound below 1 settles
+    // it, and the solver is not asked.
+    if let Some(r) = radius.filter(|r| r.upper < 1.0) {
+        return Ok(SeedLmi {
+            feasible: false,
+            solver_status: None,
+            radius: Some(r),
+            reason: infeasible_reason(&r),
+        });
+    }
+    // Otherwise the solver gets to try; only a re-checked point counts.
     let mut prob = Problem::with_options(SolveOptions {
         max_iter: 25,
         ..SolveOptions::default()
@@ -409,18 +471,10 @@ fn seed_lmi_15(
     let lmi = Affine::sym_block(m, pe.rmul(&f.transpose()), -Affine::identity_times(n, eps));
     prob.strict_nsd("LMI (15)", lmi);
     let sol = prob.solve()?;
-    let radius = stability_radius(a_cl, &d, &f, radius_tol).ok();
     let feasible = sol.verified();
     let reason = match (&radius, feasible) {
         (_, true) => "feasible: a verified (P, ε) was found".to_owned(),
-        (Some(r), false) if r.upper < 1.0 => format!(
-            "infeasible: (15) with D = F = I asks for every ‖ΔA‖ ≤ 1, i.e. a complex \
-             stability radius above 1, but the radius of A − αBLK' is at most {:.3e} \
-             (‖(jωI − A_cl)⁻¹‖ = {:.3e} at ω = {:.4} rad/s, SI units)",
-            r.upper,
-            1.0 / r.upper,
-            r.frequency
-        ),
+        (Some(r), false) if r.upper < 1.0 => infeasible_reason(r),
         (Some(r), false) => format!(
             "no verified solution, though the stability radius is {:.3e}..{:.3e}",
             r.lower, r.upper
@@ -433,6 +487,17 @@ fn seed_lmi_15(
         radius,
         reason,
     })
+}
+
+fn infeasible_reason(r: &StabilityRadius) -> String {
+    format!(
+        "infeasible: (15) with D = F = I asks for every ‖ΔA‖ ≤ 1, i.e. a complex \
+         stability radius above 1, but the radius of A − αBLK' is at most {:.3e} \
+         (‖(jωI − A_cl)⁻¹‖ = {:.3e} at ω = {:.4} rad/s, SI units)",
+        r.upper,
+        1.0 / r.upper,
+        r.frequency
+    )
 }
 
 /// `ΔA = D F` from the singular value decomposition, `D = U√Σ`, `F = √Σ Vᵀ`

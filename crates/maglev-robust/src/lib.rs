@@ -35,6 +35,7 @@
 // provides them.
 use maglev_lapack as _;
 
+pub mod centers;
 pub mod certify;
 pub mod ellipsoid;
 pub mod lmi;
