@@ -14,8 +14,10 @@
 //! synthetic samples alone, for reference.
 //!
 //! `sim_30ms_per_s_40_magnets_{without,with}_recorder` check the requirement
-//! directly: a stand-in simulation of 30 ms CPU per simulated second, alone
-//! and with the recorder; their ratio is the slowdown (must be below 2).
+//! on a stand-in simulation of 30 ms CPU per simulated second, alone and with
+//! the recorder; `vehicle_sim_1s_{without,with}_recorder` on the program's
+//! own simulation of the 20-point vehicle (maglev-sim, rapier). Each ratio is
+//! the slowdown (must be below 2).
 //!
 //! The `per_module` variants use [`SeriesLayout::PerModule`].
 //!
@@ -26,7 +28,10 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_model::ModuleParams;
 use maglev_rerun::{RerunConfig, RerunRecorder, SeriesLayout, Sink};
+use maglev_sim::recorder::Tee;
+use maglev_sim::{setup::Setup, RunControl, Simulation};
 use maglev_sim::recorder::{
     BodyInfo, BodyKind, BodyPose, Layout, MagnetHealth, MagnetSample, ModuleInfo, Recorder, Sample,
     Side,
@@ -305,6 +310,36 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The program's own simulation: the 20-point vehicle, 1 simulated second.
+    let setup = Setup::train(&ModuleParams::cms3());
+    group.bench_function("vehicle_sim_1s_without_recorder", |b| {
+        b.iter(|| {
+            let mut sim = Simulation::new(setup.clone()).unwrap();
+            sim.run(&mut Tee::new(), RunControl::default()).unwrap()
+        })
+    });
+    group.bench_function("vehicle_sim_1s_with_recorder", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for i in 0..iters {
+                let path = dir.join(format!("bench-vehicle-{i}.rrd"));
+                let start = Instant::now();
+                let mut rec =
+                    RerunRecorder::open(&[Sink::Rrd(path.clone())], config(SeriesLayout::PerMagnet))
+                        .unwrap();
+                let mut sim = Simulation::new(setup.clone()).unwrap();
+                let mut tee = Tee::new();
+                tee.push(&mut rec);
+                sim.run(&mut tee, RunControl::default()).unwrap();
+                drop(tee);
+                drop(rec);
+                total += start.elapsed();
+                std::fs::remove_file(&path).ok();
+            }
+            total
+        })
+    });
+
     let layout = vehicle_layout(10);
     group.bench_function("sample_generation_only", |b| {
         let mut gen = Gen::new(&layout);
