@@ -3,18 +3,17 @@
 //! polytope, and a structured norm-bounded margin.
 
 use super::viewer::ViewerArgs;
-use super::{load_or, module_gain, CmdResult};
+use super::{CmdResult, GainArgs, ModuleArgs};
 use crate::output::{num, print, Format, Table};
 use maglev_control::{linear, FaultMode};
 use maglev_model::module::{ModuleA, ModuleModel};
-use maglev_model::{Gap, ModuleParams};
+use maglev_model::Gap;
 use maglev_rerun::analysis::{ModeAnalysis, ModeChart};
 use maglev_rerun::{MultiRunRecording, RerunConfig};
 use maglev_robust::certify::{
     certify_modes, Certificate, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome,
 };
 use maglev_robust::polytope::GapBox;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Certify a module gain in every fault mode: eigenvalues with and without
@@ -24,13 +23,10 @@ use std::process::ExitCode;
 /// 001's ΔA structure that is certified.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Module parameter file [default: the shipped CMS-3 module].
-    #[arg(long, value_name = "FILE")]
-    pub params: Option<PathBuf>,
-    /// Controller file with a weighted state-feedback gain
-    /// [default: seed 001's K' with α = 320].
-    #[arg(long, value_name = "FILE")]
-    pub controller: Option<PathBuf>,
+    #[command(flatten)]
+    pub module: ModuleArgs,
+    #[command(flatten)]
+    pub gain: GainArgs,
     /// Fault modes to certify, as indices (e.g. 0,1,9) [default: all 16].
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub modes: Vec<FaultMode>,
@@ -48,12 +44,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CmdResult {
-    let params = load_or(
-        args.params.as_deref(),
-        ModuleParams::cms3,
-        ModuleParams::from_toml,
-    )?;
-    let (gain, alpha) = module_gain(args.controller.as_deref())?;
+    let params = args.module.load()?;
+    let (gain, alpha) = args.gain.load()?;
     let model = ModuleModel::new(&params);
     let mut opts = CertifyOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;

@@ -63,6 +63,43 @@ pub fn load_or<T>(
     }
 }
 
+/// The module a command analyses.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ModuleArgs {
+    /// Module parameter file [default: the shipped CMS-3 module,
+    /// assets/params/cms3-module.toml].
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<std::path::PathBuf>,
+}
+
+impl ModuleArgs {
+    /// The parameters from `--params`, or the shipped CMS-3 module.
+    pub fn load(&self) -> Result<maglev_model::ModuleParams, Box<dyn std::error::Error>> {
+        use maglev_model::ModuleParams;
+        load_or(
+            self.params.as_deref(),
+            ModuleParams::cms3,
+            ModuleParams::from_toml,
+        )
+    }
+}
+
+/// The module gain a command analyses.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct GainArgs {
+    /// Controller file with a weighted state-feedback gain
+    /// [default: seed 001's K' with α = 320].
+    #[arg(long, value_name = "FILE")]
+    pub controller: Option<std::path::PathBuf>,
+}
+
+impl GainArgs {
+    /// The gain and α from `--controller`, or seed 001's K'.
+    pub fn load(&self) -> Result<(maglev_control::ModuleGain, f64), Box<dyn std::error::Error>> {
+        module_gain(self.controller.as_deref())
+    }
+}
+
 /// The weighted module gain and α from a controller file, or seed 001's K'.
 pub fn module_gain(
     path: Option<&Path>,

@@ -1,13 +1,12 @@
 //! `maglev synthesize`: fault-tolerant gain synthesis by LMI over the gap
 //! polytope, seed 001's weighting, and the certificate of the result.
 
-use super::{load_or, CmdResult};
+use super::{CmdResult, ModuleArgs};
 use crate::cmd::certify::gap_box;
 use crate::output::{num, Format, Table};
 use maglev_control::file::ControllerFile;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
-use maglev_model::ModuleParams;
 use maglev_robust::certify::{CertifyOptions, PolytopeOutcome};
 use maglev_robust::synthesis::{
     design, tolerable_modes, Candidate, Design, Method, SynthesisOptions,
@@ -22,9 +21,8 @@ use std::process::ExitCode;
 /// on all 16 modes. Writes the chosen gain as a controller file.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Module parameter file [default: the shipped CMS-3 module].
-    #[arg(long, value_name = "FILE")]
-    pub params: Option<PathBuf>,
+    #[command(flatten)]
+    pub module: ModuleArgs,
     /// Fault modes to tolerate, as indices [default: the 9 tolerable modes
     /// 0,1,2,4,5,6,8,9,10].
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
@@ -63,11 +61,7 @@ pub enum Pick {
 }
 
 pub fn run(args: Args) -> CmdResult {
-    let params = load_or(
-        args.params.as_deref(),
-        ModuleParams::cms3,
-        ModuleParams::from_toml,
-    )?;
+    let params = args.module.load()?;
     let model = ModuleModel::new(&params);
     let mut opts = SynthesisOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;
