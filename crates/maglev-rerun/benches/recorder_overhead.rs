@@ -31,11 +31,11 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_model::ModuleParams;
 use maglev_rerun::{RerunConfig, RerunRecorder, SeriesLayout, Sink};
 use maglev_sim::recorder::Tee;
-use maglev_sim::{setup::Setup, RunControl, Simulation};
 use maglev_sim::recorder::{
     BodyInfo, BodyKind, BodyPose, Layout, MagnetHealth, MagnetSample, ModuleInfo, Recorder, Sample,
     Side,
 };
+use maglev_sim::{setup::Setup, RunControl, Simulation};
 
 const DT: f64 = 1e-4;
 const STEPS: usize = 10_000;
@@ -324,9 +324,11 @@ fn bench(c: &mut Criterion) {
             for i in 0..iters {
                 let path = dir.join(format!("bench-vehicle-{i}.rrd"));
                 let start = Instant::now();
-                let mut rec =
-                    RerunRecorder::open(&[Sink::Rrd(path.clone())], config(SeriesLayout::PerMagnet))
-                        .unwrap();
+                let mut rec = RerunRecorder::open(
+                    &[Sink::Rrd(path.clone())],
+                    config(SeriesLayout::PerMagnet),
+                )
+                .unwrap();
                 let mut sim = Simulation::new(setup.clone()).unwrap();
                 let mut tee = Tee::new();
                 tee.push(&mut rec);

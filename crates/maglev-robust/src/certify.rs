@@ -18,7 +18,12 @@
 //! * (d) the largest `δ` such that `A_cl + δ D E F`, `‖E‖ ≤ 1`, is
 //!   quadratically stable, where `ΔA = D F` factors seed 001's `ΔA` (in the
 //!   scaled coordinates; so `δ ≥ 1` covers it), by the bounded-real LMI and,
-//!   as a cross-check, in the frequency domain.
+//!   as a cross-check, in the frequency domain. The LMI's point comes from
+//!   the stabilizing Riccati solution ([`crate::quadratic::bounded_real`]),
+//!   the solver only when that does not re-check.
+//!
+//! A mode whose mirror image (magnets 1 ↔ 4, 2 ↔ 3) is certified first
+//! starts from its twin's `J P J`, re-checked in f64 on its own vertices.
 //!
 //! Modes that lose both magnets of one end are not handed to the solver:
 //! no force can hold that end up, so no equilibrium and no gain exists.
@@ -29,6 +34,7 @@ use crate::polytope::{dynamic, linearize_at, GapBox};
 use crate::quadratic::{bounded_real, max_decay_rate};
 use crate::radius::{stability_radius, StabilityRadius};
 use crate::scaling::StateScaling;
+use crate::synthesis::{mirror_mode, STATE_MIRROR};
 use maglev_control::linear::{self, ModeVerdict};
 use maglev_control::{seed001, FaultMode, ModuleGain};
 use maglev_model::module::{ModuleA, ModuleModel};
@@ -97,8 +103,8 @@ pub struct Certificate {
     /// an interior grid of gaps (not only the four corners); negative would
     /// mean the corner polytope misses part of the nonlinear family.
     pub interior_margin: f64,
-    /// SDPs solved: 0 when the method of centers ([`crate::centers`])
-    /// found the certificate, else the bisection's solves.
+    /// SDPs solved: 0 when the method of centers ([`crate::centers`]) or
+    /// the mirror-image mode's certificate gave it, else the bisection's.
     pub solves: usize,
     /// The common Lyapunov matrix `P` (rows), `λmin(P) = 1`, in the scaled
     /// coordinates of [`ModuleCertificate::scaling`]: `V = x_sᵀ P x_s`.
@@ -254,14 +260,44 @@ pub fn certify_modes(
 ) -> Result<ModuleCertificate, LmiError> {
     let (a, b) = lp.model.linearize(&lp.model.nominal_point());
     let table = linear::mode_table(&a, &b, &opts.delta_a, lp.alpha, lp.gain);
-    // Modes are independent: certify them in parallel.
-    let out = modes
+    let certify = |mode: FaultMode, mirror: Option<&Certificate>| {
+        let eigen = table[mode.index() as usize].clone();
+        certify_mode(lp, eigen, opts, mirror)
+    };
+    // Modes are independent: certify them in parallel, first those whose
+    // mirror image comes later (or is not asked for), then the mirror
+    // images, which start from their twin's certificate.
+    let twin = |m: FaultMode| {
+        let image = mirror_mode(m);
+        (image.index() < m.index() && modes.contains(&image)).then_some(image)
+    };
+    let first = modes
         .par_iter()
-        .map(|&mode| {
-            let eigen = table[mode.index() as usize].clone();
-            certify_mode(lp, eigen, opts)
+        .filter(|&&m| twin(m).is_none())
+        .map(|&m| Ok((m, certify(m, None)?)))
+        .collect::<Result<Vec<_>, LmiError>>()?;
+    let found = |m: FaultMode| first.iter().find(|(n, _)| *n == m).map(|(_, c)| c);
+    let second = modes
+        .par_iter()
+        .filter_map(|&m| twin(m).map(|t| (m, t)))
+        .map(|(m, t)| {
+            Ok((
+                m,
+                certify(m, found(t).and_then(|c| c.polytope.certificate()))?,
+            ))
         })
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, LmiError>>()?;
+    let out = modes
+        .iter()
+        .map(|m| {
+            let (_, c) = first
+                .iter()
+                .chain(&second)
+                .find(|(n, _)| n == m)
+                .expect("every mode is certified");
+            c.clone()
+        })
+        .collect();
     Ok(ModuleCertificate {
         alpha: lp.alpha,
         gain: lp
@@ -296,7 +332,7 @@ pub fn polytope_certificates(
                 end,
                 reason: "both magnets of one end failed (structural)".to_owned(),
             }),
-            None => polytope_certificate(lp, mode, opts),
+            None => polytope_certificate(lp, mode, opts, None),
         })
         .collect()
 }
@@ -312,10 +348,13 @@ pub fn lost_end(mode: FaultMode) -> Option<usize> {
     }
 }
 
+/// Everything about one mode; `mirror` is the polytope certificate of its
+/// mirror image, when known.
 fn certify_mode(
     lp: Loop<'_>,
     eigen: ModeVerdict,
     opts: &CertifyOptions,
+    mirror: Option<&Certificate>,
 ) -> Result<ModeCertificate, LmiError> {
     let mode = eigen.mode;
     let s = &opts.scaling;
@@ -353,7 +392,7 @@ fn certify_mode(
     }
     let seed_lmi = seed_lmi_15(&nominal, s, opts.radius_tol)?;
     let structured = structured_bound(&nominal, s, &opts.delta_a, opts.radius_tol)?;
-    let polytope = polytope_certificate(lp, mode, opts)?;
+    let polytope = polytope_certificate(lp, mode, opts, mirror)?;
     Ok(ModeCertificate {
         eigen,
         seed_lmi,
@@ -369,10 +408,13 @@ const CENTERS_TOL: f64 = 0.25;
 const CENTERS_STEPS: usize = 300;
 
 /// (c): a common `P` for the scaled vertex closed loops, maximal decay rate.
+/// `mirror`, the certificate of the mirror-image mode, is reused as
+/// `J P J` when the vertex systems are its exact mirror images.
 fn polytope_certificate(
     lp: Loop<'_>,
     mode: FaultMode,
     opts: &CertifyOptions,
+    mirror: Option<&Certificate>,
 ) -> Result<PolytopeOutcome, LmiError> {
     let corners = opts.gaps.corners();
     let systems = lp.vertex_closed_loops(mode, &opts.gaps, &opts.scaling);
@@ -384,6 +426,9 @@ fn polytope_certificate(
                 max_re,
             });
         }
+    }
+    if let Some(found) = mirror.and_then(|c| from_mirror(lp, mode, opts, &systems, c)) {
+        return Ok(PolytopeOutcome::Certified(found));
     }
     // The method of centers first (dense Newton steps, no conic solver);
     // the SDP bisection only when it finds no P proving a positive rate.
@@ -408,17 +453,70 @@ fn polytope_certificate(
             (best, search.upper, search.solves)
         }
     };
+    Ok(PolytopeOutcome::Certified(certificate(
+        lp, mode, opts, &systems, best, upper, solves,
+    )))
+}
+
+/// The mirror image `J P J` of `twin`'s Lyapunov matrix as this mode's
+/// certificate, re-checked in f64 on this mode's own vertex systems; `None`
+/// unless those are the mirror images of the twin's (to 1e-9 relative, so
+/// that the twin's upper bound carries over too) and the re-check holds.
+fn from_mirror(
+    lp: Loop<'_>,
+    mode: FaultMode,
+    opts: &CertifyOptions,
+    systems: &[DMatrix<f64>],
+    twin: &Certificate,
+) -> Option<Certificate> {
+    let j = |m: &DMatrix<f64>| {
+        DMatrix::from_fn(m.nrows(), m.ncols(), |r, c| {
+            m[(STATE_MIRROR[r], STATE_MIRROR[c])]
+        })
+    };
+    let images: Vec<DMatrix<f64>> = lp
+        .vertex_closed_loops(mirror_mode(mode), &opts.gaps, &opts.scaling)
+        .iter()
+        .map(j)
+        .collect();
+    let matched = systems
+        .iter()
+        .all(|a| images.iter().any(|b| (a - b).amax() <= 1e-9 * a.amax()));
+    let p = DMatrix::from_fn(8, 8, |r, c| twin.p_scaled[r][c]);
+    let best = crate::quadratic::normalize(&j(&p), systems).filter(|_| matched)?;
+    Some(certificate(
+        lp,
+        mode,
+        opts,
+        systems,
+        best,
+        twin.decay_upper,
+        0,
+    ))
+}
+
+/// The certificate of a verified `P`: the claimed rate, its margins on the
+/// vertices and on the interior grid.
+fn certificate(
+    lp: Loop<'_>,
+    mode: FaultMode,
+    opts: &CertifyOptions,
+    systems: &[DMatrix<f64>],
+    best: crate::quadratic::CommonLyapunov,
+    upper: f64,
+    solves: usize,
+) -> Certificate {
     // Claim 0.1 % less than the rate P proves, so the claim has a margin
     // well above round-off.
     let decay_rate = best.decay_rate * (1.0 - 1e-3);
-    let decay_margin = crate::lyapunov::lyapunov_margin(&best.p, &systems, decay_rate);
+    let decay_margin = crate::lyapunov::lyapunov_margin(&best.p, systems, decay_rate);
     let interior: Vec<DMatrix<f64>> = opts
         .gaps
         .grid(opts.interior_grid)
         .into_iter()
         .map(|c| opts.scaling.system(&lp.closed_at(c, mode)))
         .collect();
-    Ok(PolytopeOutcome::Certified(Certificate {
+    Certificate {
         margin: best.margin,
         decay_rate,
         decay_margin,
@@ -431,7 +529,7 @@ fn polytope_certificate(
             .row_iter()
             .map(|r| r.iter().copied().collect())
             .collect(),
-    }))
+    }
 }
 
 /// (b): seed 001's LMI (15), `[[PAᵀ + AP + εDDᵀ, (FP)ᵀ], [FP, −εI]] ≺ 0`,

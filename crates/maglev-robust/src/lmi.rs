@@ -744,6 +744,18 @@ impl Problem {
         Ok((a, out))
     }
 
+    /// A point found without the solver (e.g. in closed form), re-checked
+    /// in f64 like a solver's; `source` takes the place of the status.
+    pub fn evaluate(&self, x: Vec<f64>, source: &str) -> Solution {
+        Solution {
+            status: source.to_owned(),
+            objective: self.cost.iter().zip(&x).map(|(c, x)| c * x).sum(),
+            iterations: 0,
+            checks: self.check(&x),
+            x,
+        }
+    }
+
     /// Re-evaluates every constraint in f64 at `x`.
     pub fn check(&self, x: &[f64]) -> Vec<Check> {
         let mut checks: Vec<Check> = self

@@ -199,6 +199,11 @@ pub struct BoundedReal {
 /// cheaper when `γ` is known, e.g. slightly above the frequency-domain
 /// norm). When it re-checks, `‖F (sI − A)⁻¹ D‖∞ < γ` and `A + δ D E F` is
 /// quadratically stable (with the same `P`) for every `‖E‖ ≤ 1`, `δ < 1/γ`.
+///
+/// At a given `γ` the point is first taken from the stabilizing Riccati
+/// solution ([`riccati_bounded_real`]) and re-checked in f64 against the
+/// very LMI the solver would get; clarabel is asked only when that point
+/// does not verify.
 pub fn bounded_real(
     a: &DMatrix<f64>,
     d: &DMatrix<f64>,
@@ -228,16 +233,123 @@ pub fn bounded_real(
     if let Some(mu) = mu {
         prob.minimize(&Affine::from(mu));
     }
+    let accept = |sol: Solution, g: f64| {
+        let p = sol.sym(&p);
+        let positive = crate::lmi::min_eigenvalue(&p) > 0.0 && abscissa(a) < 0.0;
+        let found = (sol.verified() && positive && g > 0.0).then_some(BoundedReal { gamma: g, p });
+        (sol, found)
+    };
+    let riccati = gamma.and_then(|g| {
+        let slack = RICCATI_SLACK * (f.transpose() * f).norm();
+        let x = riccati_bounded_real(a, d, f, g, slack)?;
+        let point = prob.evaluate(svec_point(&p, &x, prob.n_vars()), "Riccati");
+        match accept(point, g) {
+            (sol, Some(found)) => Some((sol, Some(found))),
+            _ => None,
+        }
+    });
+    if let Some(out) = riccati {
+        return Ok(out);
+    }
     let sol = prob.solve()?;
     let g = match (gamma, mu) {
         (Some(g), _) => g,
         (None, Some(mu)) => sol.scalar(mu).max(0.0).sqrt(),
         (None, None) => unreachable!("a free μ is created when γ is not given"),
     };
-    let p = sol.sym(&p);
-    let positive = crate::lmi::min_eigenvalue(&p) > 0.0 && abscissa(a) < 0.0;
-    let found = (sol.verified() && positive && g > 0.0).then_some(BoundedReal { gamma: g, p });
-    Ok((sol, found))
+    Ok(accept(sol, g))
+}
+
+/// The decision vector of a problem whose only variable is the symmetric `p`.
+fn svec_point(p: &crate::lmi::SymVar, value: &DMatrix<f64>, n_vars: usize) -> Vec<f64> {
+    let mut x = vec![0.0; n_vars];
+    for j in 0..p.size() {
+        for i in 0..=j {
+            x[p.entry(i, j).index()] = 0.5 * (value[(i, j)] + value[(j, i)]);
+        }
+    }
+    x
+}
+
+/// How far the Riccati equation is pushed inside the bounded-real LMI,
+/// relative to `‖FᵀF‖`: far below the 1 % the callers leave between `γ`
+/// and the norm. (A larger slack does not rescue a very ill-conditioned
+/// `P` — the LMI's eigenvalue shrinks as `ε/‖γ⁻²DᵀP‖²` — since the
+/// perturbed Riccati equation then has no stabilizing solution: the
+/// solver handles those.)
+const RICCATI_SLACK: f64 = 1e-6;
+
+/// A candidate `P` for the bounded-real LMI at `γ`: the stabilizing
+/// solution of `AᵀP + PA + FᵀF + εI + γ⁻² P DDᵀ P = 0` (`ε = slack`), whose Schur complement makes the LMI hold
+/// with room `ε`. It exists when `γ` exceeds the norm of the system with
+/// `F` augmented by `√ε I`. Computed from the stable invariant subspace of
+/// the Hamiltonian (matrix sign function), then polished by Newton steps
+/// on the Riccati residual (Lyapunov solves). `None` when an iteration
+/// fails; nothing here is trusted without the caller's f64 re-check.
+pub fn riccati_bounded_real(
+    a: &DMatrix<f64>,
+    d: &DMatrix<f64>,
+    f: &DMatrix<f64>,
+    gamma: f64,
+    slack: f64,
+) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let q = f.transpose() * f + DMatrix::identity(n, n) * slack;
+    let g = d * d.transpose() / (gamma * gamma);
+    let mut h = DMatrix::zeros(2 * n, 2 * n);
+    h.view_mut((0, 0), (n, n)).copy_from(a);
+    h.view_mut((0, n), (n, n)).copy_from(&g);
+    h.view_mut((n, 0), (n, n)).copy_from(&-&q);
+    h.view_mut((n, n), (n, n)).copy_from(&-a.transpose());
+    let s = matrix_sign(h)?;
+    // (S + I)[I; X] = 0: [S12; S22 + I] X = −[S11 + I; S21].
+    let mut lhs = DMatrix::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&s.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n))
+        .copy_from(&(s.view((n, n), (n, n)) + DMatrix::identity(n, n)));
+    let mut rhs = -s.columns(0, n).into_owned();
+    for i in 0..n {
+        rhs[(i, i)] -= 1.0;
+    }
+    let qr = lhs.qr();
+    let x = qr.r().solve_upper_triangular(&(qr.q().transpose() * rhs))?;
+    let mut x = (&x + x.transpose()) * 0.5;
+    // Newton: (A + GX)ᵀΔ + Δ(A + GX) + R(X) = 0.
+    for _ in 0..2 {
+        let xg = &x * &g;
+        let r = a.transpose() * &x + &x * a + &q + &xg * &x;
+        let delta = crate::lyapunov::lyapunov(&(a + g.transpose() * &x), &r).ok()?;
+        x += (&delta + delta.transpose()) * 0.5;
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// `sign(H)` by the scaled Newton iteration `Z ← (cZ + (cZ)⁻¹)/2`,
+/// `c = |det Z|^(−1/N)` (Byers); `None` when `H` has eigenvalues on (or
+/// numerically near) the imaginary axis.
+fn matrix_sign(mut z: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let size = z.nrows() as f64;
+    for _ in 0..100 {
+        let lu = z.clone().lu();
+        let det = lu.determinant().abs();
+        let inv = lu.try_inverse()?;
+        let c = if det.is_finite() && det > 0.0 {
+            det.powf(-1.0 / size)
+        } else {
+            1.0
+        };
+        let next = (&z * c + inv / c) * 0.5;
+        let change = (&next - &z).norm() / next.norm();
+        z = next;
+        if !change.is_finite() {
+            return None;
+        }
+        if change < 1e-10 {
+            return Some(z);
+        }
+    }
+    None
 }
 
 #[cfg(test)]
@@ -265,6 +377,22 @@ mod tests {
         let (s, _) = max_decay_rate(&[oscillator(1.0)], 0.5, 0.01, 30).unwrap();
         let rate = s.best.unwrap().1;
         assert!(rate <= 0.5 + 1e-9 && rate > 0.5 * 0.98, "{rate}");
+    }
+
+    #[test]
+    fn bounded_real_at_a_given_gamma_takes_the_riccati_point() {
+        // 1 % above the norm the stabilizing Riccati solution re-checks
+        // against the LMI in f64, and no solver is asked.
+        let a = oscillator(0.4);
+        let d = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let f = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        let norm = crate::radius::hinf_norm(&a, &d, &f, 1e-8).unwrap();
+        let (sol, br) = bounded_real(&a, &d, &f, Some(1.01 * norm.upper)).unwrap();
+        assert_eq!(sol.status, "Riccati");
+        assert!(sol.verified() && br.is_some(), "{sol:?}");
+        // Below the norm no P exists: the Riccati point cannot verify.
+        let (sol, br) = bounded_real(&a, &d, &f, Some(0.9 * norm.lower)).unwrap();
+        assert!(br.is_none() && sol.status != "Riccati", "{sol:?}");
     }
 
     #[test]

@@ -99,7 +99,7 @@ impl SynthesisOptions {
 
 /// The module's mirror image: magnets 1 ↔ 4 and 2 ↔ 3, ends swapped. State
 /// `k` maps to `STATE_MIRROR[k]`, input `k` to `INPUT_MIRROR[k]`.
-const STATE_MIRROR: [usize; 8] = [1, 0, 3, 2, 7, 6, 5, 4];
+pub(crate) const STATE_MIRROR: [usize; 8] = [1, 0, 3, 2, 7, 6, 5, 4];
 const INPUT_MIRROR: [usize; 4] = [3, 2, 1, 0];
 
 /// The mirror image of a fault mode (magnet `k` ↔ `5 − k`).
@@ -523,6 +523,12 @@ fn to_module_gain(k: &DMatrix<f64>) -> ModuleGain {
     ModuleGain::from_fn(|r, c| k[(r, c)])
 }
 
+/// Where the free synthesis's rate search starts: the rate [`search_rate`]
+/// would probe right after a feasible `λ = 0` (whose point proves next to
+/// nothing), so that solve is skipped; when it fails, the search goes back
+/// to `λ = 0` and bisects below it.
+const FREE_START: f64 = 0.5;
+
 /// Free synthesis; `None` when not even `λ = 0` is verified.
 fn synthesize_free(
     plant: &Plant,
@@ -530,7 +536,7 @@ fn synthesize_free(
 ) -> Result<Option<(Proven, f64, usize)>, LmiError> {
     let search = search_rate(
         |lambda| free_at(plant, opts.max_gain, lambda),
-        0.0,
+        FREE_START,
         f64::INFINITY,
         opts.decay_tol,
         opts.max_solves,
