@@ -16,8 +16,8 @@
 //! `sim_30ms_per_s_40_magnets_{without,with}_recorder` check the requirement
 //! on a stand-in simulation of 30 ms CPU per simulated second, alone and with
 //! the recorder; `vehicle_sim_1s_{without,with}_recorder` on the program's
-//! own simulation of the 20-point vehicle (maglev-sim, rapier). Each ratio is
-//! the slowdown (must be below 2).
+//! own simulation of the 20-point vehicle (maglev-sim, rapier), for 1 and 4
+//! simulated seconds. Each ratio is the slowdown (must be below 2).
 //!
 //! The `per_module` variants use [`SeriesLayout::PerModule`].
 //!
@@ -310,37 +310,40 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    // The program's own simulation: the 20-point vehicle, 1 simulated second.
-    let setup = Setup::train(&ModuleParams::cms3());
-    group.bench_function("vehicle_sim_1s_without_recorder", |b| {
-        b.iter(|| {
+    // The program's own simulation: the 20-point vehicle for 1 and 4
+    // simulated seconds (a recording has a fixed cost too: its ~500 static
+    // and blueprint chunks), without and with the recorder.
+    for seconds in [1.0, 4.0] {
+        let mut setup = Setup::train(&ModuleParams::cms3());
+        setup.steps.duration = seconds;
+        let run = |rec: Option<&mut RerunRecorder>| {
             let mut sim = Simulation::new(setup.clone()).unwrap();
-            sim.run(&mut Tee::new(), RunControl::default()).unwrap()
-        })
-    });
-    group.bench_function("vehicle_sim_1s_with_recorder", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for i in 0..iters {
-                let path = dir.join(format!("bench-vehicle-{i}.rrd"));
-                let start = Instant::now();
-                let mut rec = RerunRecorder::open(
-                    &[Sink::Rrd(path.clone())],
-                    config(SeriesLayout::PerMagnet),
-                )
-                .unwrap();
-                let mut sim = Simulation::new(setup.clone()).unwrap();
-                let mut tee = Tee::new();
-                tee.push(&mut rec);
-                sim.run(&mut tee, RunControl::default()).unwrap();
-                drop(tee);
-                drop(rec);
-                total += start.elapsed();
-                std::fs::remove_file(&path).ok();
+            let mut tee = Tee::new();
+            if let Some(rec) = rec {
+                tee.push(rec);
             }
-            total
-        })
-    });
+            sim.run(&mut tee, RunControl::default()).unwrap()
+        };
+        group.bench_function(format!("vehicle_sim_{seconds}s_without_recorder"), |b| {
+            b.iter(|| run(None))
+        });
+        group.bench_function(format!("vehicle_sim_{seconds}s_with_recorder"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for i in 0..iters {
+                    let path = dir.join(format!("bench-vehicle-{i}.rrd"));
+                    let start = Instant::now();
+                    let sinks = [Sink::Rrd(path.clone())];
+                    let mut rec = RerunRecorder::open(&sinks, config(SeriesLayout::PerMagnet));
+                    run(Some(rec.as_mut().unwrap()));
+                    drop(rec);
+                    total += start.elapsed();
+                    std::fs::remove_file(&path).ok();
+                }
+                total
+            })
+        });
+    }
 
     let layout = vehicle_layout(10);
     group.bench_function("sample_generation_only", |b| {
