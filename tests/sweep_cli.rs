@@ -218,3 +218,51 @@ fn sweep_recording_has_one_subtree_per_mode() {
         "mode 1 was not swept"
     );
 }
+
+/// Ctrl-C stops a sweep: exit code 130, no report, and the recording holds
+/// the cases that ran, readable by Rerun's decoder.
+#[test]
+fn interrupted_sweep_leaves_a_readable_recording() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+
+    let dir = Scratch::new("sweep-interrupt");
+    let rrd = dir.path("sweep.rrd");
+    // 160 cases x 4 samples of 1 s of the 20-point vehicle: far longer than
+    // the wait below.
+    let child = Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(["sweep", "scenarios/vehicle-fault-sweep.toml"])
+        .args(["--monte-carlo", "3", "--rrd", s(&rrd)])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until traces are being written, then interrupt.
+    let start = Instant::now();
+    while std::fs::metadata(&rrd).map_or(0, |m| m.len()) < 1_000_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no traces written"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(out.stdout.is_empty(), "no report on stdout");
+
+    let back = maglev_rerun::readback::read_rrd(&rrd).expect("readable recording");
+    let cases = back
+        .recording
+        .keys()
+        .filter(|p| p.ends_with("/summary"))
+        .count();
+    assert!(cases >= 1, "at least one finished case");
+}

@@ -19,6 +19,8 @@ use maglev_sweep::{
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Run a base scenario under every fault mode it names and compare the
 /// simulated outcome with the eigenvalue verdict and the conic certificate.
@@ -27,7 +29,8 @@ use std::process::ExitCode;
 /// vehicle scenario sweeps every single magnet failure and every single
 /// chopper fault (off, stuck on, half gain) on every channel, plus the 16
 /// modes of `--module K` when given. Exit code 0 when every case agrees, 1
-/// when any disagrees (the summary names them), 2 on bad input.
+/// when any disagrees (the summary names them), 2 on bad input, 130 when
+/// interrupted (Ctrl-C; a recording stays readable up to there).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The base scenario (its own faults, if any, stay in every case).
@@ -135,14 +138,32 @@ pub fn run(args: Args) -> CmdResult {
     let recorder = |_: &sweep::Case, slug: &str| -> Box<dyn Recorder> {
         Box::new(recording.as_ref().expect("only with a recording").run(slug))
     };
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
     let hooks = Hooks {
         done: Some(&|_| bar.inc(1)),
         recorder: recording
             .is_some()
             .then_some(&recorder as &sweep::RecorderFor),
+        stop: Some(&stop),
     };
     let results = pool.install(|| sweep::run_cases(&base, &mine, &spec, analyses.as_ref(), &hooks));
     bar.finish_and_clear();
+    if let Err(sweep::SweepError::Interrupted { finished, total }) = &results {
+        if let Some(recording) = &recording {
+            recording.flush()?;
+        }
+        eprintln!(
+            "interrupted: {finished} of {total} cases finished{}; no report",
+            if recording.is_some() {
+                " (the recording holds every case up to where it stopped)"
+            } else {
+                ""
+            }
+        );
+        return Ok(ExitCode::from(130));
+    }
     let report = SweepReport {
         scenario: file.origin.clone(),
         fingerprint: sweep::fingerprint(&[

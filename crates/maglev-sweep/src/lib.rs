@@ -31,12 +31,13 @@ use maglev_sim::control::LawSpec;
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::{Event, EventKind, Layout, Recorder, RecorderError, Sample, Tee};
 use maglev_sim::rng::SplitMix64;
-use maglev_sim::summary::Verdict;
+use maglev_sim::summary::{Outcome, Verdict};
 use maglev_sim::{RunControl, Setup, SimError, Simulation};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One shard of a sweep: cases whose index `% count == index`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -458,13 +459,17 @@ pub struct Hooks<'a> {
     /// [`slug`] (e.g. a Rerun run logged under that prefix). It only
     /// watches: the results are the same with or without it.
     pub recorder: Option<&'a RecorderFor<'a>>,
+    /// Set (e.g. by Ctrl-C) to stop: running cases end where they are, the
+    /// others do not start, and [`run_cases`] returns
+    /// [`SweepError::Interrupted`].
+    pub stop: Option<&'a AtomicBool>,
 }
 
 /// Makes the trace recorder of one case, given the case and its [`slug`].
 pub type RecorderFor<'a> = dyn Fn(&Case, &str) -> Box<dyn Recorder> + Sync + 'a;
 
 /// Runs one case and compares it with the analyses; `traces`, if given,
-/// records the run as well.
+/// records the run as well. `None` when `stop` was set during the run.
 pub fn run_case(
     setup: Setup,
     case: &Case,
@@ -472,7 +477,8 @@ pub fn run_case(
     spec: &SweepSpec,
     analyses: Option<&Analyses>,
     traces: Option<&mut dyn Recorder>,
-) -> Result<CaseResult, SimError> {
+    stop: Option<&AtomicBool>,
+) -> Result<Option<CaseResult>, SimError> {
     let nominal = setup.vehicle.nominal_gap;
     let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
@@ -481,7 +487,12 @@ pub fn run_case(
     if let Some(traces) = traces {
         tee.push(traces);
     }
-    let (outcome, summary) = match sim.run(&mut tee, RunControl::default()) {
+    let control = RunControl {
+        stop,
+        progress: None,
+    };
+    let (outcome, summary) = match sim.run(&mut tee, control) {
+        Ok(s) if s.outcome == Outcome::Interrupted => return Ok(None),
         Ok(s) => (
             outcome_of(&s.points.iter().map(|p| p.verdict).collect::<Vec<_>>()),
             s,
@@ -498,7 +509,7 @@ pub fn run_case(
     let linear_stable = verdict.map(|v| v.stable);
     let certified = cert.map(|c| c.certified());
     let disagreement = agreement(linear_stable, certified, outcome);
-    Ok(CaseResult {
+    Ok(Some(CaseResult {
         case: *case,
         label,
         linear_stable,
@@ -528,7 +539,7 @@ pub fn run_case(
         contact_time: watch.first_contact.map(|t| t - spec.fault_time),
         agree: disagreement.is_none(),
         disagreement,
-    })
+    }))
 }
 
 /// Runs `cases` in parallel on the current rayon pool, each on its own
@@ -540,12 +551,16 @@ pub fn run_cases(
     spec: &SweepSpec,
     analyses: Option<&Analyses>,
     hooks: &Hooks,
-) -> Result<Vec<CaseResult>, CaseError> {
+) -> Result<Vec<CaseResult>, SweepError> {
     let modules = base.vehicle.carriers.len();
     let names = |m: usize| module_name(base, m);
-    cases
+    let stopped = || hooks.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+    let results: Vec<Option<CaseResult>> = cases
         .par_iter()
         .map(|case| {
+            if stopped() {
+                return Ok(None);
+            }
             let mut setup = case_setup(base, case, spec);
             perturb(&mut setup, &spec.spread, spec.seed, case.sample);
             let label = label(case, modules, &names);
@@ -554,20 +569,44 @@ pub fn run_cases(
                 .map(|make| make(case, &slug(case, modules, &names)));
             // (Shortens the boxed recorder's lifetime to this call.)
             let traces = traces.as_mut().map(|t| &mut **t as &mut dyn Recorder);
-            let result =
-                run_case(setup, case, label.clone(), spec, analyses, traces).map_err(|source| {
-                    CaseError {
-                        index: case.index,
-                        label,
-                        source: Box::new(source),
-                    }
-                })?;
-            if let Some(done) = hooks.done {
-                done(&result);
+            let result = run_case(
+                setup,
+                case,
+                label.clone(),
+                spec,
+                analyses,
+                traces,
+                hooks.stop,
+            )
+            .map_err(|source| CaseError {
+                index: case.index,
+                label,
+                source: Box::new(source),
+            })?;
+            if let (Some(done), Some(result)) = (hooks.done, &result) {
+                done(result);
             }
             Ok(result)
         })
-        .collect()
+        .collect::<Result<_, CaseError>>()?;
+    let total = results.len();
+    let finished: Vec<CaseResult> = results.into_iter().flatten().collect();
+    if finished.len() < total {
+        return Err(SweepError::Interrupted {
+            finished: finished.len(),
+            total,
+        });
+    }
+    Ok(finished)
+}
+
+/// Why a sweep ended without a result for every case.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Case(#[from] CaseError),
+    #[error("interrupted: {finished} of {total} cases finished")]
+    Interrupted { finished: usize, total: usize },
 }
 
 /// A case whose simulation could not even start.
