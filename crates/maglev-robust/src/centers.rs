@@ -230,6 +230,11 @@ pub fn max_decay_rate_centers(
         };
         p = q;
         current = Some(f);
+        // The proven rate (eigenvalues, the costliest part of a step) is
+        // needed only near the centre, where the target moves.
+        if dec >= centre {
+            continue;
+        }
         let best = out.best.as_ref().map_or(f64::NEG_INFINITY, |b| b.1);
         if let Some(r) = decay_rate(&p, systems) {
             rate = r;
@@ -241,9 +246,9 @@ pub fn max_decay_rate_centers(
         if best > 0.0 && best >= vertex_bound * (1.0 - rel_tol) {
             break;
         }
-        // Near the centre: move the target towards the proven rate; stop
-        // when two such moves gained less than a tenth of the tolerance.
-        if dec < centre && rate > lambda {
+        // Move the target towards the proven rate; stop when two such
+        // moves gained less than a tenth of the tolerance.
+        if rate > lambda {
             stall = if best - at_update < 0.1 * rel_tol * best.abs() {
                 stall + 1
             } else {
