@@ -203,3 +203,45 @@ fn certify_recording_has_every_mode() {
         "{report:?}"
     );
 }
+
+/// The method of centers and clarabel's SDP bisection are independent routes
+/// to the polytopic certificate: the same 9 modes certified, and decay rates
+/// that agree within the bisection's 2 % stopping width plus the centers'
+/// quarter of it (3 % allowed).
+#[test]
+fn both_solvers_certify_the_same_modes_at_the_same_rates() {
+    let run = |solver: &str| -> serde_json::Value {
+        let out = maglev(&["certify", "--solver", solver, "--format", "json"]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let (centers, clarabel) = (run("centers"), run("clarabel"));
+    let pairs = centers["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(clarabel["modes"].as_array().unwrap());
+    let mut certified = 0;
+    for (a, b) in pairs {
+        let (pa, pb) = (&a["polytope"], &b["polytope"]);
+        assert_eq!(pa["verdict"], pb["verdict"], "mode {}", a["mode"]);
+        if pa["verdict"] == "certified" {
+            certified += 1;
+            let (ra, rb) = (
+                pa["decay_rate"].as_f64().unwrap(),
+                pb["decay_rate"].as_f64().unwrap(),
+            );
+            assert!(
+                (ra - rb).abs() <= 0.03 * ra.max(rb),
+                "mode {}: {ra} vs {rb}",
+                a["mode"]
+            );
+            assert!(
+                pb["solves"].as_u64().unwrap() >= 1,
+                "clarabel solved mode {}",
+                a["mode"]
+            );
+        }
+    }
+    assert_eq!(certified, 9);
+}

@@ -12,6 +12,7 @@ use maglev_rerun::analysis::{ModeAnalysis, ModeChart};
 use maglev_rerun::{MultiRunRecording, RerunConfig};
 use maglev_robust::certify::{
     certify_modes, Certificate, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome,
+    PolytopeSolver,
 };
 use maglev_robust::polytope::GapBox;
 use std::process::ExitCode;
@@ -33,6 +34,10 @@ pub struct Args {
     /// Half-width of the gap box around the nominal gap (mm).
     #[arg(long, default_value_t = 1.0, value_name = "MM")]
     pub gap_band: f64,
+    /// What finds each mode's common Lyapunov matrix P (either way it is
+    /// re-checked in f64, so the two cross-check each other).
+    #[arg(long, value_enum, default_value_t = Solver::Centers)]
+    pub solver: Solver,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -43,12 +48,25 @@ pub struct Args {
     pub viewer: ViewerArgs,
 }
 
+/// `--solver`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Solver {
+    /// A dense method of centers (clarabel only if it finds no P): fast.
+    Centers,
+    /// The SDP decay-rate bisection on clarabel, for every mode.
+    Clarabel,
+}
+
 pub fn run(args: Args) -> CmdResult {
     let params = args.module.load()?;
     let (gain, alpha) = args.gain.load()?;
     let model = ModuleModel::new(&params);
     let mut opts = CertifyOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;
+    opts.solver = match args.solver {
+        Solver::Centers => PolytopeSolver::Centers,
+        Solver::Clarabel => PolytopeSolver::Clarabel,
+    };
     let modes: Vec<FaultMode> = if args.modes.is_empty() {
         FaultMode::all().collect()
     } else {
@@ -275,11 +293,16 @@ fn footer(modes: &[ModeCertificate], opts: &CertifyOptions, alpha: f64) -> Strin
         String::new(),
         format!(
             "{} of {} modes certified: quadratically stable over the gap box {:.1}..{:.1} mm \
-             (4 vertex linearizations at force balance, one P per mode, re-checked in f64): {}.",
+             (4 vertex linearizations at force balance, one P per mode, found by {}, re-checked \
+             in f64): {}.",
             certified.len(),
             modes.len(),
             opts.gaps.min.mm(),
             opts.gaps.max.mm(),
+            match opts.solver {
+                PolytopeSolver::Centers => "the method of centers",
+                PolytopeSolver::Clarabel => "clarabel",
+            },
             if certified.is_empty() { "none".to_owned() } else { certified.join(",") }
         ),
         format!(

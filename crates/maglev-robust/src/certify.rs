@@ -64,6 +64,21 @@ pub struct CertifyOptions {
     pub radius_tol: f64,
     /// The uncertainty of (b) and (d): seed 001's `ΔA` (SI).
     pub delta_a: ModuleA,
+    /// What finds the common `P` of (c).
+    pub solver: PolytopeSolver,
+}
+
+/// What finds the common Lyapunov matrix of the polytopic certificate (c).
+/// Either way the certificate is re-checked in f64; the two are independent
+/// routes to the same verdict, so one cross-checks the other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PolytopeSolver {
+    /// The dense method of centers (a mode's mirror image from its twin's
+    /// `P`), clarabel only when it finds no `P`: fast, the default.
+    #[default]
+    Centers,
+    /// The SDP decay-rate bisection on clarabel for every mode.
+    Clarabel,
 }
 
 impl CertifyOptions {
@@ -77,6 +92,7 @@ impl CertifyOptions {
             interior_grid: 5,
             radius_tol: 1e-4,
             delta_a: seed001::delta_a(),
+            solver: PolytopeSolver::Centers,
         }
     }
 }
@@ -427,19 +443,26 @@ fn polytope_certificate(
             });
         }
     }
-    if let Some(found) = mirror.and_then(|c| from_mirror(lp, mode, opts, &systems, c)) {
+    let centers = opts.solver == PolytopeSolver::Centers;
+    if let Some(found) = mirror
+        .filter(|_| centers)
+        .and_then(|c| from_mirror(lp, mode, opts, &systems, c))
+    {
         return Ok(PolytopeOutcome::Certified(found));
     }
     // The method of centers first (dense Newton steps, no conic solver);
     // the SDP bisection only when it finds no P proving a positive rate.
-    let centers = max_decay_rate_centers(&systems, CENTERS_TOL * opts.decay_tol, CENTERS_STEPS);
     let from_centers = centers
-        .best
-        .as_ref()
-        .filter(|(_, rate)| *rate > 0.0)
-        .and_then(|(p, _)| crate::quadratic::normalize(p, &systems));
+        .then(|| max_decay_rate_centers(&systems, CENTERS_TOL * opts.decay_tol, CENTERS_STEPS))
+        .and_then(|c| {
+            let (p, rate) = c.best.as_ref()?;
+            let found = (*rate > 0.0)
+                .then(|| crate::quadratic::normalize(p, &systems))
+                .flatten()?;
+            Some((found, c.upper))
+        });
     let (best, upper, solves) = match from_centers {
-        Some(c) => (c, centers.upper, 0),
+        Some((c, upper)) => (c, upper, 0),
         None => {
             let (search, status) =
                 max_decay_rate(&systems, opts.decay_start, opts.decay_tol, opts.max_solves)?;
