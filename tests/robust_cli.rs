@@ -206,8 +206,8 @@ fn certify_recording_has_every_mode() {
 
 /// The method of centers and clarabel's SDP bisection are independent routes
 /// to the polytopic certificate: the same 9 modes certified, and decay rates
-/// that agree within the bisection's 2 % stopping width plus the centers'
-/// quarter of it (3 % allowed).
+/// that agree within the bisection's 2 % stopping width (both are lower
+/// bounds within 2 % of the best common rate; 3 % allowed).
 #[test]
 fn both_solvers_certify_the_same_modes_at_the_same_rates() {
     let run = |solver: &str| -> serde_json::Value {

@@ -54,7 +54,7 @@ pub struct CertifyOptions {
     /// usually close to it, so one solve often settles it).
     pub decay_start: f64,
     /// Relative width at which the decay-rate bisection stops; the method
-    /// of centers stops within a quarter of it of its upper bound.
+    /// of centers stops within half of it of its upper bound.
     pub decay_tol: f64,
     /// Most SDP solves per mode for the decay rate (fallback).
     pub max_solves: usize,
@@ -276,44 +276,16 @@ pub fn certify_modes(
 ) -> Result<ModuleCertificate, LmiError> {
     let (a, b) = lp.model.linearize(&lp.model.nominal_point());
     let table = linear::mode_table(&a, &b, &opts.delta_a, lp.alpha, lp.gain);
-    let certify = |mode: FaultMode, mirror: Option<&Certificate>| {
+    let certify = |mode: FaultMode, mirror: Option<&ModeCertificate>| {
         let eigen = table[mode.index() as usize].clone();
-        certify_mode(lp, eigen, opts, mirror)
+        certify_mode(
+            lp,
+            eigen,
+            opts,
+            mirror.and_then(|m| m.polytope.certificate()),
+        )
     };
-    // Modes are independent: certify them in parallel, first those whose
-    // mirror image comes later (or is not asked for), then the mirror
-    // images, which start from their twin's certificate.
-    let twin = |m: FaultMode| {
-        let image = mirror_mode(m);
-        (image.index() < m.index() && modes.contains(&image)).then_some(image)
-    };
-    let first = modes
-        .par_iter()
-        .filter(|&&m| twin(m).is_none())
-        .map(|&m| Ok((m, certify(m, None)?)))
-        .collect::<Result<Vec<_>, LmiError>>()?;
-    let found = |m: FaultMode| first.iter().find(|(n, _)| *n == m).map(|(_, c)| c);
-    let second = modes
-        .par_iter()
-        .filter_map(|&m| twin(m).map(|t| (m, t)))
-        .map(|(m, t)| {
-            Ok((
-                m,
-                certify(m, found(t).and_then(|c| c.polytope.certificate()))?,
-            ))
-        })
-        .collect::<Result<Vec<_>, LmiError>>()?;
-    let out = modes
-        .iter()
-        .map(|m| {
-            let (_, c) = first
-                .iter()
-                .chain(&second)
-                .find(|(n, _)| n == m)
-                .expect("every mode is certified");
-            c.clone()
-        })
-        .collect();
+    let out = in_mirror_order(modes, certify)?;
     Ok(ModuleCertificate {
         alpha: lp.alpha,
         gain: lp
@@ -341,16 +313,44 @@ pub fn polytope_certificates(
     modes: &[FaultMode],
     opts: &CertifyOptions,
 ) -> Result<Vec<PolytopeOutcome>, LmiError> {
-    modes
-        .par_iter()
-        .map(|&mode| match lost_end(mode) {
+    in_mirror_order(
+        modes,
+        |mode, twin: Option<&PolytopeOutcome>| match lost_end(mode) {
             Some(end) => Ok(PolytopeOutcome::UncontrollableEnd {
                 end,
                 reason: "both magnets of one end failed (structural)".to_owned(),
             }),
-            None => polytope_certificate(lp, mode, opts, None),
-        })
-        .collect()
+            None => polytope_certificate(lp, mode, opts, twin.and_then(|t| t.certificate())),
+        },
+    )
+}
+
+/// `f` for every mode of `modes` (results in that order), in parallel: first
+/// the modes whose mirror image comes later or is not asked for, then the
+/// mirror images, each given its twin's result to start from.
+fn in_mirror_order<T: Send + Sync>(
+    modes: &[FaultMode],
+    f: impl Fn(FaultMode, Option<&T>) -> Result<T, LmiError> + Sync,
+) -> Result<Vec<T>, LmiError> {
+    let twin = |m: FaultMode| {
+        let image = mirror_mode(m);
+        (image.index() < m.index() && modes.contains(&image)).then_some(image)
+    };
+    let first: Vec<(FaultMode, T)> = modes
+        .par_iter()
+        .filter(|&&m| twin(m).is_none())
+        .map(|&m| Ok((m, f(m, None)?)))
+        .collect::<Result<_, LmiError>>()?;
+    let found = |m: FaultMode| first.iter().find(|(n, _)| *n == m).map(|(_, c)| c);
+    let second: Vec<(FaultMode, T)> = modes
+        .par_iter()
+        .filter_map(|&m| twin(m).map(|t| (m, t)))
+        .map(|(m, t)| Ok((m, f(m, found(t))?)))
+        .collect::<Result<_, LmiError>>()?;
+    let mut all: Vec<(FaultMode, T)> = first.into_iter().chain(second).collect();
+    let order = |m: &FaultMode| modes.iter().position(|n| n == m);
+    all.sort_by_key(|(m, _)| order(m));
+    Ok(all.into_iter().map(|(_, t)| t).collect())
 }
 
 /// The end (1 or 2) whose two magnets have both failed.
@@ -419,7 +419,7 @@ fn certify_mode(
 
 /// The method of centers stops within this fraction of
 /// [`CertifyOptions::decay_tol`] of its upper bound.
-const CENTERS_TOL: f64 = 0.25;
+const CENTERS_TOL: f64 = 0.5;
 /// Most Newton steps of the method of centers per mode.
 const CENTERS_STEPS: usize = 300;
 
