@@ -30,6 +30,7 @@
 
 use crate::centers::max_decay_rate_centers;
 use crate::lmi::{Affine, LmiError, Problem, SolveOptions};
+use crate::lyapunov::balance_factors;
 use crate::polytope::{dynamic, linearize_at, GapBox};
 use crate::quadratic::{bounded_real, max_decay_rate};
 use crate::radius::{stability_radius, StabilityRadius};
@@ -646,50 +647,6 @@ pub fn factor(delta_a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
 /// (d): the largest `δ` with `A_cl + δ D E F` quadratically stable for all
 /// `‖E‖ ≤ 1`, where `D F` factors seed 001's `ΔA` in the scaled coordinates
 /// (`T ΔA T⁻¹`, gaps in mm, currents in A), so `E = I` is the seed's matrix.
-/// A diagonal `t` that balances the row and column norms of `t A t⁻¹`
-/// (Osborne's iteration, powers of 2 so that the similarity is exact).
-fn balancing(a: &DMatrix<f64>) -> Vec<f64> {
-    let n = a.nrows();
-    let mut t = vec![1.0; n];
-    for _ in 0..20 {
-        let mut changed = false;
-        for i in 0..n {
-            let (mut row, mut col) = (0.0, 0.0);
-            for j in (0..n).filter(|&j| j != i) {
-                row += (a[(i, j)] * t[i] / t[j]).abs();
-                col += (a[(j, i)] * t[j] / t[i]).abs();
-            }
-            if row == 0.0 || col == 0.0 {
-                continue;
-            }
-            let e = (0.5 * (col / row).log2()).round();
-            if e != 0.0 {
-                t[i] *= e.exp2();
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    t
-}
-
-/// `diag(t) A diag(t)⁻¹`.
-fn similar(a: &DMatrix<f64>, t: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * t[i] / t[j])
-}
-
-/// `diag(t) D`.
-fn scale_rows(d: &DMatrix<f64>, t: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_fn(d.nrows(), d.ncols(), |i, j| d[(i, j)] * t[i])
-}
-
-/// `F diag(t)⁻¹`.
-fn scale_cols(f: &DMatrix<f64>, t: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_fn(f.nrows(), f.ncols(), |i, j| f[(i, j)] / t[j])
-}
-
 fn structured_bound(
     a_cl: &DMatrix<f64>,
     s: &StateScaling,
@@ -704,8 +661,13 @@ fn structured_bound(
     // coordinates (a similarity: the norm and δ are the same, the Riccati
     // solution better conditioned); minimize γ only if that does not
     // re-check.
-    let t = balancing(a_cl);
-    let (a_b, d_b, f_b) = (similar(a_cl, &t), scale_rows(&d, &t), scale_cols(&f, &t));
+    let n = a_cl.nrows();
+    let mut t = vec![1.0; n];
+    balance_factors(n, |i, j| a_cl[(i, j)], &mut t);
+    // A_b = T⁻¹ A T, D_b = T⁻¹ D, F_b = F T.
+    let a_b = DMatrix::from_fn(n, n, |i, j| a_cl[(i, j)] * t[j] / t[i]);
+    let d_b = DMatrix::from_fn(n, d.ncols(), |i, j| d[(i, j)] / t[i]);
+    let f_b = DMatrix::from_fn(f.nrows(), n, |i, j| f[(i, j)] * t[j]);
     let (_, br) = bounded_real(&a_b, &d_b, &f_b, Some(1.01 / radius.lower))?;
     let br = match br {
         Some(b) => Some(b),
