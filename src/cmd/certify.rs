@@ -80,10 +80,9 @@ pub fn run(args: Args) -> CmdResult {
     let report = certify_modes(lp, &modes, &opts)?;
     let table = table(&report.modes);
     let footer = footer(&report.modes, &opts, alpha);
-    let recording = args.viewer.open(
-        |sinks| MultiRunRecording::open(sinks, RerunConfig::default()),
-        |sinks| MultiRunRecording::open_lenient(sinks, RerunConfig::default()),
-    )?;
+    let recording = args
+        .viewer
+        .open(RerunConfig::default(), MultiRunRecording::from_stream)?;
     if let Some(recording) = recording {
         let (analyses, charts) =
             recording_analyses(&lp, &opts.delta_a, &report.modes, &mode_prefix);
@@ -191,14 +190,7 @@ fn certificate_markdown(m: &ModeCertificate) -> String {
             c.margin, c.decay_rate, c.p_condition, c.interior_margin
         ),
         PolytopeOutcome::UncontrollableEnd { reason, .. } => reason.clone(),
-        PolytopeOutcome::VertexUnstable { corner_mm, max_re } => format!(
-            "the closed loop at gaps ({:.1}, {:.1}) mm has max Re {max_re:.4} 1/s",
-            corner_mm[0], corner_mm[1]
-        ),
-        PolytopeOutcome::NotCertified {
-            reason,
-            solver_status,
-        } => format!("{reason} (clarabel: {solver_status})"),
+        other => failure_reason(other).unwrap_or_default(),
     };
     doc.push_str(&format!("- (c) polytope: {polytope}\n"));
     if let Some(s) = &m.structured {
@@ -283,6 +275,22 @@ fn verdict(p: &PolytopeOutcome) -> String {
     }
 }
 
+/// Why a controllable mode is not certified (`None` when it is, or when
+/// it loses an end: its callers say that in their own words).
+fn failure_reason(p: &PolytopeOutcome) -> Option<String> {
+    match p {
+        PolytopeOutcome::VertexUnstable { corner_mm, max_re } => Some(format!(
+            "the closed loop at gaps ({:.1}, {:.1}) mm has max Re {max_re:.4} 1/s",
+            corner_mm[0], corner_mm[1]
+        )),
+        PolytopeOutcome::NotCertified {
+            reason,
+            solver_status,
+        } => Some(format!("{reason} (clarabel: {solver_status})")),
+        PolytopeOutcome::Certified(_) | PolytopeOutcome::UncontrollableEnd { .. } => None,
+    }
+}
+
 fn footer(modes: &[ModeCertificate], opts: &CertifyOptions, alpha: f64) -> String {
     let certified: Vec<String> = modes
         .iter()
@@ -355,15 +363,7 @@ fn footer(modes: &[ModeCertificate], opts: &CertifyOptions, alpha: f64) -> Strin
              equilibrium and no gain can hold it (structural; no SDP is solved)"
                 .to_owned(),
         ),
-        PolytopeOutcome::VertexUnstable { corner_mm, max_re } => Some(format!(
-            "the closed loop at gaps ({:.1}, {:.1}) mm has max Re {max_re:.4} 1/s",
-            corner_mm[0], corner_mm[1]
-        )),
-        PolytopeOutcome::NotCertified {
-            reason,
-            solver_status,
-        } => Some(format!("{reason} (clarabel: {solver_status})")),
-        PolytopeOutcome::Certified(_) => None,
+        other => failure_reason(other),
     });
     for (reason, list) in reasons {
         lines.push(format!("modes {}: {reason}.", list.join(",")));

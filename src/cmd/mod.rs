@@ -34,6 +34,16 @@ pub fn error_chain(err: &dyn std::error::Error) -> String {
     text
 }
 
+/// A flag that Ctrl-C sets, for a command that stops cleanly on it (its
+/// outputs stay readable up to there).
+pub fn ctrl_c_flag() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>, ctrlc::Error> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let stop = std::sync::Arc::new(AtomicBool::new(false));
+    let flag = std::sync::Arc::clone(&stop);
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
+    Ok(stop)
+}
+
 /// A file that could not be read.
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: {source}")]

@@ -12,8 +12,6 @@ use maglev_sim::summary::Outcome;
 use maglev_sim::{RunControl, ScenarioFile, SimError, Simulation, Summary};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Runs a scenario (vehicle, controller, chopper, track, fault schedule) on
 /// the rigid-body model and prints a summary per suspension point: gap
@@ -89,9 +87,7 @@ pub fn run(args: Args) -> CmdResult {
     }
     tee.push(&mut log);
 
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&stop);
-    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
+    let stop = super::ctrl_c_flag()?;
     let bar = progress_bar((duration * 1e3).round() as u64, "ms simulated");
     let mut progress = |t: f64| bar.set_position((t * 1e3) as u64);
     let result = sim.run(
@@ -144,11 +140,9 @@ fn recorders(
         let f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
         out.push(Box::new(CsvRecorder::new(f, file.trace_interval())));
     }
-    let cfg = rerun_config(file);
-    let recorder = args.viewer.open(
-        |sinks| RerunRecorder::open(sinks, cfg.clone()),
-        |sinks| RerunRecorder::open_lenient(sinks, cfg.clone()),
-    )?;
+    let recorder = args
+        .viewer
+        .open(rerun_config(file), RerunRecorder::from_stream)?;
     out.extend(recorder.map(|r| Box::new(r) as Box<dyn Recorder>));
     Ok(out)
 }

@@ -19,8 +19,6 @@ use maglev_sweep::{
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Run a base scenario under every fault mode it names and compare the
 /// simulated outcome with the eigenvalue verdict and the conic certificate.
@@ -130,17 +128,14 @@ pub fn run(args: Args) -> CmdResult {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
         .build()?;
-    let recording = args.viewer.open(
-        |sinks| MultiRunRecording::open(sinks, rerun_config(&file)),
-        |sinks| MultiRunRecording::open_lenient(sinks, rerun_config(&file)),
-    )?;
+    let recording = args
+        .viewer
+        .open(rerun_config(&file), MultiRunRecording::from_stream)?;
     let bar = progress_bar(mine.len() as u64, "cases");
     let recorder = |_: &sweep::Case, slug: &str| -> Box<dyn Recorder> {
         Box::new(recording.as_ref().expect("only with a recording").run(slug))
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&stop);
-    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
+    let stop = super::ctrl_c_flag()?;
     let hooks = Hooks {
         done: Some(&|_| bar.inc(1)),
         recorder: recording

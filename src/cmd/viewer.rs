@@ -1,7 +1,8 @@
 //! Where a command's Rerun recording goes: the `--rrd`, `--spawn` and
 //! `--connect` options that `run`, `sweep` and `certify` share.
 
-use maglev_rerun::{RerunError, Sink};
+use maglev_rerun::rerun::RecordingStream;
+use maglev_rerun::{open_stream, RerunConfig, RerunError, Sink};
 use std::path::PathBuf;
 
 /// The Rerun sinks of a command.
@@ -33,25 +34,23 @@ impl ViewerArgs {
         sinks
     }
 
-    /// Opens the sinks with `strict` (every sink must open) or, when an
-    /// `.rrd` file is among them, with `lenient` (a viewer that cannot be
-    /// reached is a warning on stderr). `None` when no sink was asked for.
+    /// Opens the sinks for a recording of type `T` (`from_stream` makes it):
+    /// every sink must open, except that with an `.rrd` file among them a
+    /// viewer that cannot be reached is a warning on stderr. `None` when no
+    /// sink was asked for.
     pub fn open<T>(
         &self,
-        strict: impl FnOnce(&[Sink]) -> Result<T, RerunError>,
-        lenient: impl FnOnce(&[Sink]) -> Result<(T, Vec<RerunError>), RerunError>,
+        cfg: RerunConfig,
+        from_stream: fn(RecordingStream, RerunConfig) -> T,
     ) -> Result<Option<T>, RerunError> {
         let sinks = self.sinks();
         if sinks.is_empty() {
             return Ok(None);
         }
-        if self.rrd.is_none() {
-            return strict(&sinks).map(Some);
-        }
-        let (recording, failures) = lenient(&sinks)?;
+        let (rec, failures) = open_stream(&sinks, &cfg, self.rrd.is_some())?;
         for failure in failures {
             eprintln!("warning: {failure} (the recording still goes to the .rrd file)");
         }
-        Ok(Some(recording))
+        Ok(Some(from_stream(rec, cfg)))
     }
 }

@@ -89,8 +89,8 @@ pub use error::RerunError;
 pub use paths::{Quantity, RunPaths, SeriesLayout, SeriesSpec, Source, SIM_TIME};
 pub use pose::UpAxis;
 pub use recorder::{
-    MultiRunRecording, RerunConfig, RerunRecorder, FAILED_COLOR, HEALTHY_COLOR, REPORT,
-    SATURATED_COLOR,
+    open_stream, MultiRunRecording, RerunConfig, RerunRecorder, FAILED_COLOR, HEALTHY_COLOR,
+    REPORT, SATURATED_COLOR,
 };
 pub use sink::{ConnectTimeouts, Sink, SpawnConfig, DEFAULT_VIEWER_PORT};
 

@@ -139,9 +139,12 @@ fn open_stream_strict(sinks: &[Sink], cfg: &RerunConfig) -> Result<RecordingStre
     Ok(rec)
 }
 
-/// Open a recording stream; with `lenient`, viewer failures are collected
-/// (as long as another sink opened) instead of failing.
-fn open_stream(
+/// Open a recording stream on `sinks`; with `lenient`, viewer failures (see
+/// [`RerunError::is_viewer_failure`]) are collected, as long as another sink
+/// (e.g. the `.rrd` file) opened, instead of failing. The `open` and
+/// `open_lenient` constructors of [`RerunRecorder`] and
+/// [`MultiRunRecording`] are this plus their `from_stream`.
+pub fn open_stream(
     sinks: &[Sink],
     cfg: &RerunConfig,
     lenient: bool,
