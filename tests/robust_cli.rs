@@ -112,6 +112,37 @@ fn synthesize_to_stdout_keeps_stdout_a_toml_file() {
     assert!(stderr(&out).contains("method"), "the report goes to stderr");
 }
 
+/// `--solver clarabel` cross-checks the default dense solver: the free
+/// gains differ, both prove a common decay rate, and the two rates bracket
+/// one optimum (the searches stop within 5 %; see tests/robust_synthesis.rs).
+#[test]
+fn synthesize_solvers_cross_check() {
+    let rate = |solver: &str| {
+        let out = maglev(&[
+            "synthesize",
+            "--modes",
+            "0",
+            "--method",
+            "free",
+            "--solver",
+            solver,
+            "--format",
+            "json",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        // stdout is the controller file; the JSON report goes to stderr.
+        let v: serde_json::Value = serde_json::from_str(&stderr(&out)).unwrap();
+        assert_eq!(v["solver"], solver);
+        v["candidates"][0]["common_decay_rate"].as_f64().unwrap()
+    };
+    let (dense, clarabel) = (rate("dense"), rate("clarabel"));
+    assert!(dense > 0.0 && clarabel > 0.0);
+    assert!(
+        (dense - clarabel).abs() <= 0.06 * dense.max(clarabel),
+        "dense {dense} vs clarabel {clarabel}"
+    );
+}
+
 #[test]
 fn synthesize_refuses_a_mode_that_loses_an_end() {
     let out = maglev(&["synthesize", "--modes", "0,3"]);

@@ -5,9 +5,10 @@ use maglev_control::{linear, seed001, FaultMode};
 use maglev_model::module::ModuleModel;
 use maglev_model::ModuleParams;
 use maglev_robust::certify::CertifyOptions;
+use maglev_robust::lmi::Backend;
 use maglev_robust::polytope::{dynamic, linearize_at};
 use maglev_robust::quadratic::abscissa;
-use maglev_robust::synthesis::{design, Design, Method, SynthesisOptions};
+use maglev_robust::synthesis::{design, free_gain, Design, Method, SynthesisOptions};
 use std::sync::OnceLock;
 
 fn model() -> &'static ModuleModel {
@@ -119,4 +120,34 @@ fn weighting_is_reported_honestly() {
     // worst tolerated mode (K' certifies 0, 1, 8 at ≈ 1.70 1/s).
     assert!(built_in.worst_mode_decay_rate.unwrap() > 1.6);
     assert!(d.notes().contains("Certified"), "{}", d.notes());
+}
+
+/// The free synthesis on the dense interior-point method (the default) and
+/// on clarabel. Each rate is proven in f64; with enough solves each search
+/// stops once its bracket [proven, least infeasible λ] is within
+/// `decay_tol` (5 %) of its upper end, so the two optima they bracket agree
+/// within 5 % / (1 − 5 %).
+#[test]
+fn dense_and_clarabel_free_syntheses_agree() {
+    let mut opts = SynthesisOptions::seed(model());
+    opts.tolerated = tolerated();
+    // Doubling from 0.5 to ≈ 40 1/s takes 7 solves; the bisection 2-3 more.
+    opts.max_solves = 16;
+    let mut rate = |solver| {
+        opts.solver = solver;
+        let (k, rate, _) = free_gain(model(), &opts).unwrap().expect("feasible");
+        for m in tolerated() {
+            assert!(
+                worst_corner(&k, m) <= -rate * (1.0 - 1e-9),
+                "{solver:?} {m}"
+            );
+        }
+        rate
+    };
+    let (dense, clarabel) = (rate(Backend::Dense), rate(Backend::Clarabel));
+    let tol = opts.decay_tol / (1.0 - opts.decay_tol);
+    assert!(
+        (dense - clarabel).abs() <= tol * dense.max(clarabel),
+        "dense {dense} vs clarabel {clarabel}"
+    );
 }

@@ -8,6 +8,7 @@ use maglev_control::file::ControllerFile;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
 use maglev_robust::certify::{CertifyOptions, PolytopeOutcome};
+use maglev_robust::lmi::Backend;
 use maglev_robust::synthesis::{
     design, tolerable_modes, Candidate, Design, Method, SynthesisOptions,
 };
@@ -43,9 +44,23 @@ pub struct Args {
     /// Half-width of the gap box around the nominal gap (mm).
     #[arg(long, default_value_t = 1.0, value_name = "MM")]
     pub gap_band: f64,
+    /// What solves the free synthesis's SDPs (either way the gain and its
+    /// decay rate are re-checked in f64, so the two cross-check each other).
+    #[arg(long, value_enum, default_value_t = Solver::Dense)]
+    pub solver: Solver,
     /// Format of the report.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+}
+
+/// `--solver`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Solver {
+    /// The dense primal-dual interior-point method: fast on these small
+    /// block problems.
+    Dense,
+    /// clarabel.
+    Clarabel,
 }
 
 /// The gain `--method` selects.
@@ -65,6 +80,10 @@ pub fn run(args: Args) -> CmdResult {
     let model = ModuleModel::new(&params);
     let mut opts = SynthesisOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;
+    opts.solver = match args.solver {
+        Solver::Dense => Backend::Dense,
+        Solver::Clarabel => Backend::Clarabel,
+    };
     if !args.modes.is_empty() {
         if let Some(m) = args.modes.iter().find(|m| m.loses_an_end()) {
             return Err(format!(
@@ -235,12 +254,14 @@ fn render(format: Format, d: &Design, pick: usize) -> Result<String, serde_json:
 
 fn legend(d: &Design) -> String {
     let mut lines = vec![format!(
-        "tolerated modes {}; |K_s| <= {:.3}; gaps {:.1}..{:.1} mm; alpha = {}.",
+        "tolerated modes {}; |K_s| <= {:.3}; gaps {:.1}..{:.1} mm; alpha = {}; free synthesis \
+         solved by {}.",
         list(&d.tolerated),
         d.max_gain,
         d.gaps_mm[0],
         d.gaps_mm[1],
-        d.alpha
+        d.alpha,
+        d.solver.describe()
     )];
     lines.push(
         "common decay: one Lyapunov matrix for every tolerated mode and vertex (also covers \

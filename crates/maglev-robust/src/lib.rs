@@ -5,8 +5,9 @@
 //! It owns
 //! * the LMI layer ([`lmi`]): symmetric and general matrix variables, affine
 //!   matrix expressions, `≽`/`≼` constraints with a margin, linear
-//!   objectives, mapped once onto clarabel's `PSDTriangleConeT`, and the f64
-//!   re-check of every returned point;
+//!   objectives, mapped once onto clarabel's `PSDTriangleConeT` (or onto a
+//!   dense primal–dual interior-point method for small LMI problems,
+//!   [`sdp`]), and the f64 re-check of every returned point;
 //! * well-scaled coordinates ([`scaling`]), Lyapunov equations and the
 //!   decay rate a Lyapunov matrix proves ([`lyapunov`]), H∞ norms and
 //!   stability radii ([`radius`]);
@@ -44,6 +45,7 @@ pub mod polytope;
 pub mod quadratic;
 pub mod radius;
 pub mod scaling;
+pub mod sdp;
 pub mod synthesis;
 
 pub use certify::{Certificate, ModeCertificate, ModuleCertificate};

@@ -1,6 +1,8 @@
 //! The LMI layer: decision variables, affine matrix expressions, `≽`/`≼`
 //! constraints with a margin, a linear objective, and their one mapping onto
-//! clarabel's conic standard form.
+//! clarabel's conic standard form (or, for small problems of LMIs only,
+//! onto the dense interior-point method of [`crate::sdp`]:
+//! [`Backend::Dense`]).
 //!
 //! An LMI `F(x) = F0 + Σ_k x_k F_k ≽ m I` becomes the slack
 //! `s = b − A x = svec(F(x) − m I)` in `PSDTriangleConeT(n)`, where `svec`
@@ -28,11 +30,12 @@
 //! assert!((sol.scalar(t) - 3.0).abs() < 1e-6);
 //! ```
 
+use crate::sdp;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultInfo, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverError, SupportedConeT,
 };
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// A scalar decision variable.
@@ -400,6 +403,8 @@ pub enum LmiError {
     BadMargin { name: String, margin: f64 },
     #[error("the objective must be a 1×1 expression, got {rows}×{cols}")]
     BadObjective { rows: usize, cols: usize },
+    #[error("the dense backend takes LMI constraints only, not {0}")]
+    Unsupported(&'static str),
     #[error("clarabel rejected the problem: {0}")]
     Solver(#[from] SolverError),
 }
@@ -420,6 +425,32 @@ struct Lmi {
     strict: bool,
 }
 
+impl Lmi {
+    /// What the solver is given, `F(x) − S(x) ≽ 0`, after checking that it
+    /// is square and symmetric and the margin valid.
+    fn solver_form(&self) -> Result<Affine, LmiError> {
+        let (rows, cols) = self.expr.shape();
+        if rows != cols {
+            return Err(LmiError::NotSquare {
+                name: self.name.clone(),
+                rows,
+                cols,
+            });
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(LmiError::BadMargin {
+                name: self.name.clone(),
+                margin: self.margin,
+            });
+        }
+        check_symmetric(&self.name, &self.expr)?;
+        Ok(match &self.shift {
+            Some(shift) => self.expr.clone() - shift.clone(),
+            None => self.expr.clone(),
+        })
+    }
+}
+
 /// `F(x) = 0` entrywise: a normalization (the re-check tolerates the
 /// solver's feasibility tolerance; certificates never rest on it).
 #[derive(Debug, Clone)]
@@ -436,19 +467,43 @@ struct GeoMean {
     w: Affine,
 }
 
+/// The solver a [`Problem`] is handed to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// clarabel: every constraint kind.
+    #[default]
+    Clarabel,
+    /// [`crate::sdp`], a dense interior-point method for small problems
+    /// with LMI constraints only; a feasibility problem is posed as the
+    /// largest common margin of its (normalized) LMIs.
+    Dense,
+}
+
+impl Backend {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Backend::Clarabel => "clarabel",
+            Backend::Dense => "the dense interior-point method",
+        }
+    }
+}
+
 /// Solver settings the layer exposes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveOptions {
+    pub backend: Backend,
     pub max_iter: u32,
     /// Gap and feasibility tolerance (clarabel's `tol_gap_*`, `tol_feas`).
     pub tol: f64,
     /// clarabel's KKT solver: `"faer"` (supernodal; the PSD blocks make
     /// the KKT system nearly dense) or `"qdldl"`.
     pub linear_solver: &'static str,
-    /// For pure feasibility problems (zero objective): stop as soon as the
-    /// primal residual is negligible instead of driving the (meaningless)
-    /// duality gap to zero; the f64 re-check decides, and a point that fails
-    /// it is solved again to full accuracy.
+    /// For pure feasibility problems (zero objective) on clarabel: stop as
+    /// soon as the primal residual is negligible instead of driving the
+    /// (meaningless) duality gap to zero; the f64 re-check decides, and a
+    /// point that fails it is solved again to full accuracy. (The dense
+    /// backend always stops at its first strictly feasible point.)
     pub early_stop: bool,
     /// clarabel's iteration log on stdout.
     pub verbose: bool,
@@ -457,6 +512,7 @@ pub struct SolveOptions {
 impl Default for SolveOptions {
     fn default() -> Self {
         Self {
+            backend: Backend::Clarabel,
             max_iter: 100,
             tol: 1e-8,
             linear_solver: "faer",
@@ -664,6 +720,9 @@ impl Problem {
     /// constraint at the returned point.
     pub fn solve(&self) -> Result<Solution, LmiError> {
         let feasibility = self.cost.iter().all(|c| *c == 0.0);
+        if self.options.backend == Backend::Dense {
+            return self.solve_dense();
+        }
         let sol = self.solve_once(self.options.early_stop && feasibility)?;
         if sol.status == "CallbackTerminated" && !sol.verified() {
             return self.solve_once(false);
@@ -704,6 +763,58 @@ impl Problem {
         })
     }
 
+    /// The dense backend ([`sdp`]): each LMI (with its shift) one block,
+    /// divided by its largest data matrix; a feasibility problem stops at
+    /// the first strictly feasible point.
+    fn solve_dense(&self) -> Result<Solution, LmiError> {
+        if !self.equalities.is_empty() {
+            return Err(LmiError::Unsupported("equality constraints"));
+        }
+        if !self.geo_means.is_empty() {
+            return Err(LmiError::Unsupported("geometric-mean cones"));
+        }
+        let mut blocks = Vec::with_capacity(self.lmis.len());
+        for lmi in &self.lmis {
+            let e = lmi.solver_form()?;
+            // The largest data matrix: the strict margins make `F0` tiny.
+            let scale = e
+                .terms
+                .iter()
+                .map(|(_, f)| f.norm())
+                .fold(e.constant.norm(), f64::max)
+                .max(f64::MIN_POSITIVE);
+            let mut a: Vec<(usize, DMatrix<f64>)> = Vec::with_capacity(e.terms.len());
+            for (k, f) in &e.terms {
+                match a.iter_mut().find(|(i, _)| i == k) {
+                    Some((_, acc)) => *acc -= f / scale,
+                    None => a.push((*k, -f / scale)),
+                }
+            }
+            blocks.push(sdp::Block {
+                c: &e.constant / scale,
+                a,
+            });
+        }
+        let problem = sdp::Sdp::new(&blocks, -DVector::from_column_slice(&self.cost));
+        let settings = sdp::Settings {
+            max_iter: self.options.max_iter,
+            tol: self.options.tol,
+        };
+        let out = if self.cost.iter().all(|c| *c == 0.0) {
+            problem.feasibility(&settings)
+        } else {
+            problem.solve(&settings)
+        };
+        let x: Vec<f64> = out.y.iter().copied().collect();
+        Ok(Solution {
+            status: out.status.name().to_owned(),
+            objective: self.cost.iter().zip(&x).map(|(c, x)| c * x).sum(),
+            iterations: out.iterations,
+            checks: self.check(&x),
+            x,
+        })
+    }
+
     /// The constraints in clarabel's form `s = b − A x ∈ K`.
     fn standard_form(&self) -> Result<(CscMatrix<f64>, StandardForm), LmiError> {
         let mut out = StandardForm::default();
@@ -711,25 +822,7 @@ impl Problem {
             out.push_equality(&eq.expr);
         }
         for lmi in &self.lmis {
-            let (rows, cols) = lmi.expr.shape();
-            if rows != cols {
-                return Err(LmiError::NotSquare {
-                    name: lmi.name.clone(),
-                    rows,
-                    cols,
-                });
-            }
-            if !(lmi.margin.is_finite() && lmi.margin >= 0.0) {
-                return Err(LmiError::BadMargin {
-                    name: lmi.name.clone(),
-                    margin: lmi.margin,
-                });
-            }
-            check_symmetric(&lmi.name, &lmi.expr)?;
-            match &lmi.shift {
-                Some(shift) => out.push_lmi(&(lmi.expr.clone() - shift.clone())),
-                None => out.push_lmi(&lmi.expr),
-            }
+            out.push_lmi(&lmi.solver_form()?);
         }
         for g in &self.geo_means {
             out.push_geo_mean(g);
@@ -1116,5 +1209,103 @@ mod tests {
         let y = p.matrix(2, 2);
         p.psd("Y", y.expr(), 0.0);
         assert!(matches!(p.solve(), Err(LmiError::NotSymmetric { .. })));
+    }
+}
+
+#[cfg(test)]
+mod dense_tests {
+    use super::*;
+
+    /// A stable, non-normal 4×4 matrix (upper triangular but for one small
+    /// entry).
+    fn stable() -> DMatrix<f64> {
+        DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -1.0, 5.0, 0.0, 0.3, 0.0, -2.0, 3.0, 0.0, 0.01, 0.0, -0.5, 1.0, 0.0, 0.0, 0.0, -3.0,
+            ],
+        )
+    }
+
+    /// `AᵀP + PA = −I` through the Kronecker form
+    /// `(I ⊗ Aᵀ + Aᵀ ⊗ I) vec P = −vec I`.
+    fn lyapunov(a: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = a.nrows();
+        let i = DMatrix::<f64>::identity(n, n);
+        let k = i.kronecker(&a.transpose()) + a.transpose().kronecker(&i);
+        let rhs = -DVector::from_column_slice(i.as_slice());
+        let v = k.lu().solve(&rhs).expect("A and -A share no eigenvalue");
+        DMatrix::from_column_slice(n, n, v.as_slice())
+    }
+
+    fn with(backend: Backend) -> Problem {
+        Problem::with_options(SolveOptions {
+            backend,
+            ..SolveOptions::default()
+        })
+    }
+
+    /// min tr P s.t. AᵀP + PA + I ≼ 0: every feasible P dominates the
+    /// Lyapunov solution, so it is the optimum. Both backends reach it to
+    /// 1e-6 relative (the solvers' tolerance is 1e-8 on a problem with
+    /// entries of order 1).
+    #[test]
+    fn both_backends_find_the_lyapunov_solution() {
+        let a = stable();
+        assert!(a.complex_eigenvalues().iter().all(|l| l.re < 0.0));
+        let want = lyapunov(&a);
+        for backend in [Backend::Dense, Backend::Clarabel] {
+            let mut prob = with(backend);
+            let p = prob.symmetric(4).expr();
+            let lmi = p.lmul(&a.transpose()).sym() + Affine::constant(DMatrix::identity(4, 4));
+            prob.nsd("AᵀP + PA + I", lmi, 0.0);
+            prob.minimize(&p.trace());
+            let sol = prob.solve().unwrap();
+            assert!(sol.verified(), "{backend:?}: {}", sol.status);
+            let got = sol.eval(&p);
+            assert!(
+                (&got - &want).norm() < 1e-6 * want.norm(),
+                "{backend:?}: {got} vs {want}"
+            );
+        }
+    }
+
+    /// A Lyapunov matrix with P ≽ I exists for a stable A and not for an
+    /// unstable one; the dense backend's feasibility answer says which, and
+    /// its point passes the f64 re-check.
+    #[test]
+    fn dense_feasibility_tells_stable_from_unstable() {
+        for (shift, stable_loop) in [(0.0, true), (1.0, false)] {
+            let a = stable() + DMatrix::identity(4, 4) * shift;
+            let mut prob = with(Backend::Dense);
+            let p = prob.symmetric(4).expr();
+            prob.psd(
+                "P - I",
+                p.clone() - Affine::constant(DMatrix::identity(4, 4)),
+                0.0,
+            );
+            prob.strict_nsd("AᵀP + PA", p.lmul(&a.transpose()).sym());
+            let sol = prob.solve().unwrap();
+            assert_eq!(sol.verified(), stable_loop, "shift {shift}: {}", sol.status);
+            assert_eq!(
+                sol.solver_claims_infeasible(),
+                !stable_loop,
+                "shift {shift}"
+            );
+        }
+    }
+
+    #[test]
+    fn dense_backend_refuses_what_it_cannot_pose() {
+        let mut prob = with(Backend::Dense);
+        let p = prob.symmetric(2).expr();
+        prob.psd("P", p.clone(), 0.0);
+        prob.equal(
+            "tr P = 2",
+            p.trace() - Affine::constant(DMatrix::from_element(1, 1, 2.0)),
+        );
+        let err = prob.solve().unwrap_err();
+        assert!(err.to_string().contains("equality"), "{err}");
     }
 }

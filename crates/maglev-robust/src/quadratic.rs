@@ -115,8 +115,9 @@ pub struct RateSearch<T> {
 /// proven_rate))` when verified, with `proven_rate ≥ λ` the rate the result
 /// proves in f64 — first at `start`, then (on failure) at `λ = 0`, which
 /// decides whether there is a certificate at all, then by bisection in
-/// `[lo, hi]` (doubling while `hi` is unknown) until `hi − lo ≤ rel_tol · hi`
-/// or `max_solves` solves.
+/// `[lo, hi]` until `hi − lo ≤ rel_tol · hi` or `max_solves` solves. While
+/// `hi` is unknown `lo` grows by 2, then 4, 8, …: a rate of order 100 1/s is
+/// bracketed in 5 solves from 0.5 instead of 8.
 pub fn search_rate<T, E>(
     mut solve: impl FnMut(f64) -> Result<Option<(T, f64)>, E>,
     start: f64,
@@ -131,6 +132,7 @@ pub fn search_rate<T, E>(
     };
     let mut lo = 0.0;
     let mut lambda = start;
+    let mut growth = 2.0;
     loop {
         out.solves += 1;
         match solve(lambda)? {
@@ -150,7 +152,11 @@ pub fn search_rate<T, E>(
         lambda = match (&out.best, out.upper.is_finite()) {
             (None, _) => 0.0,
             (Some(_), true) => 0.5 * (lo + out.upper),
-            (Some(_), false) => 2.0 * lo.max(0.25),
+            (Some(_), false) => {
+                let next = growth * lo.max(0.25);
+                growth *= 2.0;
+                next
+            }
         };
     }
 }

@@ -11,7 +11,9 @@
 //! tolerated modes are mirror-symmetric (magnets 1 ↔ 4, 2 ↔ 3), so `P` and
 //! `Y` are taken mirror-symmetric and one LMI per mirror orbit of
 //! `(vertex, mode)` is posed (21 instead of 36, 36 variables instead of 68);
-//! the rate is re-checked in f64 on all of them.
+//! the rate is re-checked in f64 on all of them. These SDPs go to the dense
+//! interior-point method of [`crate::sdp`] (clarabel on request:
+//! [`SynthesisOptions::solver`]).
 //!
 //! **Weighting.** Seed 001's `k1' = k2' = (2k1 + k2)/3`,
 //! `k3' = k4' = (k3 + 2k4)/3` on the gap/velocity columns is linear in `K`
@@ -31,7 +33,7 @@
 //! mechanical columns `Y_m P_m⁻¹`) is infeasible for every gain bound.
 
 use crate::certify::{certify_all, CertifyOptions, Loop, ModuleCertificate};
-use crate::lmi::{Affine, LmiError, Problem};
+use crate::lmi::{Affine, Backend, LmiError, Problem, SolveOptions};
 use crate::lyapunov::decay_rate;
 use crate::polytope::{dynamic, vertices, GapBox};
 use crate::quadratic::{max_decay_rate, search_rate};
@@ -58,6 +60,10 @@ pub struct SynthesisOptions {
     pub max_solves: usize,
     /// Most rounds of the P–K iteration for the weighted gain.
     pub rounds: usize,
+    /// The solver of the free synthesis's SDPs: [`Backend::Dense`] (the
+    /// default; a few dozen scalars and 8×8 blocks are its home ground) or
+    /// [`Backend::Clarabel`] as an independent cross-check.
+    pub solver: Backend,
     /// The candidates [`design`] makes ([`Method::FreeThenWeighted`] needs
     /// the free gain, which is then made too).
     pub methods: Vec<Method>,
@@ -86,8 +92,9 @@ impl SynthesisOptions {
             scaling,
             alpha: seed001::ALPHA,
             decay_tol: 0.05,
-            max_solves: 8,
+            max_solves: 12,
             rounds: 3,
+            solver: Backend::Dense,
             methods: vec![
                 Method::Free,
                 Method::FreeThenWeighted,
@@ -231,8 +238,16 @@ struct Proven {
 /// Free synthesis at decay rate `λ` (mirror-reduced when the problem is
 /// mirror-invariant); the proven rate is recomputed in f64 from `X = P⁻¹`
 /// and the closed loops of every vertex and mode.
-fn free_at(plant: &Plant, kappa: f64, lambda: f64) -> Result<Option<(Proven, f64)>, LmiError> {
-    let mut prob = Problem::new();
+fn free_at(
+    plant: &Plant,
+    kappa: f64,
+    backend: Backend,
+    lambda: f64,
+) -> Result<Option<(Proven, f64)>, LmiError> {
+    let mut prob = Problem::with_options(SolveOptions {
+        backend,
+        ..SolveOptions::default()
+    });
     let (p, y) = if plant.orbits.is_some() {
         mirror_symmetric(&mut prob)
     } else {
@@ -345,27 +360,20 @@ fn per_mode_x_step(
     Ok(Some((xs, worst)))
 }
 
-/// The X step: the common `X` maximizing the decay rate of a fixed gain.
-fn x_step(
+/// The best decay rate one common `X` proves for a fixed gain over every
+/// tolerated mode and vertex, and the SDPs the search took.
+fn common_rate(
     plant: &Plant,
     k_s: &DMatrix<f64>,
     opts: &SynthesisOptions,
-) -> Result<Option<(Proven, f64)>, LmiError> {
+) -> Result<(Option<f64>, usize), LmiError> {
     let (search, _) = max_decay_rate(
         &plant.closed_loops(k_s),
         0.5,
         opts.decay_tol,
         opts.max_solves,
     )?;
-    Ok(search.best.map(|(c, rate)| {
-        (
-            Proven {
-                k_s: k_s.clone(),
-                x: c.p,
-            },
-            rate,
-        )
-    }))
+    Ok((search.best.map(|(_, rate)| rate), search.solves))
 }
 
 /// How a candidate gain was made.
@@ -439,6 +447,8 @@ pub struct Design {
     pub alpha: f64,
     pub max_gain: f64,
     pub gaps_mm: [f64; 2],
+    /// What solved the free synthesis's SDPs.
+    pub solver: Backend,
     pub candidates: Vec<Candidate>,
     /// Index of the gain to ship: the first weighted candidate certified on
     /// every tolerated mode, else any candidate that is, else the one
@@ -535,7 +545,7 @@ fn synthesize_free(
     opts: &SynthesisOptions,
 ) -> Result<Option<(Proven, f64, usize)>, LmiError> {
     let search = search_rate(
-        |lambda| free_at(plant, opts.max_gain, lambda),
+        |lambda| free_at(plant, opts.max_gain, opts.solver, lambda),
         FREE_START,
         f64::INFINITY,
         opts.decay_tol,
@@ -640,13 +650,8 @@ pub fn design(
         }
         if wants(Method::FreeThenWeighted) {
             let k_w = seed001::weight(&k_free);
-            let analysis = x_step(&plant, &s.gain(&dynamic(&k_w)), opts)?;
-            candidates.push(candidate(
-                Method::FreeThenWeighted,
-                k_w,
-                analysis.map(|(_, r)| r),
-                opts.max_solves,
-            )?);
+            let (rate, solves) = common_rate(&plant, &s.gain(&dynamic(&k_w)), opts)?;
+            candidates.push(candidate(Method::FreeThenWeighted, k_w, rate, solves)?);
         }
     }
     if wants(Method::WeightedIteration) {
@@ -660,6 +665,7 @@ pub fn design(
         alpha: opts.alpha,
         max_gain: opts.max_gain,
         gaps_mm: [opts.gaps.min.mm(), opts.gaps.max.mm()],
+        solver: opts.solver,
         candidates,
         chosen,
     })

@@ -1,0 +1,587 @@
+//! A dense primal–dual interior-point method for small block-diagonal
+//! semidefinite programs: the LMI layer's second backend
+//! ([`Backend::Dense`](crate::lmi::Backend)).
+//!
+//! clarabel solves any conic program through a sparse KKT system; for the
+//! synthesis LMIs (a few dozen scalars, a few dozen 8×8 blocks) that system
+//! is nearly dense and its sparse machinery dominates the time. Here the
+//! Newton system is the `m×m` Schur complement
+//! `M_ij = Σ_b ⟨G_bᵀA_biG_b, G_bᵀA_bjG_b⟩`, a Gram matrix built from the
+//! Nesterov–Todd scaling `W_b = G_bG_bᵀ` of each block, and the rest is
+//! eigenvalue and Cholesky work on the blocks themselves.
+//!
+//! The problem is the dual standard form
+//! `maximize bᵀy  s.t.  S_b = C_b − Σ_i y_i A_bi ≽ 0` for every block `b`,
+//! with the primal `minimize Σ ⟨C_b, X_b⟩ s.t. Σ_b ⟨A_bi, X_b⟩ = b_i,
+//! X_b ≽ 0`. The iteration is infeasible-start Mehrotra predictor–corrector
+//! in the NT direction (Todd, Toh & Tütüncü, SIAM J. Optim. 8, 1998), as in
+//! SDPT3. [`Sdp::feasibility`] answers "is there `y` with every
+//! `S_b ≻ 0`?" with the same iteration for `b = 0`: it stops at the first
+//! `y` at which every block has a Cholesky factor, or at a Farkas
+//! certificate `X ≽ 0`, `A(X) ≈ 0`, `⟨C, X⟩ < 0`. (Maximizing a common
+//! margin `t` instead converges slowly on the synthesis LMIs, whose
+//! solutions span seven decades.)
+//!
+//! Nothing returned here is trusted: the layer re-checks every constraint
+//! in f64 at the returned `y`.
+//!
+//! ```
+//! use maglev_robust::sdp::{Block, Sdp, Settings, Status};
+//! use nalgebra::{DMatrix, DVector};
+//! // λmax(M) = min t s.t. t I − M ≽ 0: maximize −t with S = −M − t(−I).
+//! let m = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0]);
+//! let block = Block { c: -m, a: vec![(0, -DMatrix::identity(2, 2))] };
+//! let out = Sdp::new(&[block], DVector::from_element(1, -1.0)).solve(&Settings::default());
+//! assert_eq!(out.status, Status::Solved);
+//! assert!((out.y[0] - 3.0).abs() < 1e-7);
+//! ```
+
+use crate::lmi::{smat, svec_into};
+use nalgebra::{DMatrix, DVector};
+
+/// One block `S = C − Σ_i y_i A_i ≽ 0` of the dual.
+#[derive(Debug, Clone)]
+pub struct Block {
+    pub c: DMatrix<f64>,
+    /// `(i, A_i)` for the variables that appear in the block, each once.
+    pub a: Vec<(usize, DMatrix<f64>)>,
+}
+
+/// A block in `svec` form: `svec(S) = c − A y_local`.
+#[derive(Debug, Clone)]
+struct Packed {
+    n: usize,
+    vars: Vec<usize>,
+    c: DVector<f64>,
+    /// Column `k` is `svec(A_{vars[k]})`.
+    a: DMatrix<f64>,
+}
+
+fn svec(m: &DMatrix<f64>) -> DVector<f64> {
+    let mut v = Vec::with_capacity(m.nrows() * (m.nrows() + 1) / 2);
+    svec_into(m, &mut v);
+    DVector::from_vec(v)
+}
+
+impl Packed {
+    fn new(block: &Block) -> Self {
+        let n = block.c.nrows();
+        let mut a = DMatrix::zeros(n * (n + 1) / 2, block.a.len());
+        for (k, (_, ak)) in block.a.iter().enumerate() {
+            a.set_column(k, &svec(ak));
+        }
+        Self {
+            n,
+            vars: block.a.iter().map(|(i, _)| *i).collect(),
+            c: svec(&block.c),
+            a,
+        }
+    }
+
+    fn local(&self, y: &DVector<f64>) -> DVector<f64> {
+        DVector::from_iterator(self.vars.len(), self.vars.iter().map(|&i| y[i]))
+    }
+
+    /// `svec(C − Σ_i y_i A_i)`.
+    fn slack(&self, y: &DVector<f64>) -> DVector<f64> {
+        &self.c - &self.a * self.local(y)
+    }
+
+    /// Adds `Aᵀ v` (one entry per block variable) into `out`.
+    fn scatter_adjoint(&self, a: &DMatrix<f64>, v: &DVector<f64>, out: &mut DVector<f64>) {
+        let local = a.tr_mul(v);
+        for (k, &i) in self.vars.iter().enumerate() {
+            out[i] += local[k];
+        }
+    }
+}
+
+/// `maximize bᵀy  s.t.  C_b − Σ_i y_i A_bi ≽ 0`.
+#[derive(Debug, Clone)]
+pub struct Sdp {
+    blocks: Vec<Packed>,
+    b: DVector<f64>,
+}
+
+/// How the iteration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Gap and both residuals below the tolerance.
+    Solved,
+    /// [`Sdp::feasibility`]: every block is positive definite at `y`.
+    Feasible,
+    /// [`Sdp::feasibility`]: an `X ≽ 0` with `A(X) ≈ 0`, `⟨C, X⟩ < 0`.
+    Infeasible,
+    MaxIterations,
+    /// A scaling or the Schur complement lost definiteness.
+    NumericalError,
+}
+
+impl Status {
+    /// The name the layer reports (clarabel's names where they mean the same).
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Solved | Status::Feasible => "Solved",
+            Status::Infeasible => "PrimalInfeasible",
+            Status::MaxIterations => "MaxIterations",
+            Status::NumericalError => "NumericalError",
+        }
+    }
+}
+
+/// The last iterate and how it was reached.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub status: Status,
+    pub y: DVector<f64>,
+    pub iterations: u32,
+    /// `Σ ⟨C_b, X_b⟩` and `bᵀy` at the last iterate.
+    pub primal_objective: f64,
+    pub dual_objective: f64,
+}
+
+/// Iteration limit and tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    pub max_iter: u32,
+    /// Relative gap and residual tolerance of [`Sdp::solve`].
+    pub tol: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            max_iter: 100,
+            tol: 1e-8,
+        }
+    }
+}
+
+/// Measures of one iterate, for stopping rules.
+struct Progress {
+    primal_objective: f64,
+    dual_objective: f64,
+    /// `‖b − A(X)‖`.
+    primal_residual: f64,
+    /// `max_b ‖C_b − A*_b(y) − S_b‖ / (1 + ‖C_b‖)`.
+    dual_residual: f64,
+}
+
+impl Progress {
+    fn relative_gap(&self) -> f64 {
+        (self.primal_objective - self.dual_objective).abs()
+            / (1.0 + self.primal_objective.abs() + self.dual_objective.abs())
+    }
+}
+
+/// The NT scaling of one block: `W = G Gᵀ` with `Gᵀ S G = G⁻¹ X G⁻ᵀ = diag(d)`.
+struct Scaling {
+    g: DMatrix<f64>,
+    d: DVector<f64>,
+    /// `K` with `K svec(U) = svec(Gᵀ U G)`.
+    kron: DMatrix<f64>,
+}
+
+impl Scaling {
+    /// From `X = L Lᵀ`, `S = R Rᵀ` and the SVD `Rᵀ L = U diag(d) Vᵀ`:
+    /// `G = L V diag(d)^(-1/2)`.
+    fn new(x: &DMatrix<f64>, s: &DMatrix<f64>) -> Option<Self> {
+        let l = x.clone().cholesky()?.unpack();
+        let r = s.clone().cholesky()?.unpack();
+        let svd = (r.transpose() * &l).try_svd(false, true, f64::EPSILON, 0)?;
+        let d = svd.singular_values;
+        if d.iter().any(|&v| v <= 0.0 || v.is_nan()) {
+            return None;
+        }
+        let mut g = l * svd.v_t?.transpose();
+        for (j, mut col) in g.column_iter_mut().enumerate() {
+            col /= d[j].sqrt();
+        }
+        let kron = symmetric_kronecker(&g);
+        Some(Self { g, d, kron })
+    }
+
+    /// The largest `α` with `diag(d) + α Δ ≽ 0` (∞ when `Δ ≽ 0`).
+    fn max_step(&self, delta: &DMatrix<f64>) -> f64 {
+        let n = self.d.len();
+        let inv_sqrt = self.d.map(|v| 1.0 / v.sqrt());
+        let m = DMatrix::from_fn(n, n, |i, j| delta[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
+        let lo = m.symmetric_eigenvalues().min();
+        if lo < 0.0 {
+            -1.0 / lo
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The matrix of `U ↦ Gᵀ U G` on `svec`: column `(k, l)` is
+/// `svec(Gᵀ E_kl G)` for the orthonormal basis `E_kk = e_k e_kᵀ`,
+/// `E_kl = (e_k e_lᵀ + e_l e_kᵀ)/√2`, so with `r_k = Gᵀ e_k` it is
+/// `svec(r_k r_kᵀ)` or `svec(r_k r_lᵀ + r_l r_kᵀ)/√2`.
+fn symmetric_kronecker(g: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = g.nrows();
+    let dim = n * (n + 1) / 2;
+    let r2 = std::f64::consts::SQRT_2;
+    let mut k = DMatrix::zeros(dim, dim);
+    let mut col = 0;
+    for l in 0..n {
+        for kk in 0..=l {
+            let mut row = 0;
+            for j in 0..n {
+                for i in 0..=j {
+                    // r_k[i] = G[(k, i)].
+                    let (a, b) = (g[(kk, i)] * g[(l, j)], g[(l, i)] * g[(kk, j)]);
+                    k[(row, col)] = match (kk == l, i == j) {
+                        (true, true) => a,
+                        (true, false) => r2 * a,
+                        (false, true) => r2 * a,
+                        (false, false) => a + b,
+                    };
+                    row += 1;
+                }
+            }
+            col += 1;
+        }
+    }
+    k
+}
+
+/// The per-block data of one Newton system, shared by predictor and corrector.
+struct Newton {
+    scalings: Vec<Scaling>,
+    /// `svec(Gᵀ A_i G)` for each block's variables.
+    scaled: Vec<DMatrix<f64>>,
+    /// `svec(R_d)` and `svec(Gᵀ R_d G)`.
+    rd: Vec<DVector<f64>>,
+    scaled_rd: Vec<DVector<f64>>,
+    schur: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// Diagonal equilibration of the Schur complement.
+    equil: DVector<f64>,
+}
+
+/// One search direction: `Δy`, and `ΔX̃`, `ΔS̃` in scaled coordinates.
+struct Direction {
+    dy: DVector<f64>,
+    dx: Vec<DMatrix<f64>>,
+    ds: Vec<DMatrix<f64>>,
+}
+
+impl Sdp {
+    pub fn new(blocks: &[Block], b: DVector<f64>) -> Self {
+        Self {
+            blocks: blocks.iter().map(Packed::new).collect(),
+            b,
+        }
+    }
+
+    pub fn n_vars(&self) -> usize {
+        self.b.len()
+    }
+
+    fn progress(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Progress {
+        let mut ax = DVector::zeros(self.n_vars());
+        let mut primal_objective = 0.0;
+        let mut dual_residual = 0.0f64;
+        for ((blk, xb), sb) in self.blocks.iter().zip(x).zip(s) {
+            let xv = svec(xb);
+            blk.scatter_adjoint(&blk.a, &xv, &mut ax);
+            primal_objective += blk.c.dot(&xv);
+            let rd = (blk.slack(y) - svec(sb)).norm() / (1.0 + blk.c.norm());
+            dual_residual = dual_residual.max(rd);
+        }
+        Progress {
+            primal_objective,
+            dual_objective: self.b.dot(y),
+            primal_residual: (&self.b - ax).norm(),
+            dual_residual,
+        }
+    }
+
+    /// Solves to the tolerance from SDPT3's default starting point.
+    pub fn solve(&self, settings: &Settings) -> Outcome {
+        let scale = 1.0 + self.b.norm();
+        self.iterate(settings, |p, _| {
+            (p.relative_gap() < settings.tol
+                && p.primal_residual < settings.tol * scale
+                && p.dual_residual < settings.tol)
+                .then_some(Status::Solved)
+        })
+    }
+
+    /// Whether some `y` makes every block positive definite: the
+    /// iteration with `b = 0`, stopped at the first `y` whose every block
+    /// has a Cholesky factor (a strictly feasible point), or at an `X ≽ 0`
+    /// with `A(X) ≈ 0` and `⟨C, X⟩ < 0`, which no feasible `y` can have
+    /// (`0 ≤ ⟨S(y), X⟩ = ⟨C, X⟩ − yᵀA(X)`).
+    pub fn feasibility(&self, settings: &Settings) -> Outcome {
+        let zero = Sdp {
+            blocks: self.blocks.clone(),
+            b: DVector::zeros(self.n_vars()),
+        };
+        zero.iterate(settings, |p, y| {
+            if zero.strictly_feasible(y) {
+                Some(Status::Feasible)
+            } else if p.primal_objective < 0.0
+                && p.primal_residual <= 1e-6 * p.primal_objective.abs()
+            {
+                Some(Status::Infeasible)
+            } else {
+                None
+            }
+        })
+    }
+
+    fn strictly_feasible(&self, y: &DVector<f64>) -> bool {
+        self.blocks
+            .iter()
+            .all(|b| smat(b.slack(y).as_slice(), b.n).cholesky().is_some())
+    }
+
+    /// SDPT3's starting point: `X_b = ξ_b I`, `S_b = η_b I`, `y = 0`.
+    fn start(&self) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {
+        let mut xs = Vec::with_capacity(self.blocks.len());
+        let mut ss = Vec::with_capacity(self.blocks.len());
+        for blk in &self.blocks {
+            let n = blk.n as f64;
+            let (mut xi, mut eta) = (10.0f64.max(n.sqrt()), 10.0f64.max(n.sqrt()));
+            for (k, &i) in blk.vars.iter().enumerate() {
+                let na = blk.a.column(k).norm();
+                xi = xi.max(n * (1.0 + self.b[i].abs()) / (1.0 + na));
+                eta = eta.max((1.0 + na) / n.sqrt());
+            }
+            eta = eta.max((1.0 + blk.c.norm()) / n.sqrt());
+            xs.push(DMatrix::identity(blk.n, blk.n) * xi);
+            ss.push(DMatrix::identity(blk.n, blk.n) * eta);
+        }
+        (xs, ss)
+    }
+
+    /// Mehrotra predictor–corrector steps in the NT direction until `stop`.
+    fn iterate(
+        &self,
+        settings: &Settings,
+        stop: impl Fn(&Progress, &DVector<f64>) -> Option<Status>,
+    ) -> Outcome {
+        let (mut x, mut s) = self.start();
+        let mut y = DVector::zeros(self.n_vars());
+        let dims: f64 = self.blocks.iter().map(|b| b.n as f64).sum();
+        let mut iterations = 0;
+        let finish = |status, y: DVector<f64>, p: &Progress, iterations| Outcome {
+            status,
+            y,
+            iterations,
+            primal_objective: p.primal_objective,
+            dual_objective: p.dual_objective,
+        };
+        loop {
+            let p = self.progress(&x, &s, &y);
+            if let Some(status) = stop(&p, &y) {
+                return finish(status, y, &p, iterations);
+            }
+            if iterations >= settings.max_iter {
+                return finish(Status::MaxIterations, y, &p, iterations);
+            }
+            iterations += 1;
+            let Some(newton) = self.newton(&x, &s, &y) else {
+                return finish(Status::NumericalError, y, &p, iterations);
+            };
+            let rp = &self.b - self.primal_map(&x);
+            let mu = x.iter().zip(&s).map(|(a, b)| a.dot(b)).sum::<f64>() / dims;
+
+            // Predictor: σ = 0, so L_Λ⁻¹(−2Λ²) = −Λ.
+            let z: Vec<_> = newton
+                .scalings
+                .iter()
+                .map(|sc| DMatrix::from_diagonal(&(-&sc.d)))
+                .collect();
+            let pred = self.direction(&newton, &rp, &z);
+            let (ap, ad) = newton.steps(&pred, 1.0);
+            let next_mu: f64 = newton
+                .scalings
+                .iter()
+                .zip(pred.dx.iter().zip(&pred.ds))
+                .map(|(sc, (dx, ds))| {
+                    let d = DMatrix::from_diagonal(&sc.d);
+                    (&d + dx * ap).dot(&(&d + ds * ad))
+                })
+                .sum::<f64>()
+                / dims;
+            let sigma = (next_mu / mu).clamp(0.0, 1.0).powi(3);
+
+            // Corrector: Λ Z + Z Λ = 2σμI − 2Λ² − (ΔX̃ΔS̃ + ΔS̃ΔX̃).
+            let z: Vec<_> = newton
+                .scalings
+                .iter()
+                .zip(pred.dx.iter().zip(&pred.ds))
+                .map(|(sc, (dx, ds))| {
+                    let cross = dx * ds;
+                    let n = sc.d.len();
+                    DMatrix::from_fn(n, n, |i, j| {
+                        let centre = if i == j {
+                            2.0 * (sigma * mu - sc.d[i] * sc.d[i])
+                        } else {
+                            0.0
+                        };
+                        (centre - cross[(i, j)] - cross[(j, i)]) / (sc.d[i] + sc.d[j])
+                    })
+                })
+                .collect();
+            let corr = self.direction(&newton, &rp, &z);
+            // SDPT3's step fraction: closer to the boundary after long steps.
+            let (ap, ad) = newton.steps(&corr, 0.9 + 0.09 * ap.min(ad));
+
+            for (k, blk) in self.blocks.iter().enumerate() {
+                let sc = &newton.scalings[k];
+                let xt = DMatrix::from_diagonal(&sc.d) + &corr.dx[k] * ap;
+                let xk = &sc.g * xt * sc.g.transpose();
+                x[k] = (&xk + xk.transpose()) * 0.5;
+                // ΔS = R_d − A*(Δy) in the original coordinates.
+                let ds = &newton.rd[k] - &blk.a * blk.local(&corr.dy);
+                s[k] += smat(ds.as_slice(), blk.n) * ad;
+            }
+            y += &corr.dy * ad;
+        }
+    }
+
+    /// `A(X)`: `Σ_b ⟨A_bi, X_b⟩` for every `i`.
+    fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
+        let mut out = DVector::zeros(self.n_vars());
+        for (blk, xb) in self.blocks.iter().zip(x) {
+            blk.scatter_adjoint(&blk.a, &svec(xb), &mut out);
+        }
+        out
+    }
+
+    /// The NT scalings, the scaled data and the factored Schur complement
+    /// `M = Σ_b Âᵀ_b Â_b` with `Â_b = K_b A_b`.
+    fn newton(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Option<Newton> {
+        let m = self.n_vars();
+        let mut schur = DMatrix::<f64>::zeros(m, m);
+        let nb = self.blocks.len();
+        let (mut scalings, mut scaled) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
+        let (mut rd, mut scaled_rd) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
+        for (k, blk) in self.blocks.iter().enumerate() {
+            let sc = Scaling::new(&x[k], &s[k])?;
+            let ga = &sc.kron * &blk.a;
+            // A transposed copy lets the product run as one blocked gemm.
+            let gram = ga.transpose() * &ga;
+            for (p, &i) in blk.vars.iter().enumerate() {
+                for (q, &j) in blk.vars.iter().enumerate() {
+                    schur[(i, j)] += gram[(p, q)];
+                }
+            }
+            let r = blk.slack(y) - svec(&s[k]);
+            scaled_rd.push(&sc.kron * &r);
+            rd.push(r);
+            scaled.push(ga);
+            scalings.push(sc);
+        }
+        let equil = schur
+            .diagonal()
+            .map(|v: f64| if v > 0.0 { 1.0 / v.sqrt() } else { 1.0 });
+        let scaled_schur = DMatrix::from_fn(m, m, |i, j| schur[(i, j)] * equil[i] * equil[j]);
+        let schur = scaled_schur
+            .clone()
+            .cholesky()
+            .or_else(|| (scaled_schur + DMatrix::identity(m, m) * 1e-13).cholesky())?;
+        Some(Newton {
+            scalings,
+            scaled,
+            rd,
+            scaled_rd,
+            schur,
+            equil,
+        })
+    }
+
+    /// The direction with `ΔX̃ + ΔS̃ = Z`, `A(ΔX) = R_p`, `ΔS = R_d − A*(Δy)`.
+    fn direction(&self, nt: &Newton, rp: &DVector<f64>, z: &[DMatrix<f64>]) -> Direction {
+        let w: Vec<DVector<f64>> = z
+            .iter()
+            .zip(&nt.scaled_rd)
+            .map(|(z, rd)| svec(z) - rd)
+            .collect();
+        let mut rhs = rp.clone();
+        let mut sub = DVector::zeros(self.n_vars());
+        for ((blk, ga), wb) in self.blocks.iter().zip(&nt.scaled).zip(&w) {
+            blk.scatter_adjoint(ga, wb, &mut sub);
+        }
+        rhs -= sub;
+        let mut dy = rhs.component_mul(&nt.equil);
+        nt.schur.solve_mut(&mut dy);
+        dy.component_mul_assign(&nt.equil);
+        let mut dx = Vec::with_capacity(self.blocks.len());
+        let mut ds = Vec::with_capacity(self.blocks.len());
+        for (((blk, ga), wb), rd) in self
+            .blocks
+            .iter()
+            .zip(&nt.scaled)
+            .zip(&w)
+            .zip(&nt.scaled_rd)
+        {
+            let ay = ga * blk.local(&dy);
+            dx.push(smat((wb + &ay).as_slice(), blk.n));
+            ds.push(smat((rd - ay).as_slice(), blk.n));
+        }
+        Direction { dy, dx, ds }
+    }
+}
+
+impl Newton {
+    /// Primal and dual step lengths: `fraction` of the way to the boundary,
+    /// at most 1.
+    fn steps(&self, dir: &Direction, fraction: f64) -> (f64, f64) {
+        let max = |deltas: &[DMatrix<f64>]| {
+            self.scalings
+                .iter()
+                .zip(deltas)
+                .map(|(sc, d)| sc.max_step(d))
+                .fold(f64::INFINITY, f64::min)
+        };
+        (
+            (fraction * max(&dir.dx)).min(1.0),
+            (fraction * max(&dir.ds)).min(1.0),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// λmax(M) = min t s.t. t I − M ≽ 0: maximize `−t` with
+    /// `S = −M − t (−I)`.
+    fn lambda_max_problem(m: &DMatrix<f64>) -> Sdp {
+        let n = m.nrows();
+        Sdp::new(
+            &[Block {
+                c: -m,
+                a: vec![(0, -DMatrix::identity(n, n))],
+            }],
+            DVector::from_element(1, -1.0),
+        )
+    }
+
+    /// A 3×3 with distinct eigenvalues; the solver's tolerance is 1e-8
+    /// relative on entries of order 1.
+    #[test]
+    fn largest_eigenvalue_as_an_sdp() {
+        let m = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 1.0, 2.0, 0.5, 0.0, 0.5, -1.0]);
+        let want = m.symmetric_eigenvalues().max();
+        let out = lambda_max_problem(&m).solve(&Settings::default());
+        assert_eq!(out.status, Status::Solved);
+        assert!((out.y[0] - want).abs() < 1e-7, "{} vs {want}", out.y[0]);
+    }
+
+    #[test]
+    fn symmetric_kronecker_is_the_congruence_on_svec() {
+        let g = DMatrix::from_fn(3, 3, |i, j| {
+            1.0 + i as f64 * 0.7 - j as f64 * 0.3 + (i * j) as f64
+        });
+        let u = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, -1.0, 2.0, 0.5, 3.0, -1.0, 3.0, 4.0]);
+        let want = svec(&(g.transpose() * &u * &g));
+        let got = symmetric_kronecker(&g) * svec(&u);
+        assert!((got - &want).norm() < 1e-12 * want.norm());
+    }
+}
