@@ -193,7 +193,9 @@ pub fn max_decay_rate_centers(
                 }
                 g[k] -= tr;
             }
-            h.gemm_tr(1.0, &s_blk, &s_blk, 1.0);
+            // Through a transposed copy: nalgebra's gemm_tr is a loop of dot
+            // products, gemm a blocked kernel.
+            h.gemm(1.0, &s_blk.transpose(), &s_blk, 1.0);
         }
         // Newton step with tr(dP) = 0.
         let Some(chol) = h.clone().cholesky() else {

@@ -205,8 +205,15 @@ impl Scaling {
     fn max_step(&self, delta: &DMatrix<f64>) -> f64 {
         let n = self.d.len();
         let inv_sqrt = self.d.map(|v| 1.0 / v.sqrt());
-        let m = DMatrix::from_fn(n, n, |i, j| delta[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
-        let lo = m.symmetric_eigenvalues().min();
+        let entry = |i: usize, j: usize| delta[(i, j)] * inv_sqrt[i] * inv_sqrt[j];
+        // The module's 8×8 blocks without heap allocation.
+        let lo = if n == 8 {
+            nalgebra::SMatrix::<f64, 8, 8>::from_fn(entry)
+                .symmetric_eigenvalues()
+                .min()
+        } else {
+            DMatrix::from_fn(n, n, entry).symmetric_eigenvalues().min()
+        };
         if lo < 0.0 {
             -1.0 / lo
         } else {
@@ -223,28 +230,35 @@ fn symmetric_kronecker(g: &DMatrix<f64>) -> DMatrix<f64> {
     let n = g.nrows();
     let dim = n * (n + 1) / 2;
     let r2 = std::f64::consts::SQRT_2;
-    let mut k = DMatrix::zeros(dim, dim);
-    let mut col = 0;
+    // Column k of Gᵀ is r_k.
+    let gt = g.transpose();
+    let r = |k: usize| &gt.as_slice()[k * n..(k + 1) * n];
+    let mut out = DMatrix::zeros(dim, dim);
+    let mut columns = out.as_mut_slice().chunks_exact_mut(dim);
     for l in 0..n {
-        for kk in 0..=l {
-            let mut row = 0;
+        for k in 0..=l {
+            let (rk, rl) = (r(k), r(l));
+            let dst = columns.next().expect("dim columns");
+            let mut at = 0;
             for j in 0..n {
-                for i in 0..=j {
-                    // r_k[i] = G[(k, i)].
-                    let (a, b) = (g[(kk, i)] * g[(l, j)], g[(l, i)] * g[(kk, j)]);
-                    k[(row, col)] = match (kk == l, i == j) {
-                        (true, true) => a,
-                        (true, false) => r2 * a,
-                        (false, true) => r2 * a,
-                        (false, false) => a + b,
+                for i in 0..j {
+                    dst[at] = if k == l {
+                        r2 * rk[i] * rk[j]
+                    } else {
+                        rk[i] * rl[j] + rl[i] * rk[j]
                     };
-                    row += 1;
+                    at += 1;
                 }
+                dst[at] = if k == l {
+                    rk[j] * rk[j]
+                } else {
+                    r2 * rk[j] * rl[j]
+                };
+                at += 1;
             }
-            col += 1;
         }
     }
-    k
+    out
 }
 
 /// The per-block data of one Newton system, shared by predictor and corrector.
@@ -466,9 +480,13 @@ impl Sdp {
             let ga = &sc.kron * &blk.a;
             // A transposed copy lets the product run as one blocked gemm.
             let gram = ga.transpose() * &ga;
-            for (p, &i) in blk.vars.iter().enumerate() {
+            if blk.vars.iter().copied().eq(0..m) {
+                schur += gram;
+            } else {
                 for (q, &j) in blk.vars.iter().enumerate() {
-                    schur[(i, j)] += gram[(p, q)];
+                    for (p, &i) in blk.vars.iter().enumerate() {
+                        schur[(i, j)] += gram[(p, q)];
+                    }
                 }
             }
             let r = blk.slack(y) - svec(&s[k]);
