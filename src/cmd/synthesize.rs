@@ -7,7 +7,7 @@ use crate::output::{num, Format, Table};
 use maglev_control::file::ControllerFile;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
-use maglev_robust::certify::{CertifyOptions, PolytopeOutcome};
+use maglev_robust::certify::{CertifyOptions, PolytopeOutcome, PolytopeSolver};
 use maglev_robust::lmi::Backend;
 use maglev_robust::synthesis::{
     design, tolerable_modes, Candidate, Design, Method, SynthesisOptions,
@@ -44,8 +44,9 @@ pub struct Args {
     /// Half-width of the gap box around the nominal gap (mm).
     #[arg(long, default_value_t = 1.0, value_name = "MM")]
     pub gap_band: f64,
-    /// What solves the free synthesis's SDPs (either way the gain and its
-    /// decay rate are re-checked in f64, so the two cross-check each other).
+    /// What solves the synthesis's SDPs; clarabel also finds the per-mode
+    /// Lyapunov matrices (certify --solver clarabel). Either way every gain
+    /// and decay rate is re-checked in f64, so the two cross-check each other.
     #[arg(long, value_enum, default_value_t = Solver::Dense)]
     pub solver: Solver,
     /// Format of the report.
@@ -108,6 +109,9 @@ pub fn run(args: Args) -> CmdResult {
     };
     let mut certify = CertifyOptions::seed(&model);
     certify.gaps = opts.gaps;
+    if args.solver == Solver::Clarabel {
+        certify.solver = PolytopeSolver::Clarabel;
+    }
     let d = design(&model, &opts, &certify)?;
     let pick = pick(&d, args.method).ok_or_else(|| {
         format!(

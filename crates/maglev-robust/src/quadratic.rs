@@ -174,6 +174,15 @@ pub fn max_decay_rate(
         .iter()
         .map(|a| -abscissa(a))
         .fold(f64::INFINITY, f64::min);
+    if upper <= 0.0 {
+        // AᵀP + PA ≺ 0 with P ≻ 0 makes A Hurwitz: no solve can help.
+        let none = RateSearch {
+            best: None,
+            upper,
+            solves: 0,
+        };
+        return Ok((none, "a system is not Hurwitz".to_owned()));
+    }
     let mut last_status = String::new();
     let search = search_rate(
         |lambda| {

@@ -32,7 +32,7 @@
 //! block-diagonal `P = diag(P_m, P_i)` in the `Y` form (which makes the
 //! mechanical columns `Y_m P_m⁻¹`) is infeasible for every gain bound.
 
-use crate::certify::{certify_all, CertifyOptions, Loop, ModuleCertificate};
+use crate::certify::{certify_all, polytope_certificates, CertifyOptions, Loop, ModuleCertificate};
 use crate::lmi::{Affine, Backend, LmiError, Problem, SolveOptions};
 use crate::lyapunov::decay_rate;
 use crate::polytope::{dynamic, vertices, GapBox};
@@ -60,9 +60,11 @@ pub struct SynthesisOptions {
     pub max_solves: usize,
     /// Most rounds of the P–K iteration for the weighted gain.
     pub rounds: usize,
-    /// The solver of the free synthesis's SDPs: [`Backend::Dense`] (the
-    /// default; a few dozen scalars and 8×8 blocks are its home ground) or
-    /// [`Backend::Clarabel`] as an independent cross-check.
+    /// The solver of the synthesis's SDPs (the free synthesis and the K
+    /// steps): [`Backend::Dense`] (the default; a few dozen scalars and 8×8
+    /// blocks are its home ground) or [`Backend::Clarabel`] as an
+    /// independent cross-check. The per-mode X steps are certify's
+    /// polytopic certificates and follow [`CertifyOptions::solver`].
     pub solver: Backend,
     /// The candidates [`design`] makes ([`Method::FreeThenWeighted`] needs
     /// the free gain, which is then made too).
@@ -303,9 +305,13 @@ fn weighted_gain(prob: &mut Problem) -> Affine {
 fn weighted_k_step(
     plant: &Plant,
     kappa: f64,
+    backend: Backend,
     xs: &[DMatrix<f64>],
 ) -> Result<Option<DMatrix<f64>>, LmiError> {
-    let mut prob = Problem::new();
+    let mut prob = Problem::with_options(SolveOptions {
+        backend,
+        ..SolveOptions::default()
+    });
     let k = weighted_gain(&mut prob);
     let lambda = prob.scalar();
     prob.psd(
@@ -335,10 +341,13 @@ fn weighted_k_step(
 type PerMode = (Vec<DMatrix<f64>>, f64);
 
 /// The X step for one gain: each tolerated mode's best Lyapunov matrix over
-/// its four vertices, and the worst rate they prove.
+/// its four vertices (certify's polytopic certificate (c), so the iteration
+/// climbs the criterion the candidates are judged by), and the worst rate
+/// they prove.
 fn per_mode_x_step(
     model: &ModuleModel,
     opts: &SynthesisOptions,
+    certify: &CertifyOptions,
     k_si: &ModuleGain,
 ) -> Result<Option<PerMode>, LmiError> {
     let lp = Loop {
@@ -348,14 +357,13 @@ fn per_mode_x_step(
     };
     let mut xs = Vec::with_capacity(opts.tolerated.len());
     let mut worst = f64::INFINITY;
-    for &mode in &opts.tolerated {
-        let systems = lp.vertex_closed_loops(mode, &opts.gaps, &opts.scaling);
-        let (search, _) = max_decay_rate(&systems, 0.985, opts.decay_tol, opts.max_solves)?;
-        let Some((c, rate)) = search.best else {
+    for outcome in polytope_certificates(lp, &opts.tolerated, certify)? {
+        let Some(c) = outcome.certificate() else {
             return Ok(None);
         };
-        xs.push(c.p);
-        worst = worst.min(rate);
+        let rows: Vec<f64> = c.p_scaled.iter().flatten().copied().collect();
+        xs.push(DMatrix::from_row_slice(8, 8, &rows));
+        worst = worst.min(c.decay_rate);
     }
     Ok(Some((xs, worst)))
 }
@@ -577,20 +585,21 @@ fn synthesize_weighted(
     model: &ModuleModel,
     plant: &Plant,
     opts: &SynthesisOptions,
+    certify: &CertifyOptions,
 ) -> Result<Option<(ModuleGain, f64, usize)>, LmiError> {
     let s = &opts.scaling;
     let mut k = seed001::k_prime();
-    let Some((mut xs, mut rate)) = per_mode_x_step(model, opts, &k)? else {
+    let Some((mut xs, mut rate)) = per_mode_x_step(model, opts, certify, &k)? else {
         return Ok(None);
     };
     let mut solves = 0;
     for _ in 0..opts.rounds {
         solves += 1;
-        let Some(k_s) = weighted_k_step(plant, opts.max_gain, &xs)? else {
+        let Some(k_s) = weighted_k_step(plant, opts.max_gain, opts.solver, &xs)? else {
             break;
         };
         let next = seed001::weight(&to_module_gain(&s.gain_to_si(&k_s)));
-        let Some((next_xs, next_rate)) = per_mode_x_step(model, opts, &next)? else {
+        let Some((next_xs, next_rate)) = per_mode_x_step(model, opts, certify, &next)? else {
             break;
         };
         if next_rate <= rate {
@@ -655,7 +664,7 @@ pub fn design(
         }
     }
     if wants(Method::WeightedIteration) {
-        if let Some((k_si, _, solves)) = synthesize_weighted(model, &plant, opts)? {
+        if let Some((k_si, _, solves)) = synthesize_weighted(model, &plant, opts, certify)? {
             candidates.push(candidate(Method::WeightedIteration, k_si, None, solves)?);
         }
     }
