@@ -131,7 +131,8 @@ fn weighting_is_reported_honestly() {
 fn dense_and_clarabel_free_syntheses_agree() {
     let mut opts = SynthesisOptions::seed(model());
     opts.tolerated = tolerated();
-    // Doubling from 0.5 to ≈ 40 1/s takes 7 solves; the bisection 2-3 more.
+    // Bracketing ≈ 37 1/s from 0.5 takes 5 solves, the bisection about 4
+    // more; headroom, so that both searches end converged.
     opts.max_solves = 16;
     let mut rate = |solver| {
         opts.solver = solver;

@@ -1296,6 +1296,21 @@ mod dense_tests {
         }
     }
 
+    /// An infeasible optimization (no infeasibility detection there): the
+    /// iteration ends without a verified point instead of claiming one.
+    #[test]
+    fn dense_optimization_of_an_infeasible_problem_is_not_verified() {
+        let a = stable() + DMatrix::identity(4, 4) * 1.0;
+        let mut prob = with(Backend::Dense);
+        let p = prob.symmetric(4).expr();
+        let lmi = p.lmul(&a.transpose()).sym() + Affine::constant(DMatrix::identity(4, 4));
+        prob.nsd("AᵀP + PA + I", lmi, 0.0);
+        prob.minimize(&p.trace());
+        let sol = prob.solve().unwrap();
+        assert!(!sol.verified(), "{}", sol.status);
+        assert!(!sol.solver_claims_solved(), "{}", sol.status);
+    }
+
     #[test]
     fn dense_backend_refuses_what_it_cannot_pose() {
         let mut prob = with(Backend::Dense);
