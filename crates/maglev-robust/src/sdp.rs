@@ -282,7 +282,18 @@ struct Direction {
 }
 
 impl Sdp {
+    /// # Panics
+    /// When a block names a variable `i ≥ b.len()`, or a block or one of its
+    /// `A_i` is not square of the block's size.
     pub fn new(blocks: &[Block], b: DVector<f64>) -> Self {
+        for (k, blk) in blocks.iter().enumerate() {
+            let n = blk.c.nrows();
+            assert_eq!(blk.c.ncols(), n, "block {k}: C is not square");
+            for (i, a) in &blk.a {
+                assert!(*i < b.len(), "block {k}: variable {i} of {}", b.len());
+                assert_eq!(a.shape(), (n, n), "block {k}: A_{i} is not {n}×{n}");
+            }
+        }
         Self {
             blocks: blocks.iter().map(Packed::new).collect(),
             b,
