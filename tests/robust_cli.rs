@@ -143,6 +143,21 @@ fn synthesize_solvers_cross_check() {
     );
 }
 
+/// Over 6..10 mm no common Lyapunov matrix exists for the free synthesis:
+/// an error that says over what and why, not an empty file.
+#[test]
+fn synthesize_explains_an_infeasible_design() {
+    let out = maglev(&["synthesize", "--gap-band", "2", "--method", "free"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(
+        err.contains("no gain was synthesized for modes 0,1,2,4,5,6,8,9,10 over gaps 6.0..10.0 mm")
+            && err.contains("not even at decay rate 0"),
+        "{err}"
+    );
+    assert!(stdout(&out).is_empty(), "no controller file on stdout");
+}
+
 #[test]
 fn synthesize_refuses_a_mode_that_loses_an_end() {
     let out = maglev(&["synthesize", "--modes", "0,3"]);

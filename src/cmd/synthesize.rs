@@ -114,10 +114,23 @@ pub fn run(args: Args) -> CmdResult {
     }
     let d = design(&model, &opts, &certify)?;
     let pick = pick(&d, args.method).ok_or_else(|| {
+        let free = format!(
+            "no common Lyapunov matrix with |K_s| <= {:.3} was verified, not even at decay rate 0 \
+             (a narrower --gap-band or a larger --max-gain may help)",
+            opts.max_gain
+        );
+        let weighted = "seed 001's K', where the P-K iteration starts, is not certified on every \
+                        tolerated mode over this gap box";
+        let why = match args.method {
+            Pick::Weighted => weighted.to_owned(),
+            Pick::Free | Pick::FreeWeighted => free,
+            Pick::Auto => format!("{free}; and {weighted}"),
+        };
         format!(
-            "no {:?} gain was synthesized for modes {}",
-            args.method,
-            list(&opts.tolerated)
+            "no gain was synthesized for modes {} over gaps {:.1}..{:.1} mm: {why}",
+            list(&opts.tolerated),
+            opts.gaps.min.mm(),
+            opts.gaps.max.mm()
         )
     })?;
     let chosen = &d.candidates[pick];
