@@ -143,6 +143,39 @@ fn synthesize_solvers_cross_check() {
     );
 }
 
+/// The gain shipped in assets/controllers/ft-weighted.toml (and swept by
+/// the synthesized-gain regression) is what `maglev synthesize` makes: a
+/// change to the synthesis must come with the file made again. 1e-6 of the
+/// largest entry absorbs the last bits another CPU's gemm kernels change;
+/// the smallest real change so far moved the gain by 3 %.
+#[test]
+fn shipped_gain_is_what_synthesize_makes() {
+    let out = maglev(&["synthesize"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let made: toml::Value = toml::from_str(&stdout(&out)).unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/controllers/ft-weighted.toml"
+    );
+    let shipped: toml::Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let rows = |v: &toml::Value| -> Vec<f64> {
+        v["gain"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_float().unwrap()))
+            .collect()
+    };
+    let (made, shipped) = (rows(&made), rows(&shipped));
+    let scale = shipped.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (k, (a, b)) in made.iter().zip(&shipped).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-6 * scale,
+            "entry {k}: made {a}, shipped {b}; run `maglev synthesize --out {path}`"
+        );
+    }
+}
+
 /// Over 6..10 mm no common Lyapunov matrix exists for the free synthesis:
 /// an error that says over what and why, not an empty file.
 #[test]
