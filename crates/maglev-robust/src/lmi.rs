@@ -492,6 +492,7 @@ impl Backend {
 /// Solver settings the layer exposes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveOptions {
+    /// Which solver [`Problem::solve`] hands the problem to.
     pub backend: Backend,
     pub max_iter: u32,
     /// Gap and feasibility tolerance (clarabel's `tol_gap_*`, `tol_feas`).
