@@ -271,7 +271,7 @@ fn render(format: Format, d: &Design, pick: usize) -> Result<String, serde_json:
 
 fn legend(d: &Design) -> String {
     let mut lines = vec![format!(
-        "tolerated modes {}; |K_s| <= {:.3}; gaps {:.1}..{:.1} mm; alpha = {}; free synthesis \
+        "tolerated modes {}; |K_s| <= {:.3}; gaps {:.1}..{:.1} mm; alpha = {}; synthesis SDPs \
          solved by {}.",
         list(&d.tolerated),
         d.max_gain,

@@ -128,6 +128,14 @@ pub struct Certificate {
     pub p_scaled: Vec<Vec<f64>>,
 }
 
+impl Certificate {
+    /// [`Certificate::p_scaled`] as a matrix.
+    pub fn p(&self) -> DMatrix<f64> {
+        let n = self.p_scaled.len();
+        DMatrix::from_fn(n, n, |r, c| self.p_scaled[r][c])
+    }
+}
+
 /// The outcome of (c) for one mode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "verdict", rename_all = "snake_case")]
@@ -506,8 +514,7 @@ fn from_mirror(
     let matched = systems
         .iter()
         .all(|a| images.iter().any(|b| (a - b).amax() <= 1e-9 * a.amax()));
-    let p = DMatrix::from_fn(8, 8, |r, c| twin.p_scaled[r][c]);
-    let best = crate::quadratic::normalize(&j(&p), systems).filter(|_| matched)?;
+    let best = crate::quadratic::normalize(&j(&twin.p()), systems).filter(|_| matched)?;
     Some(certificate(
         lp,
         mode,

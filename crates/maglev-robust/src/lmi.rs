@@ -784,16 +784,10 @@ impl Problem {
                 .map(|(_, f)| f.norm())
                 .fold(e.constant.norm(), f64::max)
                 .max(f64::MIN_POSITIVE);
-            let mut a: Vec<(usize, DMatrix<f64>)> = Vec::with_capacity(e.terms.len());
-            for (k, f) in &e.terms {
-                match a.iter_mut().find(|(i, _)| i == k) {
-                    Some((_, acc)) => *acc -= f / scale,
-                    None => a.push((*k, -f / scale)),
-                }
-            }
+            // Affine keeps one term per variable, as a block wants.
             blocks.push(sdp::Block {
                 c: &e.constant / scale,
-                a,
+                a: e.terms.iter().map(|(k, f)| (*k, -f / scale)).collect(),
             });
         }
         let problem = sdp::Sdp::new(&blocks, -DVector::from_column_slice(&self.cost));

@@ -361,8 +361,7 @@ fn per_mode_x_step(
         let Some(c) = outcome.certificate() else {
             return Ok(None);
         };
-        let rows: Vec<f64> = c.p_scaled.iter().flatten().copied().collect();
-        xs.push(DMatrix::from_row_slice(8, 8, &rows));
+        xs.push(c.p());
         worst = worst.min(c.decay_rate);
     }
     Ok(Some((xs, worst)))
@@ -455,7 +454,7 @@ pub struct Design {
     pub alpha: f64,
     pub max_gain: f64,
     pub gaps_mm: [f64; 2],
-    /// What solved the free synthesis's SDPs.
+    /// What solved the synthesis's SDPs (free synthesis and K steps).
     pub solver: Backend,
     pub candidates: Vec<Candidate>,
     /// Index of the gain to ship: the first weighted candidate certified on
