@@ -232,7 +232,8 @@ impl ModuleModel {
     }
 
     /// Analytic linearization of [`ModuleModel::derivative`] at an operating
-    /// point: `ẋ = A Δx + B Δu` (DESIGN.md 4.3, the seed's t1..t4).
+    /// point held by its holding voltage: `ẋ = A Δx + B Δu` (the seed's
+    /// t1..t4), with the derivatives of the saturating force law.
     pub fn linearize(&self, op: &OperatingPoint) -> (ModuleA, ModuleB) {
         let mob = self.mobility();
         let mut a = ModuleA::zeros();
@@ -242,7 +243,9 @@ impl ModuleModel {
         for j in 0..4 {
             let (i, gap) = (op.currents[j], op.gaps[j]);
             let (k_i, k_z) = (self.magnet.k_i(i, gap), self.magnet.k_z(i, gap));
-            let l0 = self.magnet.inductance(gap);
+            // Incremental inductance and motional back-EMF of the coil.
+            let l = self.magnet.incremental_inductance(i, gap);
+            let emf = self.magnet.back_emf(i, gap);
             for k in 0..2 {
                 // c̈_k = Σ_j mob_kj (−ΔF_j), ΔF_j = k_i Δi_j − k_z Σ_l W_jl Δc_l
                 a[(2 + k, 4 + j)] = -mob[(k, j)] * k_i;
@@ -250,12 +253,13 @@ impl ModuleModel {
                     a[(2 + k, l)] += mob[(k, j)] * k_z * self.weights[(j, l)];
                 }
             }
-            // di_j/dt = (v_j − R i_j + k_i ȧ_j) / L0
-            a[(4 + j, 4 + j)] = -self.magnet.resistance / l0;
-            for l in 0..2 {
-                a[(4 + j, 2 + l)] = k_i * self.weights[(j, l)] / l0;
+            // di_j/dt = (v_j − R i_j + e_j ȧ_j) / L_j: at a holding voltage
+            // the bracket vanishes, so L_j's own variation drops out.
+            a[(4 + j, 4 + j)] = -self.magnet.resistance / l;
+            for m in 0..2 {
+                a[(4 + j, 2 + m)] = emf * self.weights[(j, m)] / l;
             }
-            b[(4 + j, j)] = 1.0 / l0;
+            b[(4 + j, j)] = 1.0 / l;
         }
         (a, b)
     }

@@ -6,12 +6,13 @@
 //! inferred) and the laboratory ball rig ([`BallRigParams`], seed 002).
 
 use crate::config::{self, non_negative, positive, ConfigError, FieldError, Validate};
-use crate::magnet::{Magnet, G};
+use crate::magnet::{saturation_force, Magnet, ELECTRICAL_STEEL_SATURATION, G, MU0};
 use crate::units::Gap;
 use serde::{Deserialize, Serialize};
 
 /// The coil of a magnet: either turns and pole area, or the lumped force
-/// constant `C` when the source gives only that.
+/// constant `C` when the source gives only that (with the pole area, if
+/// known, for the iron's saturation).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MagnetSpec {
@@ -19,22 +20,34 @@ pub struct MagnetSpec {
     pub turns: Option<f64>,
     /// Pole face area `A` (m²).
     pub pole_area: Option<f64>,
-    /// Force constant `C = μ0 N² A / 4` (N·m²/A²), instead of turns and area.
+    /// Force constant `C = μ0 N² A / 4` (N·m²/A²), instead of turns.
     pub force_constant: Option<f64>,
     /// Coil resistance `R` (Ω).
     pub resistance: f64,
+    /// Flux density at which the magnet iron saturates `B_s` (T), default
+    /// [`ELECTRICAL_STEEL_SATURATION`]; it bounds the force by
+    /// `A B_s² / μ0`. Needs `pole_area`: without it the iron is ideal.
+    #[serde(default)]
+    pub saturation_flux_density: Option<f64>,
 }
 
 impl MagnetSpec {
     /// The magnet this spec describes (call after [`Validate::validate`]).
     pub fn magnet(&self) -> Magnet {
-        match (self.force_constant, self.turns, self.pole_area) {
-            (Some(c), _, _) => Magnet {
-                force_constant: c,
-                resistance: self.resistance,
-            },
-            (None, Some(n), Some(a)) => Magnet::from_coil(n, a, self.resistance),
+        let c = match (self.force_constant, self.turns, self.pole_area) {
+            (Some(c), _, _) => c,
+            (None, Some(n), Some(a)) => MU0 * n * n * a / 4.0,
             _ => unreachable!("MagnetSpec used before validation"),
+        };
+        let b_s = self
+            .saturation_flux_density
+            .unwrap_or(ELECTRICAL_STEEL_SATURATION);
+        Magnet {
+            force_constant: c,
+            resistance: self.resistance,
+            saturation_force: self
+                .pole_area
+                .map_or(f64::INFINITY, |a| saturation_force(a, b_s)),
         }
     }
 }
@@ -42,15 +55,27 @@ impl MagnetSpec {
 impl Validate for MagnetSpec {
     fn validate(&self) -> Result<(), FieldError> {
         positive("resistance", self.resistance)?;
+        if let Some(b) = self.saturation_flux_density {
+            positive("saturation_flux_density", b)?;
+            if self.pole_area.is_none() {
+                return Err(FieldError::new(
+                    "saturation_flux_density",
+                    "needs pole_area (the saturation force is A B_s^2 / mu0)",
+                ));
+            }
+        }
         match (self.force_constant, self.turns, self.pole_area) {
-            (Some(c), None, None) => positive("force_constant", c),
+            (Some(c), None, a) => {
+                positive("force_constant", c)?;
+                a.map_or(Ok(()), |a| positive("pole_area", a))
+            }
             (None, Some(n), Some(a)) => {
                 positive("turns", n)?;
                 positive("pole_area", a)
             }
-            (Some(_), _, _) => Err(FieldError::new(
+            (Some(_), Some(_), _) => Err(FieldError::new(
                 "force_constant",
-                "give either force_constant or turns and pole_area, not both",
+                "give either force_constant or turns, not both",
             )),
             (None, None, _) => Err(FieldError::new("turns", "missing (or give force_constant)")),
             (None, Some(_), None) => Err(FieldError::new("pole_area", "missing")),

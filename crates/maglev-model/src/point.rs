@@ -66,27 +66,26 @@ impl PointModel {
         self.contact.classify(&[x[0]], &[x[0]])
     }
 
-    /// Analytic linearization at `(z_e, i_e)` (DESIGN.md 4.2):
+    /// Analytic linearization at `(z_e, i_e)`; for ideal iron
     /// `A = [[0,1,0],[2Ci²/(m z³),0,−2Ci/(m z²)],[0,i/z,−R z/(2C)]]`,
-    /// `B = [0,0,z/(2C)]ᵀ`.
+    /// `B = [0,0,z/(2C)]ᵀ`, and in general the derivatives of the
+    /// saturating law ([`Magnet::k_z`], [`Magnet::k_i`], the incremental
+    /// inductance and back-EMF).
     pub fn linearize(&self) -> (Matrix3<f64>, Vector3<f64>) {
-        let (c, m, r) = (
-            self.magnet.force_constant,
-            self.mass,
-            self.magnet.resistance,
-        );
-        let (z, i) = (self.nominal_gap.m(), self.nominal_current);
+        let (mg, m) = (&self.magnet, self.mass);
+        let (z, i) = (self.nominal_gap, self.nominal_current);
+        let l = mg.incremental_inductance(i, z);
         let a = Matrix3::new(
             0.0,
             1.0,
             0.0,
-            2.0 * c * i * i / (m * z * z * z),
+            mg.k_z(i, z) / m,
             0.0,
-            -2.0 * c * i / (m * z * z),
+            -mg.k_i(i, z) / m,
             0.0,
-            i / z,
-            -r * z / (2.0 * c),
+            mg.back_emf(i, z) / l,
+            -mg.resistance / l,
         );
-        (a, Vector3::new(0.0, 0.0, z / (2.0 * c)))
+        (a, Vector3::new(0.0, 0.0, 1.0 / l))
     }
 }

@@ -60,18 +60,24 @@ impl Coil {
     /// from `a0` to `a1`. The freewheel diodes keep `i ≥ 0`: a negative
     /// voltage drives the current to zero, where it stays.
     pub fn advance(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> Advance {
-        let (g0, g1) = (self.gap(a0).m(), self.gap(a1).m());
+        let (g0, g1) = (self.gap(a0), self.gap(a1));
         let gm = self.gap(0.5 * (a0 + a1)).m();
-        let two_c = 2.0 * self.magnet.force_constant;
-        let inv_two_c = 1.0 / two_c;
-        // R/L at the midpoint gap; L(a) = 2C/a.
-        let lambda = self.magnet.resistance * gm * inv_two_c;
-        let psi0 = two_c * i0.max(0.0) / g0;
+        let magnet = &self.magnet;
+        let inv_two_c = 0.5 / magnet.force_constant;
+        let psi_s = magnet.saturation_flux();
+        let inv_psi_s = 1.0 / psi_s;
+        let psi0 = magnet.flux_linkage(i0.max(0.0), g0);
+        // R/L at the midpoint gap, L = ψ/i the secant inductance: the ideal
+        // iron's `2C/a` over the saturation factor at the flux of mid-step
+        // (an Euler half step predicts it: second order, like the gap).
+        let lambda_ideal = magnet.resistance * gm * inv_two_c;
+        let half = psi0 + 0.5 * dt * (v - lambda_ideal * unsaturate(psi0 * inv_psi_s) * psi0);
+        let lambda = lambda_ideal * unsaturate(half.max(0.0) * inv_psi_s);
         // ψ(dt) = ψ0 e^{−λdt} + v (1 − e^{−λdt})/λ, the second term as
         // v dt φ(λdt): no division by λ, exact as λ → 0.
         let x = lambda * dt;
         let phi = relax(x);
-        let mut psi1 = psi0 * (1.0 - x * phi) + v * dt * phi;
+        let mut psi1 = (psi0 * (1.0 - x * phi) + v * dt * phi).min(psi_s);
         let mut conducting = dt;
         if psi1 < 0.0 {
             // The current reaches zero at t* and the diodes block after it;
@@ -84,7 +90,7 @@ impl Coil {
             };
             psi1 = 0.0;
         }
-        let current = psi1 * g1 * inv_two_c;
+        let current = psi1 * g1.m() * inv_two_c * unsaturate(psi1 * inv_psi_s);
         let f0 = 0.5 * psi0 * psi0 * inv_two_c;
         let f1 = 0.5 * psi1 * psi1 * inv_two_c;
         let impulse = if conducting < dt {
@@ -100,6 +106,15 @@ impl Coil {
             volt_seconds: v * conducting,
         }
     }
+}
+
+/// `(1 − y⁸)^(−1/8)`, `y = ψ/ψ_s`: the current at flux `ψ` over the ideal
+/// iron's. Capped at 1e-14 below saturation (a current 56 times the one at
+/// which the iron saturates: far past any over-current trip).
+fn unsaturate(y: f64) -> f64 {
+    let y2 = y * y;
+    let y8 = (y2 * y2) * (y2 * y2);
+    1.0 / (1.0 - y8.min(1.0 - 1e-14)).sqrt().sqrt().sqrt()
 }
 
 /// `φ(x) = (1 − e^{−x})/x` for `x ≥ 0`, so that `e^{−x} = 1 − xφ(x)`: the
