@@ -36,7 +36,7 @@ pub const ELECTRICAL_STEEL_SATURATION: f64 = 1.6;
 /// use maglev_model::{Gap, Magnet};
 /// let m = Magnet::from_coil(324.0, 0.021, 0.5);
 /// let f = m.force(26.0, Gap::from_mm(8.0));
-/// assert!((f - 7316.0).abs() < 2.0); // a quarter of the CMS-3 module's load
+/// assert!((f - 7314.0).abs() < 1.0); // a quarter of the CMS-3 module's load
 /// // However hard the coil is driven, the iron bounds the force.
 /// assert!(m.force(600.0, Gap::from_mm(1.0)) <= m.saturation_force);
 /// ```
