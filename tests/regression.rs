@@ -158,3 +158,74 @@ fn every_single_magnet_failure_of_the_vehicle_is_tolerated() {
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KindExpectations {
+    scenario: String,
+    dc_voltage: f64,
+    max_deviation_mm: f64,
+    kinds: Vec<ExpectedKind>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExpectedKind {
+    /// The `--mode-kind` name.
+    kind: String,
+    /// The simulated outcome of modes 0..15, in order.
+    outcomes: Vec<String>,
+    /// Modes whose analyses the simulation contradicts (reviewed and
+    /// explained in the file); any other disagreement fails.
+    disagree: Vec<u8>,
+}
+
+/// Every fault mode under every way its failed actuators can fail (coil
+/// break, gate-drive loss, open switch, shorted switch, shorted bridge with
+/// its over-current trip) at 330 V must end as reviewed.
+#[test]
+fn every_fault_mode_under_every_fault_kind() {
+    let exp: KindExpectations = expectations("module-modes-kinds.toml");
+    let kinds: Vec<&str> = exp.kinds.iter().map(|k| k.kind.as_str()).collect();
+    let udc = exp.dc_voltage.to_string();
+    let report = sweep(&[
+        &exp.scenario,
+        "--mode-kind",
+        &kinds.join(","),
+        "--udc",
+        &udc,
+    ]);
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 16 * kinds.len(), "one case per mode and kind");
+    let mut failures = Vec::new();
+    for (chunk, e) in cases.chunks(16).zip(&exp.kinds) {
+        for (m, (case, want)) in chunk.iter().zip(&e.outcomes).enumerate() {
+            assert_eq!(case["mode"], m, "cases come kind by kind, mode by mode");
+            assert_eq!(case["dc_voltage"].as_f64(), Some(exp.dc_voltage));
+            let outcome = case["outcome"].as_str().unwrap();
+            let dev = case["max_gap_deviation_mm"].as_f64().unwrap();
+            let agree = case["agree"].as_bool().unwrap();
+            let mut problems = Vec::new();
+            if outcome != want {
+                problems.push(format!("expected {want}, measured {outcome}"));
+            }
+            if outcome == "levitated" && dev > exp.max_deviation_mm {
+                problems.push(format!(
+                    "gap deviation {dev:.3} mm above {} mm",
+                    exp.max_deviation_mm
+                ));
+            }
+            if agree == e.disagree.contains(&(m as u8)) {
+                problems.push(format!(
+                    "analyses {} (reviewed: {})",
+                    if agree { "agree" } else { "disagree" },
+                    if agree { "disagree" } else { "agree" },
+                ));
+            }
+            if !problems.is_empty() {
+                failures.push(format!("{} mode {m}: {}", e.kind, problems.join("; ")));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}

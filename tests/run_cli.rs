@@ -40,7 +40,7 @@ fn malformed_scenarios_fail_with_file_line_field_reason() {
     let dir = Scratch::new("bad");
     let bad = dir.write(
         "bad.toml",
-        "name = \"bad\"\nduration = 0.5\n\n[vehicle]\nkind = \"module\"\n\n[[faults]]\ntime = 0.1\nmagnet = 7\nkind = \"chopper_off\"\n",
+        "name = \"bad\"\nduration = 0.5\n\n[vehicle]\nkind = \"module\"\n\n[[faults]]\ntime = 0.1\nmagnet = 7\nkind = \"switch_open\"\n",
     );
     let out = maglev(&["run", &bad]);
     assert_eq!(out.status.code(), Some(2));

@@ -45,7 +45,7 @@ fn default_scenario_prints_a_table_and_levitates() {
 fn module_scenarios_give_their_verdicts() {
     let r = run_json("module-magnet1-failure.toml", &["--duration", "0.4"]);
     assert_eq!(verdicts(&r), ["levitated", "levitated"]);
-    let r = run_json("module-chopper-stuck-on.toml", &[]);
+    let r = run_json("module-bridge-short.toml", &[]);
     assert_eq!(verdicts(&r)[0], "rail strike", "{r}");
     let r = run_json("module-mode9.toml", &["--duration", "0.8"]);
     assert_eq!(verdicts(&r), ["levitated", "levitated"]);
@@ -83,7 +83,7 @@ fn vehicle_scenarios_keep_all_twenty_points_up() {
         .as_array()
         .unwrap()
         .iter()
-        .any(|e| e.as_str().unwrap().contains("chopper off")));
+        .any(|e| e.as_str().unwrap().contains("switch open")));
     let r = run_json("vehicle-liftoff.toml", &["--duration", "1.0"]);
     assert_eq!(verdicts(&r), vec!["levitated"; 20], "{r}");
     for p in r["points"].as_array().unwrap() {

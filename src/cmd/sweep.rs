@@ -25,8 +25,9 @@ use std::process::ExitCode;
 ///
 /// A module scenario sweeps its 16 actuator-failure modes by default; a
 /// vehicle scenario sweeps every single magnet failure and every single
-/// chopper fault (off, stuck on, half gain) on every channel, plus the 16
-/// modes of `--module K` when given. Exit code 0 when every case agrees, 1
+/// chopper fault (gate-drive loss, switch open, switch short, bridge short,
+/// half gain) on every channel, plus the 16 modes of `--module K` when
+/// given. `--mode-kind` and `--udc` take lists: every case runs under each. Exit code 0 when every case agrees, 1
 /// when any disagrees (the summary names them), 2 on bad input, 130 when
 /// interrupted (Ctrl-C; a recording stays readable up to there).
 #[derive(Debug, clap::Args)]
@@ -46,10 +47,23 @@ pub struct Args {
     /// Every single chopper fault kind on every channel [default: on for a vehicle].
     #[arg(long)]
     pub single_chopper: bool,
-    /// What a mode's failed actuators do: chopper-off (0 V, the seed's L)
-    /// or magnet-open (coil break).
-    #[arg(long, value_enum, default_value_t = ModeKind::ChopperOff)]
-    pub mode_kind: ModeKind,
+    /// What a mode's failed actuators do, one or more of: switch-open (one
+    /// bridge switch open: freewheel at ~0 V, the slow L/R decay of the
+    /// seed's L), magnet-open (coil break: no current at once),
+    /// gate-drive-loss (both switches open: -U_dc until the current is 0),
+    /// switch-short (one switch shorted: only 0..+U_dc), bridge-short (both
+    /// shorted: +U_dc until the over-current trip), or all.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "KIND,..",
+        default_value = "switch-open"
+    )]
+    pub mode_kind: Vec<String>,
+    /// DC-link voltages (V), e.g. `280,330,400`: every case under each
+    /// [default: the parameter file's].
+    #[arg(long, value_delimiter = ',', value_name = "V,..")]
+    pub udc: Option<Vec<f64>>,
     /// When the faults strike (s).
     #[arg(long, default_value_t = 0.1)]
     pub fault_time: f64,
@@ -90,11 +104,47 @@ pub struct Args {
     pub viewer: ViewerArgs,
 }
 
-/// The fault a mode's failed actuators get.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ModeKind {
-    ChopperOff,
-    MagnetOpen,
+/// The `--mode-kind` names, the fault each gives a mode's failed actuators.
+const MODE_KINDS: [(&str, FaultKind); 5] = [
+    ("switch-open", FaultKind::SwitchOpen),
+    ("magnet-open", FaultKind::MagnetOpen),
+    ("gate-drive-loss", FaultKind::GateDriveLoss),
+    ("switch-short", FaultKind::SwitchShort),
+    ("bridge-short", FaultKind::BridgeShort),
+];
+
+/// The fault kinds of `--mode-kind` values; a renamed one gets its new name.
+fn mode_kinds(names: &[String]) -> Result<Vec<FaultKind>, String> {
+    let mut kinds = Vec::new();
+    for name in names {
+        let name = name.trim();
+        if name == "all" {
+            kinds.extend(MODE_KINDS.iter().map(|(_, k)| *k));
+            continue;
+        }
+        if let Some((_, k)) = MODE_KINDS.iter().find(|(n, _)| *n == name) {
+            kinds.push(*k);
+            continue;
+        }
+        let renamed = maglev_control::chopper::RENAMED_KINDS
+            .iter()
+            .find(|(old, _)| old.replace('_', "-") == name);
+        return Err(match renamed {
+            Some((_, new)) => {
+                let (kind, why) = new.split_once(' ').unwrap_or((new, ""));
+                format!(
+                    "--mode-kind {name} was renamed: use {} {why}",
+                    kind.replace('_', "-")
+                )
+            }
+            None => format!(
+                "--mode-kind: unknown kind `{name}` (one of {}, or all)",
+                MODE_KINDS.map(|(n, _)| n).join(", ")
+            ),
+        });
+    }
+    kinds.dedup();
+    Ok(kinds)
 }
 
 pub fn run(args: Args) -> CmdResult {
@@ -252,9 +302,15 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
             .unwrap_or_else(|| FaultMode::all().collect()),
         single_magnet: args.single_magnet || (vehicle && !any_explicit),
         single_chopper: args.single_chopper || (vehicle && !any_explicit),
-        mode_kind: match args.mode_kind {
-            ModeKind::ChopperOff => FaultKind::ChopperOff,
-            ModeKind::MagnetOpen => FaultKind::MagnetOpen,
+        mode_kinds: mode_kinds(&args.mode_kind)?,
+        dc_voltages: match &args.udc {
+            None => Vec::new(),
+            Some(list) => {
+                if let Some(u) = list.iter().find(|u| !(u.is_finite() && **u > 0.0)) {
+                    return Err(format!("--udc: {u} V is not a positive DC-link voltage"));
+                }
+                list.clone()
+            }
         },
         fault_time: args.fault_time,
         monte_carlo: args.monte_carlo,
@@ -288,6 +344,10 @@ pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_js
         return Ok(());
     }
     print!("{}", table.to_text());
+    if let Some(matrix) = outcome_matrix(report) {
+        println!("\nSimulated outcome per mode, fault kind and DC-link voltage ((!): the analyses disagree):");
+        print!("{}", matrix.to_text());
+    }
     println!("\n{}", summary(report));
     Ok(())
 }
@@ -297,6 +357,8 @@ fn report_table(report: &SweepReport) -> Table {
     let mut table = Table::new(&[
         "case",
         "fault",
+        "kind",
+        "U_dc V",
         "linear",
         "max Re",
         "certified",
@@ -318,6 +380,8 @@ fn report_table(report: &SweepReport) -> Table {
         table.push(vec![
             c.case.index.to_string(),
             c.label.clone(),
+            kind_of(&c.case.fault).name().to_owned(),
+            num(c.dc_voltage, 3),
             flag(c.linear_stable, "stable", "unstable"),
             opt(c.max_re, 3),
             flag(c.certified, "yes", "no"),
@@ -333,6 +397,67 @@ fn report_table(report: &SweepReport) -> Table {
         ]);
     }
     table
+}
+
+/// The fault kind of a case: a mode's, or its channel's.
+fn kind_of(fault: &sweep::Fault) -> FaultKind {
+    match *fault {
+        sweep::Fault::Mode { kind, .. } | sweep::Fault::Channel { kind, .. } => kind,
+    }
+}
+
+/// The simulated outcome of every mode under every fault kind and voltage
+/// of the report, one row per mode (nominal samples only); `None` when the
+/// report has a single kind and voltage.
+fn outcome_matrix(report: &SweepReport) -> Option<Table> {
+    let nominal = || report.cases.iter().filter(|c| c.case.sample == 0);
+    let mut columns: Vec<(FaultKind, f64)> = Vec::new();
+    let mut modes: Vec<FaultMode> = Vec::new();
+    for c in nominal() {
+        if let sweep::Fault::Mode { mode, kind, .. } = c.case.fault {
+            if !columns.contains(&(kind, c.dc_voltage)) {
+                columns.push((kind, c.dc_voltage));
+            }
+            if !modes.contains(&mode) {
+                modes.push(mode);
+            }
+        }
+    }
+    if columns.len() < 2 {
+        return None;
+    }
+    let headers: Vec<String> = std::iter::once("mode".to_owned())
+        .chain(
+            columns
+                .iter()
+                .map(|(k, u)| format!("{} {} V", k.name(), num(*u, 3))),
+        )
+        .collect();
+    let mut table = Table::new(&headers.iter().map(String::as_str).collect::<Vec<_>>());
+    for mode in modes {
+        let mut row = vec![mode.to_string()];
+        for &(kind, u) in &columns {
+            let cell = nominal().find(|c| {
+                c.dc_voltage == u
+                    && matches!(c.case.fault, sweep::Fault::Mode { mode: m, kind: k, .. } if m == mode && k == kind)
+            });
+            row.push(cell.map_or("-".to_owned(), |c| {
+                let mark = if c.agree { "" } else { " (!)" };
+                format!("{}{mark}", short_outcome(c.outcome))
+            }));
+        }
+        table.push(row);
+    }
+    Some(table)
+}
+
+fn short_outcome(o: sweep::SimOutcome) -> &'static str {
+    match o {
+        sweep::SimOutcome::Levitated => "levitated",
+        sweep::SimOutcome::LandedOnSkids => "landed",
+        sweep::SimOutcome::RailStrike => "rail strike",
+        sweep::SimOutcome::Diverged => "diverged",
+    }
 }
 
 fn summary(report: &SweepReport) -> String {

@@ -212,7 +212,11 @@ mod tests {
     fn force_is_bounded_by_the_saturation_force() {
         let m = cms3();
         // 42.8 kN: a 0.021 m² pole at 1.6 T.
-        assert!((m.saturation_force - 42_781.0).abs() < 1.0, "{}", m.saturation_force);
+        assert!(
+            (m.saturation_force - 42_781.0).abs() < 1.0,
+            "{}",
+            m.saturation_force
+        );
         let mut last = 0.0;
         for mm in [16.0, 8.0, 4.0, 2.0, 1.0, 0.3, 0.01] {
             let f = m.force(660.0, Gap::from_mm(mm));
@@ -251,8 +255,14 @@ mod tests {
             assert!((m.current_for_flux(psi, a) / i - 1.0).abs() < 1e-12);
             assert!((m.current_for(m.force(i, a), a) / i - 1.0).abs() < 1e-12);
         }
-        assert_eq!(m.current_for_flux(m.saturation_flux(), Gap::from_mm(8.0)), f64::INFINITY);
-        assert_eq!(m.current_for(m.saturation_force, Gap::from_mm(8.0)), f64::INFINITY);
+        assert_eq!(
+            m.current_for_flux(m.saturation_flux(), Gap::from_mm(8.0)),
+            f64::INFINITY
+        );
+        assert_eq!(
+            m.current_for(m.saturation_force, Gap::from_mm(8.0)),
+            f64::INFINITY
+        );
     }
 
     #[test]

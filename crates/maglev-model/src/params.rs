@@ -83,7 +83,50 @@ impl Validate for MagnetSpec {
     }
 }
 
-/// The voltage source of each magnet: a two-quadrant chopper.
+/// The over-current protection and the optional current limit of a
+/// chopper channel.
+///
+/// The protection trips once the coil current has stayed above
+/// `trip_current` for `trip_delay` (the current sensor's filter and the
+/// comparator's debounce); the tripped channel is latched off and
+/// de-excites as in a gate-drive loss (its series contactor opens and the
+/// coil returns its energy to the link through the diodes at `−U_dc`).
+/// The current limit, when set, caps the command at the voltage that
+/// brings the current to the limit within one control period (a dead-beat
+/// limiter in the chopper's own current loop).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Protection {
+    /// Over-current trip threshold (A).
+    pub trip_current: f64,
+    /// How long the current must stay above the threshold to trip (s).
+    pub trip_delay: f64,
+    /// Commanded current limit (A), if the chopper has one.
+    #[serde(default)]
+    pub current_limit: Option<f64>,
+}
+
+impl Protection {
+    /// No protection at all (an ideal source: the seeds' models).
+    pub const NONE: Protection = Protection {
+        trip_current: f64::INFINITY,
+        trip_delay: 0.0,
+        current_limit: None,
+    };
+
+    /// The highest voltage the current limit lets through at current `i`,
+    /// for a coil of incremental inductance `l` (H) and resistance `r` (Ω),
+    /// held for `period` (s); unbounded without a limit.
+    pub fn voltage_cap(&self, i: f64, r: f64, l: f64, period: f64) -> f64 {
+        match self.current_limit {
+            Some(limit) => r * limit + l * (limit - i) / period,
+            None => f64::INFINITY,
+        }
+    }
+}
+
+/// The voltage source of each magnet: a two-quadrant chopper with its
+/// over-current protection.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChopperParams {
@@ -92,6 +135,15 @@ pub struct ChopperParams {
     /// Chopper gain `α` of seed 001's law `U = L(R − αK'X)`.
     #[serde(default = "one")]
     pub gain: f64,
+    /// Over-current trip threshold (A); none: no protection.
+    #[serde(default)]
+    pub trip_current: Option<f64>,
+    /// How long the current must stay above `trip_current` to trip (s).
+    #[serde(default)]
+    pub trip_delay: Option<f64>,
+    /// Commanded current limit (A), if the chopper has one.
+    #[serde(default)]
+    pub current_limit: Option<f64>,
 }
 
 fn one() -> f64 {
@@ -101,7 +153,55 @@ fn one() -> f64 {
 impl Validate for ChopperParams {
     fn validate(&self) -> Result<(), FieldError> {
         positive("dc_voltage", self.dc_voltage)?;
-        positive("gain", self.gain)
+        positive("gain", self.gain)?;
+        validate_protection(self.trip_current, self.trip_delay, self.current_limit)
+    }
+}
+
+/// The protection fields of a chopper, as `[chopper]` of a module and the
+/// point's top level give them.
+fn validate_protection(
+    trip_current: Option<f64>,
+    trip_delay: Option<f64>,
+    current_limit: Option<f64>,
+) -> Result<(), FieldError> {
+    if let Some(i) = trip_current {
+        positive("trip_current", i)?;
+    }
+    if let Some(t) = trip_delay {
+        non_negative("trip_delay", t)?;
+        if trip_current.is_none() {
+            return Err(FieldError::new("trip_delay", "needs trip_current"));
+        }
+    }
+    if let Some(i) = current_limit {
+        positive("current_limit", i)?;
+        if trip_current.is_some_and(|t| i >= t) {
+            return Err(FieldError::new(
+                "current_limit",
+                "must be below trip_current (the limit keeps the current from tripping)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The protection these fields describe (call after validation).
+fn protection(
+    trip_current: Option<f64>,
+    trip_delay: Option<f64>,
+    current_limit: Option<f64>,
+) -> Protection {
+    Protection {
+        trip_current: trip_current.unwrap_or(f64::INFINITY),
+        trip_delay: trip_delay.unwrap_or(0.0),
+        current_limit,
+    }
+}
+
+impl ChopperParams {
+    pub fn protection(&self) -> Protection {
+        protection(self.trip_current, self.trip_delay, self.current_limit)
     }
 }
 
@@ -299,6 +399,15 @@ pub struct PointParams {
     pub skid_gap: f64,
     /// Output saturation of the chopper (V).
     pub dc_voltage: f64,
+    /// Over-current trip threshold (A); none: no protection.
+    #[serde(default)]
+    pub trip_current: Option<f64>,
+    /// How long the current must stay above `trip_current` to trip (s).
+    #[serde(default)]
+    pub trip_delay: Option<f64>,
+    /// Commanded current limit (A), if the chopper has one.
+    #[serde(default)]
+    pub current_limit: Option<f64>,
 }
 
 impl Validate for PointParams {
@@ -311,6 +420,7 @@ impl Validate for PointParams {
         }
         positive("skid_gap", self.skid_gap)?;
         positive("dc_voltage", self.dc_voltage)?;
+        validate_protection(self.trip_current, self.trip_delay, self.current_limit)?;
         if self.skid_gap <= self.nominal_gap {
             return Err(FieldError::new("skid_gap", "must exceed nominal_gap"));
         }
@@ -321,6 +431,10 @@ impl Validate for PointParams {
 impl PointParams {
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
         config::parse(text, origin)
+    }
+
+    pub fn protection(&self) -> Protection {
+        protection(self.trip_current, self.trip_delay, self.current_limit)
     }
 
     /// The inferred NUDT plant of DESIGN.md 4.2.

@@ -516,6 +516,7 @@ fn level_color(level: EventLevel) -> [u8; 3] {
 fn kind_str(kind: EventKind) -> &'static str {
     match kind {
         EventKind::Fault => "fault",
+        EventKind::Trip => "over-current trip",
         EventKind::SkidContact => "skid contact",
         EventKind::RailContact => "rail contact",
         EventKind::ContactLost => "contact lost",

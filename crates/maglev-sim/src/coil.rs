@@ -78,6 +78,13 @@ impl Coil {
         let x = lambda * dt;
         let phi = relax(x);
         let mut psi1 = (psi0 * (1.0 - x * phi) + v * dt * phi).min(psi_s);
+        if v > 0.0 && psi1.max(psi0) > 0.9 * psi_s {
+            // Near saturation the current grows ever more steeply with the
+            // flux, and a frozen R/L over- or undershoots: take the step
+            // implicitly there (the trapezoidal rule, second order like the
+            // exponential step it replaces).
+            psi1 = self.saturated_step(psi0, v, Gap::from_m(gm), dt);
+        }
         let mut conducting = dt;
         if psi1 < 0.0 {
             // The current reaches zero at t* and the diodes block after it;
@@ -105,6 +112,54 @@ impl Coil {
             impulse,
             volt_seconds: v * conducting,
         }
+    }
+}
+
+impl Coil {
+    /// `ψ1 = ψ0 + dt (v − R (i(ψ0) + i(ψ1))/2)` for `v > 0`: the residual
+    /// is increasing in `ψ1`, its root lies between `ψ0` and
+    /// `ψ0 + dt (v − R i0)`, and never past the flux at which `R i = v`
+    /// (which the exact solution cannot cross); found by Newton steps kept
+    /// inside that bracket.
+    fn saturated_step(&self, psi0: f64, v: f64, a: Gap, dt: f64) -> f64 {
+        let m = &self.magnet;
+        let r = m.resistance;
+        let i0 = m.current_for_flux(psi0, a);
+        let psi_eq = m.flux_linkage(v / r, a);
+        let euler = psi0 + dt * (v - r * i0);
+        let (mut lo, mut hi) = (psi0.min(euler), psi0.max(euler));
+        if psi0 <= psi_eq {
+            hi = hi.min(psi_eq);
+        } else {
+            lo = lo.max(psi_eq);
+        }
+        let residual = |psi: f64| {
+            let i = m.current_for_flux(psi, a);
+            (psi - psi0 - dt * (v - 0.5 * r * (i0 + i)), i)
+        };
+        if residual(hi).0 <= 0.0 {
+            return hi;
+        }
+        let mut psi = 0.5 * (lo + hi);
+        for _ in 0..100 {
+            let (f, i) = residual(psi);
+            if f > 0.0 {
+                hi = psi;
+            } else {
+                lo = psi;
+            }
+            let slope = 1.0 + 0.5 * dt * r / m.incremental_inductance(i, a);
+            let newton = psi - f / slope;
+            psi = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if hi - lo <= 1e-13 * hi || f.abs() <= 1e-15 * psi_eq {
+                break;
+            }
+        }
+        psi
     }
 }
 
@@ -167,12 +222,51 @@ mod tests {
     use super::*;
     use maglev_model::ModuleParams;
 
+    /// The CMS-3 coil with ideal iron: the exactness checks below compare
+    /// with closed forms of the linear circuit.
     fn coil() -> Coil {
+        let mut c = saturating_coil();
+        c.magnet = c.magnet.ideal();
+        c
+    }
+
+    fn saturating_coil() -> Coil {
         let p = ModuleParams::cms3();
         Coil {
             magnet: p.magnet(),
             contact: ContactLaw::for_mass(3000.0, p.skid_gap()),
         }
+    }
+
+    #[test]
+    fn saturated_coil_holds_its_current_and_force_at_the_holding_voltage() {
+        // v = R i is the circuit's equilibrium at any flux, saturated or not;
+        // the force is the saturated law's.
+        let c = saturating_coil();
+        for (i, a) in [(26.0, 0.008), (60.0, 0.008), (120.0, 0.004), (400.0, 0.008)] {
+            let v = c.magnet.resistance * i;
+            let adv = c.advance(i, v, a, a, 1e-4);
+            let f = c.magnet.force(i, c.gap(a));
+            assert!((adv.impulse / 1e-4 / f - 1.0).abs() < 1e-9, "{i} A {a} m");
+            assert!(
+                (adv.current / i - 1.0).abs() < 1e-9,
+                "{i} A {a} m: {}",
+                adv.current
+            );
+        }
+    }
+
+    #[test]
+    fn a_saturating_coil_never_passes_the_current_its_voltage_holds() {
+        // +330 V on 0.5 Ω heads for 660 A; deep in saturation the current
+        // rises steeply with the flux, and no step may overshoot U/R.
+        let c = saturating_coil();
+        let mut i = 26.0;
+        for _ in 0..2000 {
+            i = c.advance(i, 330.0, 0.008, 0.008, 1e-4).current;
+            assert!(i <= 660.0 * (1.0 + 1e-9), "{i}");
+        }
+        assert!(i > 650.0, "{i}");
     }
 
     #[test]

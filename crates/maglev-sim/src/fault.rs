@@ -2,10 +2,11 @@
 //!
 //! A channel is a magnet, its chopper and (at the sensor magnets) its gap
 //! sensor. The plant carries the faults; the controllers are not told (the
-//! seed's switch matrix `L` is what a chopper that applies 0 V does to the
-//! loop, so a mode preset is chopper-off faults by default).
+//! seed's switch matrix `L` is what a bridge that can only freewheel does to
+//! the loop, so a mode preset is open-switch faults by default). The
+//! chopper's over-current protection watches every channel, faulty or not.
 
-use maglev_control::chopper::FaultKind;
+use maglev_control::chopper::{FaultKind, TripWatch};
 use maglev_control::FaultMode;
 
 /// One fault of one channel at one time.
@@ -60,6 +61,8 @@ pub struct Channel {
     /// The chopper-side fault, if any (the latest one wins).
     pub chopper: Option<FaultKind>,
     pub sensor: SensorState,
+    /// The over-current protection's state.
+    pub trip: TripWatch,
 }
 
 impl Default for Channel {
@@ -68,34 +71,46 @@ impl Default for Channel {
             open: false,
             chopper: None,
             sensor: SensorState::Healthy,
+            trip: TripWatch::default(),
         }
     }
 }
 
 impl Channel {
     pub fn is_faulty(&self) -> bool {
-        self.open || self.chopper.is_some() || self.sensor != SensorState::Healthy
+        self.open
+            || self.chopper.is_some()
+            || self.sensor != SensorState::Healthy
+            || self.trip.tripped()
     }
 
     /// Applies a fault; `gap` is the sensor reading at that instant.
     pub fn strike(&mut self, kind: FaultKind, gap: f64) {
         match kind {
             FaultKind::MagnetOpen => self.open = true,
-            FaultKind::ChopperOff
-            | FaultKind::ChopperStuckOn
+            FaultKind::GateDriveLoss
+            | FaultKind::SwitchOpen
+            | FaultKind::SwitchShort
+            | FaultKind::BridgeShort
             | FaultKind::ChopperGainLoss { .. } => self.chopper = Some(kind),
             FaultKind::SensorStuck => self.sensor = SensorState::Stuck { gap },
             FaultKind::SensorNoise { std_dev } => self.sensor = SensorState::Noisy { std_dev },
         }
     }
 
-    /// The voltage the chopper applies for its healthy output `v`.
+    /// The voltage the chopper applies for its healthy output `v`: a
+    /// broken coil takes none, a tripped channel de-excites as in a
+    /// gate-drive loss whatever else failed, and a chopper fault applies
+    /// what its bridge has left.
     pub fn chopper_output(&self, v: f64, dc_voltage: f64) -> f64 {
-        match (self.open, self.chopper) {
-            (true, _) => FaultKind::MagnetOpen.chopper_output(v, dc_voltage),
-            (false, Some(kind)) => kind.chopper_output(v, dc_voltage),
-            (false, None) => v,
-        }
+        let kind = if self.open {
+            Some(FaultKind::MagnetOpen)
+        } else if self.trip.tripped() {
+            Some(FaultKind::GateDriveLoss)
+        } else {
+            self.chopper
+        };
+        kind.map_or(v, |k| k.chopper_output(v, dc_voltage))
     }
 }
 
@@ -132,7 +147,7 @@ mod tests {
 
     #[test]
     fn mode_nine_fails_the_outer_magnets() {
-        let f = ScheduledFault::mode(0.1, 0, FaultMode::new(9).unwrap(), FaultKind::ChopperOff);
+        let f = ScheduledFault::mode(0.1, 0, FaultMode::new(9).unwrap(), FaultKind::SwitchOpen);
         assert_eq!(f.iter().map(|f| f.magnet).collect::<Vec<_>>(), vec![0, 3]);
     }
 
@@ -142,7 +157,7 @@ mod tests {
             time,
             module: 0,
             magnet,
-            kind: FaultKind::ChopperOff,
+            kind: FaultKind::SwitchOpen,
             seed: 0,
         };
         let mut s = Schedule::new(vec![at(0.2, 1), at(0.1, 0)]);
@@ -156,8 +171,22 @@ mod tests {
     fn open_coil_outranks_a_later_chopper_fault() {
         let mut c = Channel::default();
         c.strike(FaultKind::MagnetOpen, 0.008);
-        c.strike(FaultKind::ChopperStuckOn, 0.008);
+        c.strike(FaultKind::BridgeShort, 0.008);
         assert_eq!(c.chopper_output(100.0, 330.0), 0.0);
         assert!(c.is_faulty());
+    }
+
+    #[test]
+    fn a_tripped_channel_de_excites_whatever_its_bridge_fault() {
+        let p = maglev_control::chopper::Protection {
+            trip_current: 60.0,
+            trip_delay: 0.0,
+            current_limit: None,
+        };
+        let mut c = Channel::default();
+        c.strike(FaultKind::BridgeShort, 0.008);
+        assert_eq!(c.chopper_output(0.0, 330.0), 330.0);
+        assert!(c.trip.observe(&p, 0.2, 61.0));
+        assert_eq!(c.chopper_output(0.0, 330.0), -330.0);
     }
 }

@@ -152,6 +152,8 @@ pub enum EventLevel {
 pub enum EventKind {
     /// A scheduled fault became active.
     Fault,
+    /// A chopper's over-current protection tripped its channel.
+    Trip,
     /// A magnet (or its module) touched the landing skids.
     SkidContact,
     /// A magnet struck the rail.

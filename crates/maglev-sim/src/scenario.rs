@@ -29,7 +29,8 @@
 //! [[faults]]
 //! time = 0.1                # s
 //! magnet = 1                # 1..4 (1 for a point); or mode = 9 (a preset)
-//! kind = "chopper_off"      # magnet_open | chopper_off | chopper_stuck_on |
+//! kind = "switch_open"      # magnet_open (coil break) | gate_drive_loss |
+//!                           # switch_open | switch_short | bridge_short |
 //!                           # chopper_gain_loss (fraction) | sensor_stuck |
 //!                           # sensor_noise (std_dev, m; seed)
 //! # bogie = 0, side = "left" (vehicle only)
@@ -235,11 +236,36 @@ pub struct TrackSection {
 #[serde(rename_all = "snake_case")]
 pub enum FaultKindName {
     MagnetOpen,
-    ChopperOff,
-    ChopperStuckOn,
+    GateDriveLoss,
+    SwitchOpen,
+    SwitchShort,
+    BridgeShort,
     ChopperGainLoss,
     SensorStuck,
     SensorNoise,
+    /// Renamed `switch_open`: rejected with the new name.
+    ChopperOff,
+    /// Renamed `bridge_short`: rejected with the new name.
+    ChopperStuckOn,
+}
+
+impl FaultKindName {
+    /// The error for a name that is no longer accepted, naming its successor.
+    fn renamed(self) -> Result<Self, FieldError> {
+        let old = match self {
+            FaultKindName::ChopperOff => "chopper_off",
+            FaultKindName::ChopperStuckOn => "chopper_stuck_on",
+            _ => return Ok(self),
+        };
+        let (_, new) = maglev_control::chopper::RENAMED_KINDS
+            .iter()
+            .find(|(name, _)| *name == old)
+            .expect("every renamed kind has its successor");
+        Err(FieldError::new(
+            "kind",
+            format!("`{old}` was renamed: use {new}"),
+        ))
+    }
 }
 
 /// One `[[faults]]` entry.
@@ -259,7 +285,7 @@ pub struct FaultEntry {
     /// Or a fault-mode preset: every failed actuator of the mode.
     #[serde(default)]
     pub mode: Option<FaultMode>,
-    /// Default for presets: chopper_off.
+    /// Default for presets: switch_open (the seed's `l = 0`).
     #[serde(default)]
     pub kind: Option<FaultKindName>,
     /// chopper_gain_loss: the fraction of the voltage still delivered.
@@ -461,7 +487,14 @@ impl Scenario {
         }
         let kind = f
             .kind
-            .ok_or_else(|| FieldError::new("kind", "missing (magnet_open, chopper_off, ...)"))?;
+            .ok_or_else(|| {
+                FieldError::new(
+                    "kind",
+                    "missing (magnet_open, gate_drive_loss, switch_open, switch_short, \
+                     bridge_short, chopper_gain_loss, sensor_stuck, sensor_noise)",
+                )
+            })?
+            .renamed()?;
         let sensor = matches!(
             kind,
             FaultKindName::SensorStuck | FaultKindName::SensorNoise
@@ -485,7 +518,7 @@ impl Scenario {
                 "fault modes are of 4-magnet modules",
             ));
         }
-        let kind = f.kind.unwrap_or(FaultKindName::ChopperOff);
+        let kind = f.kind.unwrap_or(FaultKindName::SwitchOpen).renamed()?;
         if matches!(
             kind,
             FaultKindName::SensorStuck | FaultKindName::SensorNoise
@@ -938,10 +971,15 @@ impl ScenarioFile {
 }
 
 fn fault_kind(f: &FaultEntry) -> FaultKind {
-    match f.kind.unwrap_or(FaultKindName::ChopperOff) {
+    match f.kind.unwrap_or(FaultKindName::SwitchOpen) {
         FaultKindName::MagnetOpen => FaultKind::MagnetOpen,
-        FaultKindName::ChopperOff => FaultKind::ChopperOff,
-        FaultKindName::ChopperStuckOn => FaultKind::ChopperStuckOn,
+        FaultKindName::GateDriveLoss => FaultKind::GateDriveLoss,
+        FaultKindName::SwitchOpen => FaultKind::SwitchOpen,
+        FaultKindName::SwitchShort => FaultKind::SwitchShort,
+        FaultKindName::BridgeShort => FaultKind::BridgeShort,
+        FaultKindName::ChopperOff | FaultKindName::ChopperStuckOn => {
+            unreachable!("renamed kinds are rejected by validation")
+        }
         FaultKindName::ChopperGainLoss => FaultKind::ChopperGainLoss {
             fraction: f.fraction.unwrap_or(1.0),
         },
@@ -1133,7 +1171,7 @@ mod tests {
 
     #[test]
     fn fault_errors_name_their_line() {
-        let text = format!("{MINIMAL}\n[[faults]]\ntime = 0.1\nmagnet = 1\nkind = \"chopper_off\"\n\n[[faults]]\ntime = 0.2\nmagnet = 5\nkind = \"chopper_off\"\n");
+        let text = format!("{MINIMAL}\n[[faults]]\ntime = 0.1\nmagnet = 1\nkind = \"switch_open\"\n\n[[faults]]\ntime = 0.2\nmagnet = 5\nkind = \"switch_open\"\n");
         let e = err(&text);
         assert_eq!(e.field, "faults[1].magnet");
         assert_eq!(e.line, Some(14), "{e}");

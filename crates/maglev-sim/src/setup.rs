@@ -272,13 +272,23 @@ fn point_double_loop(v: &Vehicle, g: &DoubleLoopGains) -> DMatrix<f64> {
             pole_area: None,
             force_constant: Some(v.coil.magnet.force_constant),
             resistance: v.coil.magnet.resistance,
+            saturation_flux_density: None,
         },
         nominal_gap: v.nominal_gap,
         nominal_current: None,
         skid_gap: v.skid_gap,
         dc_voltage: v.dc_voltage,
+        trip_current: None,
+        trip_delay: None,
+        current_limit: None,
     };
-    let (a, b) = PointModel::new(&params).linearize();
+    // The vehicle's own magnet, saturation included.
+    let mut model = PointModel::new(&params);
+    model.magnet = v.coil.magnet;
+    model.nominal_current = model
+        .magnet
+        .current_for(c.mass * maglev_model::G, model.nominal_gap);
+    let (a, b) = model.linearize();
     let mut cl = DMatrix::zeros(4, 4);
     for r in 0..3 {
         for col in 0..3 {

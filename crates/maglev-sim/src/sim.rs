@@ -161,6 +161,9 @@ pub struct Simulation {
     outputs: Vec<f64>,
     /// Force and torque per body, rebuilt every electrical step.
     scratch: Vec<(Vector, Vector)>,
+    /// Channels whose over-current protection tripped this electrical
+    /// step, with their current (A).
+    trips: Vec<(usize, f64)>,
     /// Each body's predicted motion over the step, for the reconciliation.
     motions: Vec<(RigidBodyHandle, Motion)>,
     /// Some magnet is within [`NEAR_CONTACT`] of the rail or its skid, or
@@ -358,6 +361,7 @@ impl Simulation {
             summary,
             step: 0,
             readings: Vec::new(),
+            trips: Vec::new(),
             outputs: vec![0.0; max_magnets.unwrap_or(0)],
             scratch: Vec::new(),
             motions: Vec::new(),
@@ -506,6 +510,7 @@ impl Simulation {
                 self.control(t);
             }
             self.advance_coils(t, tau, h);
+            self.report_trips(t + h, feed)?;
             self.summary.observe(t, &self.magnets.samples);
             if feed.wants(t) {
                 let poses = self.poses(tau);
@@ -679,6 +684,28 @@ impl Simulation {
         Ok(())
     }
 
+    /// Logs the trips of the last electrical step, at time `t`.
+    fn report_trips(&mut self, t: f64, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
+        let limit = self.setup.vehicle.protection.trip_current;
+        for (g, current) in self.trips.drain(..) {
+            let module = self.offsets.iter().rposition(|&o| o <= g).unwrap_or(0);
+            let magnet = g - self.offsets[module];
+            feed.event(&Event {
+                time: t,
+                kind: EventKind::Trip,
+                level: EventLevel::Warn,
+                module: Some(module),
+                magnet: Some(magnet),
+                message: format!(
+                    "over-current trip on magnet {} at {current:.1} A (threshold {limit:.0} A): de-exciting",
+                    magnet + 1
+                ),
+            })
+            .map_err(Stop::Recorder)?;
+        }
+        Ok(())
+    }
+
     /// Samples the sensors and runs every controller.
     fn control(&mut self, t: f64) {
         let reference = self.setup.reference_at(t);
@@ -712,17 +739,27 @@ impl Simulation {
         }
     }
 
-    /// Advances every coil over `[t, t + h]` and fills the samples at `t`.
+    /// Advances every coil over `[t, t + h]` and fills the samples at `t`;
+    /// the protection watches each current at `t + h`.
     fn advance_coils(&mut self, t: f64, tau: f64, h: f64) {
         let dc = self.setup.vehicle.dc_voltage;
         let coil = self.setup.vehicle.coil;
+        let protection = self.setup.vehicle.protection;
+        let period = self.control_period() as f64 * h;
         let chopper = self.setup.chopper;
         let averaged = AveragedChopper { dc_voltage: dc };
         let mg = &mut self.magnets;
         for g in 0..mg.gap.len() {
             let a1 = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
             let (a0, i0, cmd, channel) = (mg.gap[g], mg.current[g], mg.command[g], mg.channel[g]);
-            let (healthy, saturated) = averaged.output(cmd);
+            let cap = match protection.current_limit {
+                Some(_) => {
+                    let l = coil.magnet.incremental_inductance(i0, coil.gap(a0));
+                    protection.voltage_cap(i0, coil.magnet.resistance, l, period)
+                }
+                None => f64::INFINITY,
+            };
+            let (healthy, saturated) = averaged.output(cmd.min(cap));
             let v = channel.chopper_output(healthy, dc);
             let adv = match (channel.open, chopper) {
                 (true, _) => Advance::OPEN,
@@ -735,6 +772,9 @@ impl Simulation {
                     coil.advance_pattern(i0, a0, a1, h, |piece| pwm.pattern(v, t, h, piece))
                 }
             };
+            if mg.channel[g].trip.observe(&protection, t + h, adv.current) {
+                self.trips.push((g, adv.current));
+            }
             mg.current[g] = adv.current;
             mg.impulse[g] += adv.impulse;
             mg.force[g] = adv.impulse / h;

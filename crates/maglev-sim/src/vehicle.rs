@@ -9,6 +9,7 @@
 
 use crate::coil::Coil;
 use crate::recorder::{ModuleInfo, Side};
+use maglev_control::chopper::Protection;
 use maglev_model::contact::ContactLaw;
 use maglev_model::{ModuleParams, PointParams, G};
 
@@ -123,6 +124,8 @@ pub struct Vehicle {
     pub skid_gap: f64,
     /// DC-link voltage of every chopper (V).
     pub dc_voltage: f64,
+    /// Every chopper's over-current protection and current limit.
+    pub protection: Protection,
 }
 
 /// Magnet box half height (m): the pole face is its top.
@@ -169,6 +172,7 @@ impl Vehicle {
             nominal_gap: a0,
             skid_gap: p.skid_gap,
             dc_voltage: p.dc_voltage,
+            protection: p.protection(),
         }
     }
 
@@ -258,6 +262,7 @@ impl Vehicle {
             nominal_gap: p.module.nominal_gap,
             skid_gap: p.module.skid_gap,
             dc_voltage: p.chopper.dc_voltage,
+            protection: p.chopper.protection(),
         }
     }
 

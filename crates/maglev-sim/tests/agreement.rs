@@ -92,7 +92,7 @@ fn sixteen_fault_modes_agree_with_the_reduced_model_and_the_linear_verdict() {
     let tolerated = [0u8, 1, 2, 4, 5, 6, 8, 9, 10];
     for car in [CarModel::Load, CarModel::Body] {
         for mode in FaultMode::all() {
-            let mut setup = Setup::module(&p, car).with_mode(0.05, 0, mode, FaultKind::ChopperOff);
+            let mut setup = Setup::module(&p, car).with_mode(0.05, 0, mode, FaultKind::SwitchOpen);
             setup.steps.duration = 1.0;
             let (sim, result) = common::run(setup, 1e-3);
             let summary = result.unwrap();

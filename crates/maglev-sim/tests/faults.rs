@@ -2,7 +2,7 @@
 
 mod common;
 
-use maglev_control::chopper::FaultKind;
+use maglev_control::chopper::{FaultKind, Protection};
 use maglev_model::{Gap, ModuleParams, PointParams};
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::EventKind;
@@ -24,6 +24,13 @@ fn module(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
     let mut s = Setup::module(&ModuleParams::cms3(), CarModel::Body);
     s.steps.duration = duration;
     s.faults = faults;
+    s
+}
+
+/// The module with no over-current protection (an ideal source).
+fn unprotected(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
+    let mut s = module(duration, faults);
+    s.vehicle.protection = Protection::NONE;
     s
 }
 
@@ -54,12 +61,12 @@ fn open_coil_loses_its_current_at_once() {
 /// On its skids (the gap cannot move) a coil whose chopper stops decays
 /// with `L(a)/R`.
 #[test]
-fn chopper_off_decays_with_the_coil_time_constant() {
+fn switch_open_decays_with_the_coil_time_constant() {
     let p = PointParams::nudt();
     let mut s = Setup::point(&p);
     // 8 A pulls 490 N against a 4385 N weight: the point stays on its skids.
     s.initial = Initial::OnSkids { current: 8.0 };
-    s.faults = vec![fault(0.0, 0, FaultKind::ChopperOff)];
+    s.faults = vec![fault(0.0, 0, FaultKind::SwitchOpen)];
     s.steps.duration = 0.6;
     let magnet = s.vehicle.coil.magnet;
     let (mem, result) = common::run(s, 1e-3);
@@ -83,9 +90,9 @@ fn chopper_off_decays_with_the_coil_time_constant() {
 }
 
 #[test]
-fn stuck_on_chopper_drives_its_magnet_into_the_rail() {
+fn unprotected_bridge_short_drives_its_magnet_into_the_rail() {
     let (mem, result) = common::run(
-        module(0.2, vec![fault(0.05, 0, FaultKind::ChopperStuckOn)]),
+        unprotected(0.2, vec![fault(0.05, 0, FaultKind::BridgeShort)]),
         1e-3,
     );
     let summary = result.unwrap();
@@ -205,7 +212,7 @@ fn mode_nine_levitates_and_mode_three_lands() {
 #[test]
 fn pwm_chopper_switches_and_matches_the_averaged_one() {
     let run = |chopper| {
-        let mut s = module(0.3, vec![fault(0.05, 0, FaultKind::ChopperOff)]);
+        let mut s = module(0.3, vec![fault(0.05, 0, FaultKind::SwitchOpen)]);
         s.chopper = chopper;
         let (mem, result) = common::run(s, 1e-4);
         assert!(result.unwrap().all_levitated());
@@ -256,7 +263,7 @@ fn mode_five_coil_breaks_need_more_than_330_volts() {
         s.steps.duration = 1.0;
         common::run(s, 1e-3).1.unwrap()
     };
-    assert!(run(330.0, FaultKind::ChopperOff).all_levitated());
+    assert!(run(330.0, FaultKind::SwitchOpen).all_levitated());
     let broken = run(330.0, FaultKind::MagnetOpen);
     assert!(
         broken
@@ -266,4 +273,213 @@ fn mode_five_coil_breaks_need_more_than_330_volts() {
         "{broken}"
     );
     assert!(run(400.0, FaultKind::MagnetOpen).all_levitated());
+}
+
+/// The module with a chopper protection of its own: trip above 60 A after
+/// 1 ms (the shipped parameter file's own values are checked elsewhere).
+fn protected(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
+    let mut s = module(duration, faults);
+    s.vehicle.protection = Protection {
+        trip_current: 60.0,
+        trip_delay: 1e-3,
+        current_limit: None,
+    };
+    s
+}
+
+/// The samples of magnet 1 from `t0` on, as (time, current, voltage).
+fn magnet1_from(mem: &maglev_sim::memory::MemoryRecorder, t0: f64) -> Vec<(f64, f64, f64)> {
+    mem.samples
+        .iter()
+        .filter(|s| s.time >= t0 - 1e-9)
+        .map(|s| (s.time, s.magnets[0].current, s.magnets[0].voltage))
+        .collect()
+}
+
+/// Checks a de-excitation from `start`: −U_dc across the coil for every
+/// step that ends with current, then no voltage and no current; returns
+/// when the current reached zero.
+fn check_de_excitation(trace: &[(f64, f64, f64)], start: f64) -> f64 {
+    let zero = trace
+        .iter()
+        .position(|&(t, i, _)| t > start && i == 0.0)
+        .expect("the current reaches zero");
+    for w in trace[..zero].windows(2) {
+        let ((t, i, v), (_, next, _)) = (w[0], w[1]);
+        if t >= start - 1e-9 && next > 0.0 {
+            assert_eq!(v, -330.0, "t = {t}");
+            assert!(next < i, "t = {t}: the current must fall");
+        }
+    }
+    for &(t, i, v) in &trace[zero..] {
+        assert_eq!((i, v), (0.0, 0.0), "t = {t}: the diodes block");
+    }
+    trace[zero].0
+}
+
+/// Both switches open: the coil returns its energy to the DC link through
+/// both diodes at −U_dc, in about L i0 / U_dc = 0.173 H × 26 A / 330 V =
+/// 13.6 ms, then carries nothing.
+#[test]
+fn gate_drive_loss_de_excites_at_minus_udc_then_blocks() {
+    let (mem, result) = common::run(
+        module(0.2, vec![fault(0.1, 0, FaultKind::GateDriveLoss)]),
+        1e-4,
+    );
+    assert!(result.unwrap().all_levitated(), "mode 1 is tolerated");
+    let zero = check_de_excitation(&magnet1_from(&mem, 0.1), 0.1);
+    // R i and the back-EMF of the gap opening add ~0.5 ms; one step 0.1 ms.
+    assert!((zero - 0.1 - 13.6e-3).abs() < 1.5e-3, "zero at {zero}");
+}
+
+/// One switch shorted: the other still switches between +U_dc and the
+/// freewheel, so the coil sees the command clamped to [0, U_dc], never
+/// −U_dc; a module that needs no negative voltage keeps levitating.
+#[test]
+fn switch_short_cannot_de_excite() {
+    let mut setup = module(0.3, vec![fault(0.0, 0, FaultKind::SwitchShort)]);
+    // Raising the gap from the start asks for less current: the loop wants
+    // negative voltages.
+    setup.gap_reference = 0.0085;
+    let (mem, result) = common::run(setup, 1e-4);
+    let summary = result.unwrap();
+    let mut negative_asked = 0;
+    for s in &mem.samples {
+        let m = &s.magnets[0];
+        let want = m.command.clamp(0.0, 330.0);
+        negative_asked += usize::from(m.command < 0.0);
+        // The average over a step at a held voltage is exact but for the
+        // diodes, which only block at zero current (not reached here).
+        assert!(
+            (m.voltage - want).abs() < 1e-9,
+            "t = {}: {} vs {want}",
+            s.time,
+            m.voltage
+        );
+    }
+    assert!(
+        negative_asked > 0,
+        "the loop asks for de-excitation at some point"
+    );
+    assert!(summary.all_levitated(), "{summary}");
+}
+
+/// Both switches shorted: +U_dc whatever is commanded, until the current
+/// has stayed above the trip current for the trip delay; then the channel
+/// de-excites as in a gate-drive loss and an event says so.
+#[test]
+fn bridge_short_drives_until_the_trip_then_de_excites() {
+    let (mem, result) = common::run(
+        protected(0.3, vec![fault(0.05, 0, FaultKind::BridgeShort)]),
+        1e-4,
+    );
+    result.unwrap();
+    let trace = magnet1_from(&mem, 0.05);
+    let trip = mem
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::Trip)
+        .expect("a trip event");
+    // The last time the current rose above 60 A before the trip (as the
+    // gap closes at constant flux the current dips, and the timer restarts).
+    let over = trace
+        .windows(2)
+        .filter(|w| w[0].1 <= 60.0 && w[1].1 > 60.0 && w[1].0 < trip.time)
+        .last()
+        .expect("the current passes the trip threshold")[1]
+        .0;
+    assert_eq!((trip.module, trip.magnet), (Some(0), Some(0)));
+    // The watch sees the current at the end of each 0.1 ms step: it trips
+    // 1 ms after the first sample above 60 A, within one step.
+    assert!(
+        trip.time >= over + 1e-3 - 1e-9 && trip.time <= over + 1e-3 + 1e-4 + 1e-9,
+        "over at {over}, trip at {}",
+        trip.time
+    );
+    for &(t, _, v) in trace
+        .iter()
+        .filter(|&&(t, _, _)| t < trip.time - 1e-4 - 1e-9)
+    {
+        assert_eq!(v, 330.0, "t = {t}: shorted switches give +U_dc");
+    }
+    // No bound on the current at the trip: pulled towards the rail the
+    // iron saturates (at 8 A at 1 mm), and the model's incremental
+    // inductance, which has no leakage term, then lets the current run to
+    // U_dc/R within the delay. What the protection guarantees is the time.
+    check_de_excitation(&trace, trip.time);
+}
+
+/// Every chopper failure, averaged or pulsed: the faulted bridge's average
+/// is the same voltage, so the motion agrees up to the healthy channels'
+/// ripple (up to the first contact, after which the contact dynamics
+/// differ by more than the ripple).
+#[test]
+fn pwm_and_averaged_choppers_agree_for_every_fault_kind() {
+    for kind in [
+        FaultKind::MagnetOpen,
+        FaultKind::GateDriveLoss,
+        FaultKind::SwitchOpen,
+        FaultKind::SwitchShort,
+        FaultKind::BridgeShort,
+        FaultKind::ChopperGainLoss { fraction: 0.5 },
+    ] {
+        let run = |chopper| {
+            let mut s = protected(0.15, vec![fault(0.05, 0, kind)]);
+            s.chopper = chopper;
+            let (mem, result) = common::run(s, 1e-4);
+            result.unwrap();
+            mem
+        };
+        let (averaged, pwm) = (
+            run(ChopperModel::Averaged),
+            run(ChopperModel::Pwm {
+                carrier_frequency: 1e4,
+            }),
+        );
+        let contact = |m: &maglev_sim::memory::MemoryRecorder| {
+            m.events
+                .iter()
+                .find(|e| matches!(e.kind, EventKind::RailContact | EventKind::SkidContact))
+                .map_or(f64::INFINITY, |e| e.time)
+        };
+        let until = contact(&averaged).min(contact(&pwm));
+        let cut = |m: &maglev_sim::memory::MemoryRecorder| {
+            let mut m = m.clone();
+            m.samples.retain(|s| s.time < until);
+            m
+        };
+        let (a, p) = (cut(&averaged), cut(&pwm));
+        let deviation = common::max_gap_difference(&a, &p);
+        let excursion = common::max_excursion(&a, 0.008);
+        // At 10 kHz the ripple is ~8 mA on 26 A (3e-4) and averages out over
+        // a period; 1e-2 of the excursion leaves room for the step in which
+        // a de-exciting coil's diodes block (pulsed: within the pulse). 1 nm
+        // is the two integrations' round-off where nothing moves.
+        assert!(
+            deviation < 1e-2 * excursion + 1e-9,
+            "{}: {deviation:.3e} of {excursion:.3e}",
+            kind.name()
+        );
+    }
+}
+
+/// Iron saturation bounds the force: under a bridge short with no
+/// protection the current heads for U_dc/R = 660 A, yet the magnet never
+/// pulls harder than A B_s² / μ0 = 42.8 kN.
+#[test]
+fn saturated_iron_bounds_the_force_of_a_runaway_coil() {
+    let (mem, result) = common::run(
+        unprotected(0.3, vec![fault(0.05, 0, FaultKind::BridgeShort)]),
+        1e-4,
+    );
+    result.unwrap();
+    let bound = ModuleParams::cms3().magnet().saturation_force;
+    let (peak_i, peak_f) = mem.samples.iter().fold((0.0f64, 0.0f64), |(i, f), s| {
+        (i.max(s.magnets[0].current), f.max(s.magnets[0].force))
+    });
+    assert!(peak_i > 200.0, "the current runs away: {peak_i}");
+    assert!(
+        peak_f <= bound && peak_f > 0.9 * bound,
+        "{peak_f} vs {bound}"
+    );
 }

@@ -95,7 +95,7 @@ fn malformed_scenarios_name_file_line_field_and_reason() {
     );
     // A bogie the vehicle does not have.
     rejects(
-        &format!("{}\n[[faults]]\ntime = 0.1\nbogie = 5\nside = \"left\"\nmagnet = 1\nkind = \"chopper_off\"\n", MODULE.replace("module", "vehicle")),
+        &format!("{}\n[[faults]]\ntime = 0.1\nbogie = 5\nside = \"left\"\nmagnet = 1\nkind = \"switch_open\"\n", MODULE.replace("module", "vehicle")),
         "bad.toml:9: field `faults[0].bogie`: unknown bogie 5: the vehicle has bogies 0..=4",
     );
     // A track feature the rapier step cannot resolve: 5 cm waves pass in

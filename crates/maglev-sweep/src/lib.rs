@@ -16,7 +16,7 @@
 //! use maglev_control::{chopper::FaultKind, FaultMode};
 //! use maglev_sim::{setup::Setup, vehicle::CarModel};
 //! let base = Setup::module(&maglev_model::ModuleParams::cms3(), CarModel::Body);
-//! let spec = SweepSpec::modes_of(0, FaultKind::ChopperOff, 0.1);
+//! let spec = SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1);
 //! let all = cases(&spec, 1, 4);
 //! let analyses = Analyses::of(&base).unwrap();
 //! let results = run_cases(&base, &all, &spec, analyses.as_ref(), &Hooks::default()).unwrap();
@@ -81,9 +81,13 @@ impl fmt::Display for Shard {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "fault", rename_all = "snake_case")]
 pub enum Fault {
-    /// An actuator-failure mode of one module (its failed actuators get
-    /// the sweep's mode fault kind).
-    Mode { module: usize, mode: FaultMode },
+    /// An actuator-failure mode of one module: `kind` at each of its
+    /// failed actuators.
+    Mode {
+        module: usize,
+        mode: FaultMode,
+        kind: FaultKind,
+    },
     /// One fault of one magnet channel.
     Channel {
         module: usize,
@@ -95,10 +99,10 @@ pub enum Fault {
 
 impl Fault {
     /// The actuator-failure mode the linear analyses see, if the fault is an
-    /// actuator loss (a chopper that applies 0 V or an open coil).
-    pub fn mode(&self, mode_kind: FaultKind) -> Option<(usize, FaultMode)> {
+    /// actuator loss ([`FaultKind::disables_actuator`]).
+    pub fn mode(&self) -> Option<(usize, FaultMode)> {
         match *self {
-            Fault::Mode { module, mode } if mode_kind.disables_actuator() => Some((module, mode)),
+            Fault::Mode { module, mode, kind } if kind.disables_actuator() => Some((module, mode)),
             Fault::Channel {
                 module,
                 magnet,
@@ -120,8 +124,10 @@ pub struct SweepSpec {
     pub single_magnet: bool,
     /// Every single chopper fault kind on every channel.
     pub single_chopper: bool,
-    /// The fault kind of a mode's failed actuators.
-    pub mode_kind: FaultKind,
+    /// The fault kinds a mode's failed actuators get, one case each.
+    pub mode_kinds: Vec<FaultKind>,
+    /// DC-link voltages (V), one case each; empty: the scenario's.
+    pub dc_voltages: Vec<f64>,
     /// When the faults strike (s).
     pub fault_time: f64,
     /// Monte Carlo samples per fault case beyond the nominal one.
@@ -139,7 +145,8 @@ impl SweepSpec {
             modes: FaultMode::all().collect(),
             single_magnet: false,
             single_chopper: false,
-            mode_kind,
+            mode_kinds: vec![mode_kind],
+            dc_voltages: Vec::new(),
             fault_time,
             monte_carlo: 0,
             seed: 1,
@@ -168,11 +175,7 @@ impl Spread {
 }
 
 /// The chopper fault kinds a single-chopper sweep applies.
-pub const CHOPPER_KINDS: [FaultKind; 3] = [
-    FaultKind::ChopperOff,
-    FaultKind::ChopperStuckOn,
-    FaultKind::ChopperGainLoss { fraction: 0.5 },
-];
+pub const CHOPPER_KINDS: [FaultKind; 5] = FaultKind::CHOPPER;
 
 /// One case of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -180,6 +183,9 @@ pub struct Case {
     pub index: usize,
     #[serde(flatten)]
     pub fault: Fault,
+    /// DC-link voltage (V); `None`: the scenario's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dc_voltage: Option<f64>,
     /// Monte Carlo sample; 0 is the nominal plant.
     pub sample: usize,
 }
@@ -188,7 +194,13 @@ pub struct Case {
 pub fn cases(spec: &SweepSpec, modules: usize, magnets: usize) -> Vec<Case> {
     let mut faults = Vec::new();
     if let Some(module) = spec.modes_of {
-        faults.extend(spec.modes.iter().map(|&mode| Fault::Mode { module, mode }));
+        for &kind in &spec.mode_kinds {
+            faults.extend(
+                spec.modes
+                    .iter()
+                    .map(|&mode| Fault::Mode { module, mode, kind }),
+            );
+        }
     }
     let channels =
         || (0..modules).flat_map(|module| (1..=magnets).map(move |magnet| (module, magnet)));
@@ -208,13 +220,20 @@ pub fn cases(spec: &SweepSpec, modules: usize, magnets: usize) -> Vec<Case> {
             }));
         }
     }
-    faults
-        .into_iter()
-        .flat_map(|fault| (0..=spec.monte_carlo).map(move |sample| (fault, sample)))
+    let voltages: Vec<Option<f64>> = if spec.dc_voltages.is_empty() {
+        vec![None]
+    } else {
+        spec.dc_voltages.iter().copied().map(Some).collect()
+    };
+    voltages
+        .iter()
+        .flat_map(|&dc_voltage| faults.iter().map(move |&fault| (dc_voltage, fault)))
+        .flat_map(|(dc, fault)| (0..=spec.monte_carlo).map(move |sample| (dc, fault, sample)))
         .enumerate()
-        .map(|(index, (fault, sample))| Case {
+        .map(|(index, (dc_voltage, fault, sample))| Case {
             index,
             fault,
+            dc_voltage,
             sample,
         })
         .collect()
@@ -281,6 +300,8 @@ pub struct CaseResult {
     #[serde(flatten)]
     pub case: Case,
     pub label: String,
+    /// The DC-link voltage the case ran at (V).
+    pub dc_voltage: f64,
     /// Eigenvalue verdict of the mode (`None`: not an actuator-loss fault).
     pub linear_stable: Option<bool>,
     /// Spectral abscissa of the nominal closed loop of the mode (1/s).
@@ -338,11 +359,14 @@ pub const SETTLE_BAND: f64 = maglev_sim::summary::SETTLE_BAND;
 pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
     let mut setup = base.clone();
     let t = spec.fault_time;
+    if let Some(u) = case.dc_voltage {
+        setup.vehicle.dc_voltage = u;
+    }
     match case.fault {
-        Fault::Mode { module, mode } => {
+        Fault::Mode { module, mode, kind } => {
             setup
                 .faults
-                .extend(ScheduledFault::mode(t, module, mode, spec.mode_kind));
+                .extend(ScheduledFault::mode(t, module, mode, kind));
         }
         Fault::Channel {
             module,
@@ -391,17 +415,32 @@ pub fn perturb(setup: &mut Setup, spread: &Spread, seed: u64, sample: usize) {
     }
 }
 
-/// A label a user reads: `mode 9 {1,4}`, `module 3 magnet 2: chopper stuck on`.
+/// A label a user reads: `mode 9 {1,4}`, `mode 5 {1,3}: magnet open`,
+/// `module 3 magnet 2: bridge short`, with ` at 280 V` when the case sets
+/// the voltage. A mode's kind is named unless it is the seed's
+/// [`FaultKind::SwitchOpen`].
 pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
-    let what = match case.fault {
-        Fault::Mode { mode, .. } if modules == 1 => mode.to_string(),
-        Fault::Mode { module, mode } => format!("{} {mode}", names(module)),
+    let kind_of = |kind: FaultKind| {
+        if kind == FaultKind::SwitchOpen {
+            String::new()
+        } else {
+            format!(": {}", kind.name())
+        }
+    };
+    let mut what = match case.fault {
+        Fault::Mode { mode, kind, .. } if modules == 1 => format!("{mode}{}", kind_of(kind)),
+        Fault::Mode { module, mode, kind } => {
+            format!("{} {mode}{}", names(module), kind_of(kind))
+        }
         Fault::Channel {
             module,
             magnet,
             kind,
         } => format!("{} magnet {magnet}: {}", names(module), kind.name()),
     };
+    if let Some(u) = case.dc_voltage {
+        what.push_str(&format!(" at {u} V"));
+    }
     if case.sample == 0 {
         what
     } else {
@@ -410,20 +449,34 @@ pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> St
 }
 
 /// A name for a case that is also a valid entity-path part and file name:
-/// `mode09`, `bogie2_left_mode09`, `bogie2_left_magnet3_chopper_stuck_on`,
-/// with `_s03` for Monte Carlo sample 3. Zero-padded so that names sort in
-/// case order.
+/// `mode09`, `mode05_magnet_open`, `bogie2_left_mode09`,
+/// `bogie2_left_magnet3_bridge_short`, `mode05_280v`, with `_s03` for Monte
+/// Carlo sample 3. Zero-padded so that names sort in case order.
 pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
-    let mode = |m: FaultMode| format!("mode{:02}", m.index());
-    let what = match case.fault {
-        Fault::Mode { mode: m, .. } if modules == 1 => mode(m),
-        Fault::Mode { module, mode: m } => format!("{} {}", names(module), mode(m)),
+    let mode = |m: FaultMode, kind: FaultKind| {
+        let mut s = format!("mode{:02}", m.index());
+        if kind != FaultKind::SwitchOpen {
+            s.push(' ');
+            s.push_str(kind.name());
+        }
+        s
+    };
+    let mut what = match case.fault {
+        Fault::Mode { mode: m, kind, .. } if modules == 1 => mode(m, kind),
+        Fault::Mode {
+            module,
+            mode: m,
+            kind,
+        } => format!("{} {}", names(module), mode(m, kind)),
         Fault::Channel {
             module,
             magnet,
             kind,
         } => format!("{} magnet{magnet} {}", names(module), kind.name()),
     };
+    if let Some(u) = case.dc_voltage {
+        what.push_str(&format!(" {u}v"));
+    }
     let mut slug = String::new();
     for c in what.chars() {
         if c.is_ascii_alphanumeric() {
@@ -480,6 +533,7 @@ pub fn run_case(
     stop: Option<&AtomicBool>,
 ) -> Result<Option<CaseResult>, SimError> {
     let nominal = setup.vehicle.nominal_gap;
+    let dc_voltage = setup.vehicle.dc_voltage;
     let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
@@ -503,7 +557,7 @@ pub fn run_case(
         },
     };
     drop(tee);
-    let mode = case.fault.mode(spec.mode_kind).map(|(_, m)| m);
+    let mode = case.fault.mode().map(|(_, m)| m);
     let verdict = mode.and_then(|m| analyses.map(|a| &a.verdicts[m.index() as usize]));
     let cert = mode.and_then(|m| analyses.map(|a| &a.certificates.modes[m.index() as usize]));
     let linear_stable = verdict.map(|v| v.stable);
@@ -512,6 +566,7 @@ pub fn run_case(
     Ok(Some(CaseResult {
         case: *case,
         label,
+        dc_voltage,
         linear_stable,
         max_re: verdict.map(|v| v.max_re_nominal),
         certified,
@@ -807,7 +862,7 @@ mod tests {
     use super::*;
 
     fn spec() -> SweepSpec {
-        SweepSpec::modes_of(0, FaultKind::ChopperOff, 0.1)
+        SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1)
     }
 
     #[test]
@@ -836,9 +891,38 @@ mod tests {
             ..spec()
         };
         let all = cases(&s, 10, 4);
-        // (16 modes + 40 open coils + 3 × 40 chopper faults) × 3 samples.
-        assert_eq!(all.len(), (16 + 40 + 120) * 3);
+        // (16 modes + 40 open coils + 5 × 40 chopper faults) × 3 samples.
+        assert_eq!(all.len(), (16 + 40 + 200) * 3);
         assert!(all.iter().enumerate().all(|(i, c)| c.index == i));
+    }
+
+    #[test]
+    fn kinds_and_voltages_multiply_the_cases() {
+        let s = SweepSpec {
+            mode_kinds: vec![FaultKind::SwitchOpen, FaultKind::MagnetOpen],
+            dc_voltages: vec![280.0, 330.0, 400.0],
+            ..spec()
+        };
+        let all = cases(&s, 1, 4);
+        assert_eq!(all.len(), 16 * 2 * 3);
+        let names = |_: usize| String::new();
+        let slugs: std::collections::BTreeSet<String> =
+            all.iter().map(|c| slug(c, 1, &names)).collect();
+        assert_eq!(slugs.len(), all.len());
+        assert!(slugs.contains("mode05_magnet_open_280v"));
+        assert!(slugs.contains("mode05_400v"));
+        let coil_break = all
+            .iter()
+            .find(|c| {
+                c.dc_voltage == Some(280.0) && slug(c, 1, &names) == "mode05_magnet_open_280v"
+            })
+            .unwrap();
+        assert_eq!(
+            label(coil_break, 1, &names),
+            "mode 5 {1,3}: magnet open at 280 V"
+        );
+        // Every kind a mode takes removes its actuators but a single short.
+        assert_eq!(coil_break.fault.mode().map(|(_, m)| m.index()), Some(5));
     }
 
     /// Slugs name the recording's subtrees: unique per case, path-safe, and
@@ -861,7 +945,7 @@ mod tests {
             .iter()
             .all(|s| s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')));
         assert!(slugs.contains(&"bogie1_right_mode09".to_owned()));
-        assert!(slugs.contains(&"bogie0_left_magnet2_chopper_stuck_on_s01".to_owned()));
+        assert!(slugs.contains(&"bogie0_left_magnet2_bridge_short_s01".to_owned()));
         let lone: Vec<String> = cases(&spec(), 1, 4)
             .iter()
             .map(|c| slug(c, 1, &names))
@@ -897,10 +981,13 @@ mod tests {
                         fault: Fault::Mode {
                             module: 0,
                             mode: FaultMode::HEALTHY,
+                            kind: FaultKind::SwitchOpen,
                         },
+                        dc_voltage: None,
                         sample: 0,
                     },
                     label: String::new(),
+                    dc_voltage: 330.0,
                     linear_stable: None,
                     max_re: None,
                     certified: None,
