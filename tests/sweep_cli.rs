@@ -266,3 +266,62 @@ fn interrupted_sweep_leaves_a_readable_recording() {
         .count();
     assert!(cases >= 1, "at least one finished case");
 }
+
+/// A renamed `--mode-kind` is refused with its successor's name; a list of
+/// kinds and voltages multiplies the cases.
+#[test]
+fn mode_kinds_and_voltages() {
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--mode-kind",
+        "chopper-off",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--mode-kind chopper-off was renamed: use switch-open"),
+        "{err}"
+    );
+    let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--udc", "-5"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--modes",
+        "5",
+        "--mode-kind",
+        "switch-open,magnet-open",
+        "--udc",
+        "330,400",
+        "--duration",
+        "0.6",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    // Coil breaks of mode 5 strike the rail at 330 V, not at 400 V.
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("Simulated outcome per mode, fault kind and DC-link voltage"),
+        "{text}"
+    );
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("mode 5 {1,3} "))
+        .expect(&text);
+    let cells: Vec<&str> = row
+        .split("  ")
+        .map(str::trim)
+        .filter(|c| !c.is_empty())
+        .collect();
+    assert_eq!(
+        cells,
+        [
+            "mode 5 {1,3}",
+            "levitated",
+            "rail strike (!)",
+            "levitated",
+            "levitated"
+        ],
+        "{text}"
+    );
+}

@@ -61,6 +61,15 @@ fn malformed_scenarios_name_file_line_field_and_reason() {
         &format!("{MODULE}\n[[faults]]\ntime = 0.1\nmagnet = 5\nkind = \"magnet_open\"\n"),
         "bad.toml:9: field `faults[0].magnet`: unknown magnet 5: a module has magnets 1..=4",
     );
+    // A fault kind under its old name gets the new one.
+    rejects(
+        &format!("{MODULE}\n[[faults]]\ntime = 0.1\nmagnet = 1\nkind = \"chopper_off\"\n"),
+        "bad.toml:10: field `faults[0].kind`: `chopper_off` was renamed: use switch_open",
+    );
+    rejects(
+        &format!("{MODULE}\n[[faults]]\ntime = 0.1\nmode = 5\nkind = \"chopper_stuck_on\"\n"),
+        "bad.toml:10: field `faults[0].kind`: `chopper_stuck_on` was renamed: use bridge_short",
+    );
     // A fault after the end of the run.
     rejects(
         &format!("{MODULE}\n[[faults]]\ntime = 0.7\nmode = 9\n"),
