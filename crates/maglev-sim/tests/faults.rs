@@ -384,8 +384,7 @@ fn bridge_short_drives_until_the_trip_then_de_excites() {
     // gap closes at constant flux the current dips, and the timer restarts).
     let over = trace
         .windows(2)
-        .filter(|w| w[0].1 <= 60.0 && w[1].1 > 60.0 && w[1].0 < trip.time)
-        .last()
+        .rfind(|w| w[0].1 <= 60.0 && w[1].1 > 60.0 && w[1].0 < trip.time)
         .expect("the current passes the trip threshold")[1]
         .0;
     assert_eq!((trip.module, trip.magnet), (Some(0), Some(0)));
