@@ -42,6 +42,8 @@ pub mod ellipsoid;
 pub mod lmi;
 pub mod lyapunov;
 pub mod polytope;
+/// Sound verdicts about the nonlinear, voltage-limited module after a fault.
+pub mod proof;
 pub mod quadratic;
 pub mod radius;
 pub mod scaling;

@@ -1,0 +1,487 @@
+//! Proofs about the nonlinear, voltage-limited module after a fault.
+//!
+//! [`prove`] answers, for one fault mode, fault kind and DC-link voltage,
+//! one of three [`Verdict`]s about the 12-state module (beam, four coils,
+//! car body on its air springs) under seed 001's weighted law and the
+//! averaged chopper `v = clamp(u, ±U_dc)`:
+//!
+//! * **proven lost** — every working magnet lies on one side of the centre
+//!   of mass, so no force and pitch balance exists and the first moment of
+//!   beam and car runs away ([`equilibrium::moment_argument`]);
+//! * **proven levitated** — a certificate `(B, Q, Z, μ, λ)` that the checker
+//!   ([`check`]) verifies rigorously: the ellipsoid `{eᵀQ⁻¹e ≤ 1}` around
+//!   the post-fault equilibrium lies in the box `B` and in the linear region
+//!   of the Hu–Lin auxiliary gain `H = Z Q⁻¹`, `V = eᵀQ⁻¹e` decreases at
+//!   rate `2λ` for every vector field in the interval enclosure of the real
+//!   loop on `B` ([`enclosure`]: saturating force law, incremental
+//!   inductance, back-EMF, `v ∈ [−U_dc, U_dc]`), and the fault transient
+//!   (the state at the fault instant, the failed coils' decaying lift, the
+//!   equilibrium's residual) keeps `√V` below 1 ([`transient`]);
+//! * **not proven** — with the reason (e.g. the factor by which the state at
+//!   the fault lies outside the best certified set).
+//!
+//! The LMIs are posed on the crate's LMI layer ([`crate::lmi`], clarabel or
+//! the dense backend) in scaled coordinates (mm, mm/s, A); the solver only
+//! proposes: the check forms every matrix in outward-rounded interval
+//! arithmetic and proves definiteness by a floating-point Cholesky with
+//! Rump's shift ([`spd`]).
+//!
+//! ```no_run
+//! use maglev_control::{seed001, FaultMode};
+//! use maglev_model::{module::ModuleModel, ModuleParams};
+//! use maglev_robust::proof::{prove, FaultKind, ProofCase, ProofOptions};
+//! let model = ModuleModel::new(&ModuleParams::cms3());
+//! let case = ProofCase { mode: FaultMode::new(3).unwrap(), kind: FaultKind::MagnetOpen, dc_voltage: 330.0 };
+//! let report = prove(&model, &seed001::k_prime(), seed001::ALPHA, &case, &ProofOptions::default()).unwrap();
+//! // Magnets 1 and 2 lost: the front end has no lift.
+//! assert!(report.verdict.is_lost());
+//! ```
+
+pub mod check;
+pub mod enclosure;
+pub mod equilibrium;
+pub mod interval;
+pub mod lmi;
+pub mod spd;
+pub mod transient;
+pub mod verdict;
+
+pub use check::{Certificate, CheckReport};
+pub use enclosure::BoxShape;
+pub use verdict::Verdict;
+
+use crate::lmi::{LmiError, SolveOptions};
+use enclosure::{enclose, failed_flux, two_c, Centre, LawData, Layout};
+use equilibrium::{closed_loop_equilibrium, moment_argument, NoEquilibrium};
+use interval::Interval;
+use maglev_control::{FaultMode, ModuleGain};
+use maglev_model::module::ModuleModel;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+use transient::Window;
+
+/// How a failed channel behaves after the fault (the simulator's names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// Coil break: the current is 0 at once, forever.
+    MagnetOpen,
+    /// The coil sees `−U_dc` until its current reaches 0, then 0.
+    GateDriveLoss,
+    /// The coil freewheels at 0 V: the slow `L/R` decay.
+    SwitchOpen,
+}
+
+impl FaultKind {
+    pub const ALL: [FaultKind; 3] = [
+        FaultKind::MagnetOpen,
+        FaultKind::GateDriveLoss,
+        FaultKind::SwitchOpen,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            FaultKind::MagnetOpen => "magnet_open",
+            FaultKind::GateDriveLoss => "gate_drive_loss",
+            FaultKind::SwitchOpen => "switch_open",
+        }
+    }
+}
+
+/// One case: which magnets fail, how, and the DC-link voltage.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ProofCase {
+    pub mode: FaultMode,
+    pub kind: FaultKind,
+    /// `U_dc` (V).
+    pub dc_voltage: f64,
+}
+
+/// Relative half-widths of the parameter spread one proof covers: every
+/// force constant `C ∈ C0 (1 ± force_constant)`, beam mass (and inertia)
+/// `∈ M_B (1 ± beam_mass)`, car mass (and inertia) `∈ M_C (1 ± car_mass)`.
+/// For the sweep's normal draws use e.g. 3σ, or the realised extremes.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Spread {
+    pub force_constant: f64,
+    pub beam_mass: f64,
+    pub car_mass: f64,
+}
+
+impl Spread {
+    pub fn is_zero(&self) -> bool {
+        self.force_constant == 0.0 && self.beam_mass == 0.0 && self.car_mass == 0.0
+    }
+}
+
+/// How hard [`prove`] tries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProofOptions {
+    /// The parameter spread covered (`--robust`); zero by default.
+    pub spread: Spread,
+    /// The box's shape (SI half-widths) at scale 1.
+    pub box_shape: BoxShape,
+    /// The box scales tried, in order (the box is part of the certificate).
+    pub box_scales: Vec<f64>,
+    /// Decay rates `λ` tried (1/s).
+    pub decay_rates: Vec<f64>,
+    /// The LMI layer's settings (backend, tolerance).
+    pub solver: SolveOptions,
+}
+
+impl Default for ProofOptions {
+    fn default() -> Self {
+        Self {
+            spread: Spread::default(),
+            box_shape: BoxShape {
+                gap: 2.0e-3,
+                rate: 0.08,
+                current: 15.0,
+            },
+            box_scales: vec![1.0, 0.6, 1.5],
+            decay_rates: vec![1.0, 5.0],
+            solver: SolveOptions::default(),
+        }
+    }
+}
+
+/// The outcome of one case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProofReport {
+    pub case: ProofCase,
+    pub verdict: Verdict,
+    /// Post-fault equilibrium end gaps (mm), when one was found.
+    pub equilibrium_mm: Option<[f64; 2]>,
+    /// The box of the best attempt (SI half-widths).
+    pub box_shape: Option<BoxShape>,
+    /// The check of the best attempt.
+    pub check: Option<CheckReport>,
+    /// The certificate of the best attempt (scaled coordinates: mm, mm/s, A).
+    pub certificate: Option<Certificate>,
+    /// LMI solves made.
+    pub solves: usize,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// What stops a proof from being attempted at all.
+#[derive(Debug, thiserror::Error)]
+pub enum ProofError {
+    #[error("the healthy loop has no equilibrium to fail from: {0}")]
+    PreFault(String),
+    #[error(transparent)]
+    Lmi(#[from] LmiError),
+}
+
+/// Proves one case; see the module documentation.
+pub fn prove(
+    model: &ModuleModel,
+    gain: &ModuleGain,
+    alpha: f64,
+    case: &ProofCase,
+    opts: &ProofOptions,
+) -> Result<ProofReport, ProofError> {
+    let start = Instant::now();
+    let working: Vec<usize> = (0..4).filter(|&j| !case.mode.is_failed(j + 1)).collect();
+    let failed: Vec<usize> = (0..4).filter(|&j| case.mode.is_failed(j + 1)).collect();
+    let mut report = ProofReport {
+        case: *case,
+        verdict: Verdict::NotProven {
+            reason: String::new(),
+        },
+        equilibrium_mm: None,
+        box_shape: None,
+        check: None,
+        certificate: None,
+        solves: 0,
+        seconds: 0.0,
+    };
+    let done = |mut r: ProofReport, v: Verdict| {
+        r.verdict = v;
+        r.seconds = start.elapsed().as_secs_f64();
+        Ok(r)
+    };
+    let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
+        .map_err(|e| ProofError::PreFault(format!("{e:?}")))?;
+    let pre_gaps = model.magnet_gaps([pre.x[0], pre.x[1]]);
+    // The failed magnets' lift and flux at the fault instant.
+    let flux: Vec<(Interval, Interval)> = failed
+        .iter()
+        .map(|&j| failed_flux(model, &opts.spread, pre.x[4 + j], pre_gaps[j]))
+        .collect();
+    let bound: [f64; 4] = std::array::from_fn(|j| {
+        failed
+            .iter()
+            .position(|&f| f == j)
+            .map_or(0.0, |k| flux[k].0.hi)
+    });
+    let lasting = match case.kind {
+        // The lift is gone at once, or by T = ψ0/U_dc: from then on the
+        // moment argument applies with no failed lift.
+        FaultKind::MagnetOpen | FaultKind::GateDriveLoss => None,
+        // ψ never increases: the lift stays below its pre-fault value.
+        FaultKind::SwitchOpen => Some(&bound),
+    };
+    if let Some(reason) = moment_argument(model, &working, lasting) {
+        return done(report, Verdict::ProvenLost { reason });
+    }
+    if !opts.spread.is_zero() {
+        return done(
+            report,
+            Verdict::NotProven {
+                reason: "parameter spread: the enclosure of the pre-fault state over the \
+                         spread is not implemented"
+                    .into(),
+            },
+        );
+    }
+    let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage) {
+        Ok(e) => e,
+        Err(NoEquilibrium::NoConvergence { residual }) => {
+            return done(
+                report,
+                Verdict::NotProven {
+                    reason: format!(
+                        "Newton found no post-fault equilibrium (residual {residual:.1e})"
+                    ),
+                },
+            )
+        }
+        Err(NoEquilibrium::Outside { what }) => {
+            return done(
+                report,
+                Verdict::NotProven {
+                    reason: format!("the law's post-fault equilibrium is not levitated: {what}"),
+                },
+            )
+        }
+    };
+    report.equilibrium_mm = Some([post.x[0] * 1e3, post.x[1] * 1e3]);
+    let layout = Layout {
+        working: working.clone(),
+    };
+    let reduced = |x: &maglev_model::module::ModuleState| -> Vec<f64> {
+        let mut v = vec![0.0; layout.n()];
+        v[0] = x[0];
+        v[1] = x[1];
+        v[2] = x[2];
+        v[3] = x[3];
+        for (k, &j) in working.iter().enumerate() {
+            v[layout.cur(k)] = x[4 + j];
+        }
+        v[layout.y(0)] = x[0];
+        v[layout.y(1)] = x[1];
+        v
+    };
+    let centre = Centre {
+        x: reduced(&post.x),
+        u: working.iter().map(|&j| post.voltage[j]).collect(),
+    };
+    let x_fault = reduced(&pre.x);
+    let lift: Vec<Interval> = flux.iter().map(|f| f.0).collect();
+    let op = model.nominal_point();
+    let hv = model.holding_voltage(&op);
+    let xr = model.state_at(&op);
+    let law = LawData {
+        gain,
+        alpha,
+        bias: [hv[0], hv[1], hv[2], hv[3]],
+        reference: std::array::from_fn(|l| xr[l]),
+    };
+    let c2 = two_c(model, &opts.spread);
+    let mut best: Option<(f64, String)> = None;
+    let note = |best: &mut Option<(f64, String)>, score: f64, why: String| {
+        if best.as_ref().is_none_or(|(s, _)| score < *s) {
+            *best = Some((score, why));
+        }
+    };
+    for &scale in &opts.box_scales {
+        let shape = opts.box_shape.scaled(scale);
+        let sys = match enclose(
+            model,
+            &law,
+            &layout,
+            &centre,
+            shape,
+            case.dc_voltage,
+            &opts.spread,
+        ) {
+            Ok(s) => s,
+            Err(e) => {
+                note(&mut best, f64::INFINITY, format!("box ×{scale}: {}", e.0));
+                continue;
+            }
+        };
+        let t = sys.scaling.diagonal();
+        let e0: Vec<Interval> = (0..layout.n())
+            .map(|s| (Interval::point(x_fault[s]) - Interval::point(centre.x[s])) * t[s])
+            .collect();
+        let window = match case.kind {
+            FaultKind::MagnetOpen => Window::None,
+            FaultKind::GateDriveLoss => {
+                let psi = flux.iter().map(|f| f.1.hi).fold(0.0, f64::max);
+                Window::Quadratic {
+                    duration: (Interval::point(psi) / case.dc_voltage).hi,
+                }
+            }
+            FaultKind::SwitchOpen => {
+                let a_min = failed
+                    .iter()
+                    .map(|&j| sys.gap_min[j])
+                    .fold(f64::INFINITY, f64::min);
+                // μ = 2 λ_ψ = 2 R a_min / (2C), rounded down.
+                let mu = (Interval::point(2.0 * model.magnet.resistance) * a_min / c2).lo;
+                Window::Exponential { rate: mu }
+            }
+        };
+        let tr = check::Transient {
+            fault_state: e0.clone(),
+            lift: lift.clone(),
+            window,
+        };
+        for &lambda in &opts.decay_rates {
+            let phi = transient::phi_bound(window, lambda);
+            let mut split = if phi > 0.0 { 0.5 } else { 1.0 };
+            for _round in 0..2 {
+                let mut vectors = vec![(mid(&e0), split), (mid(&sys.residual), split * lambda)];
+                if phi > 0.0 {
+                    for subset in 1..1usize << lift.len() {
+                        let g: Vec<f64> = (0..layout.n())
+                            .map(|i| {
+                                (0..lift.len())
+                                    .filter(|k| subset & (1 << k) != 0)
+                                    .map(|k| sys.g_w[i][k].mid_rad().0 * lift[k].mid_rad().0)
+                                    .sum()
+                            })
+                            .collect();
+                        vectors.push((g, (1.0 - split) / phi));
+                    }
+                }
+                let targets = lmi::Targets { vectors };
+                report.solves += 1;
+                let prop = match lmi::propose(&sys, lambda, &targets, opts.solver) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        note(&mut best, f64::INFINITY, format!("solver: {e}"));
+                        break;
+                    }
+                };
+                let rep = check::check(&sys, &prop.cert, &tr);
+                let score = if rep.set_certified() {
+                    rep.bound
+                } else {
+                    f64::INFINITY
+                };
+                let why = describe_failure(&rep, &sys, &prop.status, scale, lambda);
+                if report.check.as_ref().is_none_or(|c: &CheckReport| {
+                    score
+                        < if c.set_certified() {
+                            c.bound
+                        } else {
+                            f64::INFINITY
+                        }
+                }) || report.check.is_none()
+                {
+                    report.check = Some(rep.clone());
+                    report.certificate = Some(prop.cert.clone());
+                    report.box_shape = Some(shape);
+                }
+                if rep.proven() {
+                    let reason = format!(
+                        "certified ellipsoid in the box ±{:.2} mm, ±{:.0} mm/s, ±{:.1} A \
+                         (decay {lambda} 1/s); the transient stays at √V ≤ {:.3} < 1",
+                        shape.gap * 1e3,
+                        shape.rate * 1e3,
+                        shape.current,
+                        rep.bound
+                    );
+                    report.check = Some(rep);
+                    report.certificate = Some(prop.cert);
+                    report.box_shape = Some(shape);
+                    return done(report, Verdict::ProvenLevitated { reason });
+                }
+                note(&mut best, score, why);
+                // Re-split between the state and the lift from the check.
+                if phi > 0.0 && rep.set_certified() {
+                    let a = rep.fault_level.max(rep.residual_level / lambda);
+                    let b = rep.lift_level * phi;
+                    if a + b > 0.0 {
+                        split = (a / (a + b)).clamp(0.05, 0.95);
+                        continue;
+                    }
+                }
+                break;
+            }
+        }
+    }
+    let reason = best.map_or("no box tried".to_owned(), |(_, w)| w);
+    done(report, Verdict::NotProven { reason })
+}
+
+fn mid(v: &[Interval]) -> Vec<f64> {
+    v.iter().map(|x| x.mid_rad().0).collect()
+}
+
+fn describe_failure(
+    rep: &CheckReport,
+    sys: &enclosure::UncertainSystem,
+    status: &str,
+    scale: f64,
+    lambda: f64,
+) -> String {
+    let at = format!("box ×{scale}, λ = {lambda}");
+    if !rep.q_positive {
+        return format!("{at}: no certificate (solver: {status}; Q not positive definite)");
+    }
+    if let Some(v) = rep.failed_vertex {
+        let sat: Vec<String> = sys
+            .layout
+            .working
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| v & (1 << k) != 0)
+            .map(|(_, j)| (j + 1).to_string())
+            .collect();
+        return format!(
+            "{at}: no certificate (solver: {status}); the Lyapunov LMI fails at the \
+             saturation vertex {{{}}} on the enclosure",
+            sat.join(",")
+        );
+    }
+    if !rep.in_box || !rep.in_linear_region {
+        return format!("{at}: the ellipsoid leaves the box or the linear region of H");
+    }
+    format!(
+        "{at}: the state at the fault lies outside the certified set by a factor {:.2} \
+         (fault state {:.2}, residual drift {:.2e}, failed lift {:.2})",
+        rep.bound,
+        rep.fault_level,
+        rep.residual_level / lambda,
+        rep.lift_level * rep.window_integral
+    )
+}
+
+/// [`prove`] for the 16 modes × `kinds` at one `U_dc`, in parallel.
+pub fn prove_all(
+    model: &ModuleModel,
+    gain: &ModuleGain,
+    alpha: f64,
+    dc_voltage: f64,
+    kinds: &[FaultKind],
+    opts: &ProofOptions,
+) -> Result<Vec<ProofReport>, ProofError> {
+    let cases: Vec<ProofCase> = FaultMode::all()
+        .flat_map(|mode| {
+            kinds.iter().map(move |&kind| ProofCase {
+                mode,
+                kind,
+                dc_voltage,
+            })
+        })
+        .collect();
+    cases
+        .par_iter()
+        .map(|c| prove(model, gain, alpha, c, opts))
+        .collect()
+}
