@@ -1,315 +1,387 @@
+//! The proof of the post-fault module: verdicts that the physics fixes,
+//! soundness of the enclosure against the model's own vector field, and a
+//! proof check that rejects perturbed certificates and marginal LMIs.
+
 use maglev_control::{seed001, FaultMode};
-use maglev_model::{module::ModuleModel, ModuleParams};
-use maglev_robust::proof::{prove, FaultKind, ProofCase, ProofOptions};
+use maglev_model::module::{ModuleCarState, ModuleInput, ModuleModel};
+use maglev_model::ModuleParams;
+use maglev_robust::proof::check::{check, neg_psi, Certificate, Transient};
+use maglev_robust::proof::enclosure::{enclose, BoxShape, Centre, Factor, LawData, Layout};
+use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
+use maglev_robust::proof::interval::Interval;
+use maglev_robust::proof::spd::is_spd;
+use maglev_robust::proof::transient::Window;
+use maglev_robust::proof::{prove, FaultKind, ProofCase, ProofOptions, ProofReport};
+use std::sync::OnceLock;
 
-#[test]
-#[ignore]
-fn explore() {
-    let model = ModuleModel::new(&ModuleParams::cms3());
-    let k = seed001::k_prime();
-    let modes: Vec<u8> = std::env::var("MODES")
-        .map(|s| s.split(',').map(|x| x.parse().unwrap()).collect())
-        .unwrap_or(vec![0, 1, 5]);
-    let kind = match std::env::var("KIND").as_deref() {
-        Ok("g") => FaultKind::GateDriveLoss,
-        Ok("s") => FaultKind::SwitchOpen,
-        _ => FaultKind::MagnetOpen,
-    };
-    let u: f64 = std::env::var("UDC")
-        .map(|s| s.parse().unwrap())
-        .unwrap_or(330.0);
-    for m in modes {
-        let case = ProofCase {
-            mode: FaultMode::new(m).unwrap(),
-            kind,
-            dc_voltage: u,
-        };
-        let r = prove(&model, &k, seed001::ALPHA, &case, &ProofOptions::default()).unwrap();
-        println!(
-            "mode {m} {:?} {:.1}s solves {}: {} — {}",
-            r.equilibrium_mm,
-            r.seconds,
-            r.solves,
-            r.verdict.tag(),
-            r.verdict.reason()
-        );
-        if let Some(c) = &r.check {
-            println!("   {:?}", c);
-        }
+fn model() -> ModuleModel {
+    ModuleModel::new(&ModuleParams::cms3())
+}
+
+fn case(mode: u8, kind: FaultKind, dc_voltage: f64) -> ProofCase {
+    ProofCase {
+        mode: FaultMode::new(mode).unwrap(),
+        kind,
+        dc_voltage,
     }
 }
 
-#[test]
-#[ignore]
-fn dump() {
-    use maglev_robust::proof::enclosure::*;
-    use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
-    let model = ModuleModel::new(&ModuleParams::cms3());
-    let k = seed001::k_prime();
-    let working = vec![1, 2, 3];
-    let post = closed_loop_equilibrium(&model, &k, seed001::ALPHA, &working, 330.0).unwrap();
-    let layout = Layout {
-        working: working.clone(),
-    };
-    let mut x = vec![0.0; layout.n()];
-    x[0] = post.x[0];
-    x[1] = post.x[1];
-    for (kk, &j) in working.iter().enumerate() {
-        x[4 + kk] = post.x[4 + j];
-    }
-    x[layout.y(0)] = post.x[0];
-    x[layout.y(1)] = post.x[1];
-    let op = model.nominal_point();
-    let hv = model.holding_voltage(&op);
-    let xr = model.state_at(&op);
-    let law = LawData {
-        gain: &k,
-        alpha: seed001::ALPHA,
-        bias: [hv[0], hv[1], hv[2], hv[3]],
-        reference: std::array::from_fn(|l| xr[l]),
-    };
-    let centre = Centre {
-        x,
-        u: working.iter().map(|&j| post.voltage[j]).collect(),
-    };
-    let sys = enclose(
-        &model,
-        &law,
-        &layout,
-        &centre,
-        BoxShape {
-            gap: 2e-3,
-            rate: 0.08,
-            current: 15.0,
-        },
-        330.0,
-        &Default::default(),
-    )
-    .unwrap();
-    for (i, row) in sys.a.iter().enumerate() {
-        println!(
-            "A {:>4}: {}",
-            layout.name(i),
-            row.iter()
-                .map(|v| format!("{:10.3e}", v.mid_rad().0))
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-    }
-    for (i, row) in sys.b.iter().enumerate() {
-        println!(
-            "B {:>4}: {}",
-            layout.name(i),
-            row.iter()
-                .map(|v| format!("{:10.3e}", v.mid_rad().0))
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-    }
-    for (i, row) in sys.k.iter().enumerate() {
-        println!(
-            "K {i}: {}",
-            row.iter()
-                .map(|v| format!("{:10.3e}", v.mid_rad().0))
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-    }
-    for d in &sys.deltas {
-        let dn: f64 = d.d.iter().map(|v| v.mag()).fold(0.0, f64::max);
-        let fnn = match &d.f {
-            Factor::State(f) => f.iter().map(|v| v.mag()).fold(0.0, f64::max),
-            Factor::Input(..) => -1.0,
-        };
-        println!("δ {}: |d| {dn:.3e} |f| {fnn:.3e}", d.what);
-    }
-    println!(
-        "room {:?} residual {:?}",
-        sys.u_room,
-        sys.residual.iter().map(|v| v.mag()).collect::<Vec<_>>()
-    );
-}
-
-#[test]
-#[ignore]
-fn healthy_scales() {
-    use maglev_robust::proof::BoxShape;
-    let model = ModuleModel::new(&ModuleParams::cms3());
-    let k = seed001::k_prime();
-    let scales: Vec<f64> = std::env::var("SCALES")
-        .map(|s| s.split(',').map(|x| x.parse().unwrap()).collect())
-        .unwrap_or(vec![0.05, 0.2]);
-    let m: u8 = std::env::var("MODE")
-        .map(|s| s.parse().unwrap())
-        .unwrap_or(0);
-    for s in scales {
-        let opts = ProofOptions {
-            box_scales: vec![s],
-            decay_rates: vec![1.0],
-            box_shape: BoxShape {
-                gap: 2e-3,
-                rate: 0.08,
-                current: 15.0,
-            },
-            ..Default::default()
-        };
-        let case = ProofCase {
-            mode: FaultMode::new(m).unwrap(),
-            kind: FaultKind::MagnetOpen,
-            dc_voltage: 330.0,
-        };
-        let r = prove(&model, &k, seed001::ALPHA, &case, &opts).unwrap();
-        println!(
-            "scale {s}: {:.1}s {} — {}",
-            r.seconds,
-            r.verdict.tag(),
-            r.verdict.reason()
-        );
-        if let Some(c) = &r.check {
-            println!("   {:?}", c);
-        }
+/// One small box, one decay rate: a single LMI solve per case.
+fn quick() -> ProofOptions {
+    ProofOptions {
+        box_scales: vec![0.1],
+        decay_rates: vec![1.0],
+        ..ProofOptions::default()
     }
 }
 
-#[test]
-#[ignore]
-fn eig() {
-    use maglev_robust::proof::enclosure::*;
-    use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
-    let model = ModuleModel::new(&ModuleParams::cms3());
+/// The healthy module's proof (solved once for the tests that perturb it).
+fn healthy() -> &'static ProofReport {
+    static R: OnceLock<ProofReport> = OnceLock::new();
+    R.get_or_init(|| {
+        let c = case(0, FaultKind::MagnetOpen, 330.0);
+        prove(&model(), &seed001::k_prime(), seed001::ALPHA, &c, &quick()).unwrap()
+    })
+}
+
+/// The healthy loop's enclosure on the box the healthy proof used.
+fn healthy_system() -> (maglev_robust::proof::enclosure::UncertainSystem, Transient) {
+    let m = model();
     let k = seed001::k_prime();
     let working = vec![0, 1, 2, 3];
-    let post = closed_loop_equilibrium(&model, &k, seed001::ALPHA, &working, 330.0).unwrap();
-    let layout = Layout {
-        working: working.clone(),
+    let post = closed_loop_equilibrium(&m, &k, seed001::ALPHA, &working, 330.0).unwrap();
+    let layout = Layout { working };
+    let (centre, law) = centre_and_law(&m, &k, &layout, &post);
+    let bx = healthy().proof_box.clone().unwrap();
+    let sys = enclose(&m, &law, &layout, &centre, &bx, 330.0, &Default::default()).unwrap();
+    let tr = Transient {
+        fault_state: vec![Interval::point(0.0); layout.n()],
+        lift: vec![],
+        window: Window::None,
     };
+    (sys, tr)
+}
+
+fn centre_and_law<'a>(
+    m: &ModuleModel,
+    k: &'a maglev_control::ModuleGain,
+    layout: &Layout,
+    post: &maglev_robust::proof::equilibrium::Equilibrium,
+) -> (Centre, LawData<'a>) {
     let mut x = vec![0.0; layout.n()];
     x[0] = post.x[0];
     x[1] = post.x[1];
-    for (kk, &j) in working.iter().enumerate() {
-        x[4 + kk] = post.x[4 + j];
+    for (kk, &j) in layout.working.iter().enumerate() {
+        x[layout.cur(kk)] = post.x[4 + j];
     }
     x[layout.y(0)] = post.x[0];
     x[layout.y(1)] = post.x[1];
-    let op = model.nominal_point();
-    let hv = model.holding_voltage(&op);
-    let xr = model.state_at(&op);
+    let op = m.nominal_point();
+    let hv = m.holding_voltage(&op);
+    let xr = m.state_at(&op);
     let law = LawData {
-        gain: &k,
+        gain: k,
         alpha: seed001::ALPHA,
         bias: [hv[0], hv[1], hv[2], hv[3]],
         reference: std::array::from_fn(|l| xr[l]),
     };
     let centre = Centre {
         x,
-        u: working.iter().map(|&j| post.voltage[j]).collect(),
+        u: layout.working.iter().map(|&j| post.voltage[j]).collect(),
     };
-    let sys = enclose(
-        &model,
-        &law,
-        &layout,
-        &centre,
+    (centre, law)
+}
+
+/// The healthy equilibrium is exponentially stable, so on a box small
+/// enough for the enclosure to be tight (±0.2 mm, ±8 mm/s, ±1.5 A) a
+/// certificate exists; the check proves it (and there is no fault transient).
+#[test]
+fn healthy_module_is_proven_levitated() {
+    let r = healthy();
+    assert!(r.verdict.is_levitated(), "{:?}", r.verdict);
+    let c = r.check.as_ref().unwrap();
+    assert!(c.proven() && c.bound < 1.0, "{c:?}");
+}
+
+/// Both magnets of one end, or three or four magnets, lost: every working
+/// magnet lies on one side of the centre of mass, so no pitch balance exists
+/// and the moment argument proves the module lost — whatever U_dc, for a
+/// coil break and for gate-drive loss (whose lift is gone by ψ0/U_dc).
+#[test]
+fn one_sided_modes_are_proven_lost() {
+    let (m, k) = (model(), seed001::k_prime());
+    for mode in [3u8, 7, 11, 12, 13, 14, 15] {
+        for kind in [FaultKind::MagnetOpen, FaultKind::GateDriveLoss] {
+            for u in [280.0, 330.0, 400.0] {
+                let r = prove(&m, &k, seed001::ALPHA, &case(mode, kind, u), &quick()).unwrap();
+                assert!(
+                    r.verdict.is_lost(),
+                    "mode {mode} {kind:?} {u} V: {:?}",
+                    r.verdict
+                );
+                assert_eq!(r.solves, 0, "statics decide it without an LMI");
+            }
+        }
+    }
+}
+
+/// The simulator finds modes 5 and 10 under a coil break at 330 V striking
+/// the rail: a "proven levitated" there would be a soundness bug. (They are
+/// statically balanced, so not proven lost by the moment argument either.)
+#[test]
+fn coil_break_of_magnets_1_and_3_at_330_v_is_not_proven_levitated() {
+    let (m, k) = (model(), seed001::k_prime());
+    for mode in [5u8, 10] {
+        let r = prove(
+            &m,
+            &k,
+            seed001::ALPHA,
+            &case(mode, FaultKind::MagnetOpen, 330.0),
+            &ProofOptions::default(),
+        )
+        .unwrap();
+        assert!(!r.verdict.is_levitated(), "mode {mode}: {:?}", r.verdict);
+        assert!(!r.verdict.is_lost(), "mode {mode}: {:?}", r.verdict);
+    }
+}
+
+/// Soundness of the enclosure against the model crate's own vector field
+/// (`derivative_with_car` with the law and the clamped chopper, mode 2 coil
+/// break, the failed coil at zero current): at 400 pseudo-random points of
+/// the box, each row of `f(x) − f(x*)` (scaled) lies within
+/// `[A] e + [B] Δv ± Σ_k |d_k| |f_kᵀ e|` (`Δv_j` itself, since the
+/// enclosure's term multiplies `Δv_j` exactly). A tolerance of 1e-9 of the
+/// row's scale covers the f64 round-off of the model's own evaluation
+/// (~1e-13 relative); a wrong partial would miss by percents.
+#[test]
+fn enclosure_contains_the_model_vector_field() {
+    let (m, k) = (model(), seed001::k_prime());
+    let mode = FaultMode::new(2).unwrap();
+    let working = vec![0, 2, 3];
+    let post = closed_loop_equilibrium(&m, &k, seed001::ALPHA, &working, 330.0).unwrap();
+    let layout = Layout {
+        working: working.clone(),
+    };
+    let (centre, law) = centre_and_law(&m, &k, &layout, &post);
+    // A wide box (the hulls are wide) and a tight one (they are narrow, so
+    // a wrong partial or centre shows).
+    for shape in [
         BoxShape {
-            gap: 2e-4,
-            rate: 0.008,
-            current: 1.5,
+            gap: 1.5e-3,
+            rate: 0.1,
+            current: 12.0,
         },
-        330.0,
-        &Default::default(),
-    )
-    .unwrap();
+        BoxShape {
+            gap: 1e-7,
+            rate: 1e-5,
+            current: 1e-3,
+        },
+    ] {
+        enclosure_holds_on(&m, &k, mode, &layout, &centre, &law, shape);
+    }
+}
+
+fn enclosure_holds_on(
+    m: &ModuleModel,
+    k: &maglev_control::ModuleGain,
+    mode: FaultMode,
+    layout: &Layout,
+    centre: &Centre,
+    law: &LawData<'_>,
+    shape: BoxShape,
+) {
+    let working = layout.working.clone();
+    let bx = layout.boxed(shape, None);
+    let sys = enclose(m, law, layout, centre, &bx, 330.0, &Default::default()).unwrap();
+    let t: Vec<f64> = sys.scaling.diagonal().iter().copied().collect();
+    let wl = maglev_control::law::WeightedLaw::new(*k, seed001::ALPHA, m, &m.nominal_point());
+    let to12 = |x: &[f64]| {
+        let mut s = ModuleCarState::zeros();
+        for l in 0..4 {
+            s[l] = x[l];
+        }
+        for (kk, &j) in working.iter().enumerate() {
+            s[4 + j] = x[layout.cur(kk)];
+        }
+        for l in 0..2 {
+            s[8 + l] = x[layout.y(l)];
+            s[10 + l] = x[layout.yd(l)];
+        }
+        s
+    };
+    let volts = |s: &ModuleCarState| -> ModuleInput {
+        let beam = s.fixed_rows::<8>(0).into_owned();
+        wl.voltage(&beam, mode).map(|v| v.clamp(-330.0, 330.0))
+    };
+    let reduce = |d: &ModuleCarState| -> Vec<f64> {
+        let mut v = vec![0.0; layout.n()];
+        for l in 0..4 {
+            v[l] = d[l];
+        }
+        for (kk, &j) in working.iter().enumerate() {
+            v[layout.cur(kk)] = d[4 + j];
+        }
+        for l in 0..2 {
+            v[layout.y(l)] = d[8 + l];
+            v[layout.yd(l)] = d[10 + l];
+        }
+        v
+    };
+    let s0 = to12(&centre.x);
+    let u0 = volts(&s0);
+    let f0 = reduce(&m.derivative_with_car(&s0, &u0));
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
     let n = layout.n();
-    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| sys.a[i][j].mid_rad().0);
-    let b = nalgebra::DMatrix::from_fn(n, 4, |i, j| sys.b[i][j].mid_rad().0);
-    let kk = nalgebra::DMatrix::from_fn(4, n, |i, j| sys.k[i][j].mid_rad().0);
-    let cl = &a + &b * &kk;
-    println!(
-        "eig A+BK: {:?}",
-        cl.complex_eigenvalues()
-            .iter()
-            .map(|l| format!("{:.2}{:+.2}i", l.re, l.im))
-            .collect::<Vec<_>>()
-    );
-    println!("deltas {}", sys.deltas.len());
+    for _ in 0..400 {
+        let x: Vec<f64> = (0..n).map(|s| centre.x[s] + rnd() * bx.half[s]).collect();
+        let s1 = to12(&x);
+        let u1 = volts(&s1);
+        let f1 = reduce(&m.derivative_with_car(&s1, &u1));
+        let e: Vec<f64> = (0..n).map(|s| (x[s] - centre.x[s]) * t[s]).collect();
+        let dv: Vec<f64> = working.iter().map(|&j| u1[j] - u0[j]).collect();
+        for r in 0..n {
+            let got = (f1[r] - f0[r]) * t[r];
+            let mut lo = 0.0;
+            let mut hi = 0.0;
+            let mut scale = got.abs();
+            for (arc, ec) in sys.a[r].iter().zip(&e) {
+                let v = *arc * Interval::point(*ec);
+                lo += v.lo;
+                hi += v.hi;
+                scale += v.mag();
+            }
+            for (j, dvj) in dv.iter().enumerate() {
+                let v = sys.b[r][j] * Interval::point(*dvj);
+                lo += v.lo;
+                hi += v.hi;
+                scale += v.mag();
+            }
+            for d in &sys.deltas {
+                let fe = match &d.f {
+                    Factor::State(f) => f
+                        .iter()
+                        .zip(&e)
+                        .map(|(fi, ei)| fi.mag() * ei.abs())
+                        .sum::<f64>(),
+                    Factor::Input(j, p) => (dv[*j] * p).abs(),
+                };
+                let w = d.d[r].mag() * fe;
+                lo -= w;
+                hi += w;
+                scale += w;
+            }
+            let tol = 1e-9 * scale;
+            assert!(
+                got >= lo - tol && got <= hi + tol,
+                "row {}: {got} not in [{lo}, {hi}]",
+                layout.name(r)
+            );
+        }
+    }
 }
 
+/// A certificate that passes must fail once perturbed: `Q` scaled up (the
+/// ellipsoid no longer fits the box), one entry of `Q` changed (the Lyapunov
+/// LMI breaks), a multiplier zeroed (the S-procedure block loses
+/// definiteness), the box shrunk below the ellipsoid, and a decay rate the
+/// loop does not have.
 #[test]
-#[ignore]
-fn lyap_only() {
-    use maglev_robust::proof::enclosure::*;
-    use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
-    use maglev_robust::proof::lmi::{propose, Targets};
-    let model = ModuleModel::new(&ModuleParams::cms3());
-    let k = seed001::k_prime();
-    let working = vec![0, 1, 2, 3];
-    let post = closed_loop_equilibrium(&model, &k, seed001::ALPHA, &working, 330.0).unwrap();
-    let layout = Layout {
-        working: working.clone(),
-    };
-    let mut x = vec![0.0; layout.n()];
-    x[0] = post.x[0];
-    x[1] = post.x[1];
-    for (kk, &j) in working.iter().enumerate() {
-        x[4 + kk] = post.x[4 + j];
-    }
-    x[layout.y(0)] = post.x[0];
-    x[layout.y(1)] = post.x[1];
-    let op = model.nominal_point();
-    let hv = model.holding_voltage(&op);
-    let xr = model.state_at(&op);
-    let law = LawData {
-        gain: &k,
-        alpha: seed001::ALPHA,
-        bias: [hv[0], hv[1], hv[2], hv[3]],
-        reference: std::array::from_fn(|l| xr[l]),
-    };
-    let centre = Centre {
-        x,
-        u: working.iter().map(|&j| post.voltage[j]).collect(),
-    };
-    let s: f64 = std::env::var("S")
-        .map(|s| s.parse().unwrap())
-        .unwrap_or(0.05);
-    let mut sys = enclose(
-        &model,
-        &law,
-        &layout,
-        &centre,
-        BoxShape {
-            gap: 2e-3 * s,
-            rate: 0.08 * s,
-            current: 15.0 * s,
-        },
-        330.0,
-        &Default::default(),
-    )
-    .unwrap();
-    let keep: usize = std::env::var("KEEP")
-        .map(|s| s.parse().unwrap())
-        .unwrap_or(0);
-    sys.deltas.truncate(keep);
-    let backend = if std::env::var("DENSE").is_ok() {
-        maglev_robust::lmi::Backend::Dense
-    } else {
-        Default::default()
-    };
-    let opts = maglev_robust::lmi::SolveOptions {
-        backend,
-        ..Default::default()
-    };
-    let t0 = std::time::Instant::now();
-    let p = propose(&sys, 1.0, &Targets { vectors: vec![] }, opts).unwrap();
-    println!(
-        "{:.1}s status {} t {}",
-        t0.elapsed().as_secs_f64(),
-        p.status,
-        p.t
+fn perturbed_certificates_are_rejected() {
+    let (sys, tr) = healthy_system();
+    let cert = healthy().certificate.clone().unwrap();
+    assert!(check(&sys, &cert, &tr).proven(), "the original passes");
+    let mut big = cert.clone();
+    big.q.iter_mut().flatten().for_each(|v| *v *= 1.5);
+    big.z.iter_mut().flatten().for_each(|v| *v *= 1.5);
+    assert!(!check(&sys, &big, &tr).proven(), "Q scaled by 1.5");
+    let mut entry = cert.clone();
+    // Couple gap c1 with rate ċ2 strongly (symmetrically): Q stays positive
+    // definite but the Lyapunov inequality fails.
+    let v = 0.9 * (entry.q[0][0] * entry.q[3][3]).sqrt();
+    entry.q[0][3] = v;
+    entry.q[3][0] = v;
+    let r = check(&sys, &entry, &tr);
+    assert!(!r.proven(), "one entry changed: {r:?}");
+    let mut mu = cert.clone();
+    mu.multipliers[0][0] = 0.0;
+    assert!(!check(&sys, &mu, &tr).proven(), "a multiplier zeroed");
+    let mut shrunk = sys.clone();
+    let qmax = (0..4).map(|s| cert.q[s][s]).fold(0.0, f64::max);
+    let s = (0..4).find(|&s| cert.q[s][s] == qmax).unwrap();
+    shrunk.half[s] = Some(0.9 * cert.q[s][s].sqrt());
+    assert!(
+        !check(&shrunk, &cert, &tr).in_box,
+        "the box shrunk below the ellipsoid"
     );
-    let q = &p.cert.q;
-    println!(
-        "diag Q {:?}",
-        (0..layout.n())
-            .map(|i| format!("{:.3e}", q[i][i]))
-            .collect::<Vec<_>>()
-    );
+    let mut fast = cert.clone();
+    fast.decay_rate = 1e4;
+    assert!(!check(&sys, &fast, &tr).proven(), "decay rate 1e4 /s");
+    // An asymmetric Q is not a certificate.
+    let mut asym = cert;
+    asym.q[1][2] += 1e-12;
+    assert!(!check(&sys, &asym, &tr).q_positive);
+}
+
+/// `S = I − (1 + ε) J/n` (`J` all ones, `n` a power of two, so `J/n` and
+/// its products are exact up to the diagonal's rounding) has eigenvalues 1
+/// (n − 1 times) and `1 − (1 + ε) = −ε` up to one rounding of the diagonal
+/// (2⁻⁵³): the exact `λmin = d − (n − 1) o` is recomputed here in interval
+/// arithmetic from the f64 entries `d`, `o`.
+fn near_singular(n: usize, eps: f64) -> (Vec<Vec<Interval>>, Interval) {
+    let o = (1.0 + eps) / n as f64;
+    let d = 1.0 - o;
+    let s: Vec<Vec<Interval>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| Interval::point(if i == j { d } else { -o }))
+                .collect()
+        })
+        .collect();
+    let lmin = Interval::point(d) - Interval::point(o) * ((n - 1) as f64);
+    (s, lmin)
+}
+
+/// Rump's test on marginal matrices of size 64 (‖S‖ = 1): an LMI violated
+/// by 1e-13 (λmin = −1e-13) is never accepted; one satisfied by 1e-13 is
+/// below the derived rounding bound `Σ (k+2) u s_kk ≈ 2.4e-13` and is not
+/// accepted either (an honest "not proven"); one satisfied by 1e-6 is; and
+/// an interval radius of 1e-5 on the off-diagonal swamps a 1e-6 margin.
+#[test]
+fn marginal_lmis_are_judged_by_the_rounding_bound() {
+    let (s, lmin) = near_singular(64, 1e-13);
+    assert!(lmin.hi < 0.0);
+    assert!(!is_spd(&s).proven, "indefinite by 1e-13");
+    let (s, lmin) = near_singular(64, -1e-13);
+    assert!(lmin.lo > 0.0);
+    assert!(!is_spd(&s).proven, "definite by 1e-13, below the bound");
+    let (s, lmin) = near_singular(64, -1e-6);
+    assert!(lmin.lo > 0.9e-6);
+    assert!(is_spd(&s).proven, "definite by 1e-6");
+    let wide: Vec<Vec<Interval>> = s
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            r.iter()
+                .enumerate()
+                .map(|(j, v)| {
+                    if i == j {
+                        *v
+                    } else {
+                        Interval::around(v.lo, 1e-5)
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    assert!(!is_spd(&wide).proven, "radius 1e-5 ≫ margin 1e-6");
+    // And the LMI blocks the healthy check forms are proven as such.
+    let (sys, _) = healthy_system();
+    let cert: Certificate = healthy().certificate.clone().unwrap();
+    assert!(is_spd(&neg_psi(&sys, &cert, 0)).proven);
 }

@@ -71,22 +71,35 @@ impl Layout {
     pub fn yd(&self, l: usize) -> usize {
         6 + self.nw() + l
     }
-    /// The scaling `x_s = T x` of a box: each state in units of the box's
-    /// half-width (gaps and car positions of `shape.gap`, rates of
-    /// `shape.rate`, currents of `shape.current`), so that the box is the
-    /// unit cube and the LMI data are well scaled. The interval code applies
-    /// the same diagonal `T` in outward-rounded arithmetic.
-    pub fn scaling(&self, shape: BoxShape) -> StateScaling {
-        let mut t = vec![1.0 / shape.gap; self.n()];
+    /// The box of `shape` (SI half-widths per state), each state widened
+    /// to at least `fit ×` its entry of `reach` (e.g. the distance of the
+    /// fault-instant state from the equilibrium) when given.
+    pub fn boxed(&self, shape: BoxShape, reach: Option<(&[f64], f64)>) -> ProofBox {
+        let mut half = vec![shape.gap; self.n()];
         for l in 0..2 {
-            t[2 + l] = 1.0 / shape.rate;
-            t[self.yd(l)] = 1.0 / shape.rate;
+            half[2 + l] = shape.rate;
+            half[self.y(l)] = CAR_BOX * shape.gap;
+            half[self.yd(l)] = CAR_BOX * shape.rate;
         }
         for k in 0..self.nw() {
-            t[self.cur(k)] = 1.0 / shape.current;
+            half[self.cur(k)] = shape.current;
         }
-        StateScaling::new(&t)
+        if let Some((r, fit)) = reach {
+            for (h, r) in half.iter_mut().zip(r) {
+                *h = h.max(fit * r.abs());
+            }
+        }
+        ProofBox { half }
     }
+
+    /// The scaling `x_s = T x` of a box: each state in units of the box's
+    /// half-width, so that the box is the unit cube and the LMI data are
+    /// well scaled. The interval code applies the same diagonal `T` in
+    /// outward-rounded arithmetic.
+    pub fn scaling(&self, b: &ProofBox) -> StateScaling {
+        StateScaling::new(&b.half.iter().map(|h| 1.0 / h).collect::<Vec<_>>())
+    }
+
     /// Human names of the states.
     pub fn name(&self, s: usize) -> String {
         match s {
@@ -161,6 +174,13 @@ impl BoxShape {
             current: self.current * s,
         }
     }
+}
+
+/// The box `B = x* ± half` (SI half-widths per reduced state): part of the
+/// certificate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProofBox {
+    pub half: Vec<f64>,
 }
 
 /// Why a box cannot be enclosed.
@@ -386,25 +406,26 @@ pub struct LawData<'a> {
     pub reference: [f64; 8],
 }
 
-/// Encloses the loop on the box `shape` around `centre`.
+/// Encloses the loop on the box `bx` around `centre`.
 pub fn enclose(
     model: &ModuleModel,
     law: &LawData<'_>,
     layout: &Layout,
     centre: &Centre,
-    shape: BoxShape,
+    bx: &ProofBox,
     dc_voltage: f64,
     spread: &Spread,
 ) -> Result<UncertainSystem, BoxOutside> {
     let n = layout.n();
     let nw = layout.nw();
-    let scaling = layout.scaling(shape);
+    let scaling = layout.scaling(bx);
+    let h = &bx.half;
     let t: Vec<f64> = scaling.diagonal().iter().copied().collect();
     let data = Data::new(model, spread);
     let x = &centre.x;
     let pm = |c: f64, r: f64| Interval::around(c, r);
-    let c_box = [pm(x[0], shape.gap), pm(x[1], shape.gap)];
-    let cd_box = [pm(0.0, shape.rate), pm(0.0, shape.rate)];
+    let c_box = [pm(x[0], h[0]), pm(x[1], h[1])];
+    let cd_box = [pm(0.0, h[2]), pm(0.0, h[3])];
     let gap = |j: usize, v: &[Interval; 2]| v[0] * data.w[j][0] + v[1] * data.w[j][1];
     let gaps: [Interval; 4] = std::array::from_fn(|j| gap(j, &c_box));
     let skid = model.contact.skid_gap.m();
@@ -420,15 +441,12 @@ pub fn enclose(
     if c_box.iter().any(|c| c.hi >= skid) {
         return Err(BoxOutside("the box reaches the skids".to_owned()));
     }
-    let mut half = vec![None; n];
-    for l in 0..2 {
-        half[l] = Some(shape.gap * t[l]);
-        half[2 + l] = Some(shape.rate * t[2 + l]);
-        // The car rows are linear and exact: no enclosure needs a bound on
-        // them, but a bounded ellipsoid keeps the LMIs well posed.
-        half[layout.y(l)] = Some(CAR_BOX * shape.gap * t[layout.y(l)]);
-        half[layout.yd(l)] = Some(CAR_BOX * shape.rate * t[layout.yd(l)]);
-    }
+    // In scaled units every half-width is 1 (up to the rounding of 1/h·h,
+    // taken downward). The car rows are linear and exact: no enclosure needs
+    // their bound, but a bounded ellipsoid keeps the LMIs well posed.
+    let half: Vec<Option<f64>> = (0..n)
+        .map(|s| Some((Interval::point(h[s]) * t[s]).lo))
+        .collect();
     let mut k = izeros(nw, n);
     let mut u_room = vec![0.0; nw];
     let mut b = Builder {
@@ -438,10 +456,9 @@ pub fn enclose(
         deltas: Vec::new(),
     };
     let cur_box: Vec<Interval> = (0..nw)
-        .map(|kk| pm(x[layout.cur(kk)], shape.current))
+        .map(|kk| pm(x[layout.cur(kk)], h[layout.cur(kk)]))
         .collect();
     for (kk, &j) in layout.working.iter().enumerate() {
-        half[layout.cur(kk)] = Some(shape.current * t[layout.cur(kk)]);
         if cur_box[kk].lo <= 0.0 {
             return Err(BoxOutside(format!(
                 "the box reaches zero current in magnet {}",

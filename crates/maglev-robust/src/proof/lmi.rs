@@ -96,7 +96,9 @@ pub fn propose(
             let fq = Affine::block(&fq_rows);
             Affine::sym_block(top, fq.transpose(), -Affine::diagonal(&mu))
         };
-        prob.strict_nsd(format!("Ψ vertex {sigma}"), psi);
+        // An absolute margin: in box units Q ≼ 1, and the check needs only
+        // round-off-sized strictness.
+        prob.nsd(format!("Ψ vertex {sigma}"), psi, 1e-6);
         mus.push(mu);
     }
     for (s, h) in sys.half.iter().enumerate() {
@@ -111,15 +113,21 @@ pub fn propose(
         }
     }
     for j in 0..nw {
-        let room2 = DMatrix::from_element(1, 1, sys.u_room[j].powi(2) * (1.0 - 1e-6));
+        // [[1, Z_j/ū_j], [., Q]] ≻ 0 (the check's block divided by ū_j on
+        // its first row and column): a margin relative to 1, not to ū².
+        let room = sys.u_room[j] * (1.0 - 1e-6);
         let zj = ze.lmul(&{
             let mut e = DMatrix::zeros(1, nw);
-            e[(0, j)] = 1.0;
+            e[(0, j)] = 1.0 / room;
             e
         });
         prob.strict_psd(
             format!("linear region of H{j}"),
-            Affine::sym_block(Affine::constant(room2), zj, qe.clone()),
+            Affine::sym_block(
+                Affine::constant(DMatrix::from_element(1, 1, 1.0)),
+                zj,
+                qe.clone(),
+            ),
         );
     }
     let t = prob.scalar();

@@ -47,7 +47,7 @@ pub mod transient;
 pub mod verdict;
 
 pub use check::{Certificate, CheckReport};
-pub use enclosure::BoxShape;
+pub use enclosure::{BoxShape, ProofBox};
 pub use verdict::Verdict;
 
 use crate::lmi::{LmiError, SolveOptions};
@@ -124,6 +124,9 @@ pub struct ProofOptions {
     pub box_shape: BoxShape,
     /// The box scales tried, in order (the box is part of the certificate).
     pub box_scales: Vec<f64>,
+    /// Each state's half-width is at least this multiple of its distance at
+    /// the fault instant from the post-fault equilibrium.
+    pub box_fit: f64,
     /// Decay rates `λ` tried (1/s).
     pub decay_rates: Vec<f64>,
     /// The LMI layer's settings (backend, tolerance).
@@ -140,6 +143,7 @@ impl Default for ProofOptions {
                 current: 15.0,
             },
             box_scales: vec![1.0, 0.6, 1.5],
+            box_fit: 1.5,
             decay_rates: vec![1.0, 5.0],
             solver: SolveOptions::default(),
         }
@@ -153,8 +157,8 @@ pub struct ProofReport {
     pub verdict: Verdict,
     /// Post-fault equilibrium end gaps (mm), when one was found.
     pub equilibrium_mm: Option<[f64; 2]>,
-    /// The box of the best attempt (SI half-widths).
-    pub box_shape: Option<BoxShape>,
+    /// The box of the best attempt (SI half-widths per state).
+    pub proof_box: Option<ProofBox>,
     /// The check of the best attempt.
     pub check: Option<CheckReport>,
     /// The certificate of the best attempt (scaled coordinates: mm, mm/s, A).
@@ -191,7 +195,7 @@ pub fn prove(
             reason: String::new(),
         },
         equilibrium_mm: None,
-        box_shape: None,
+        proof_box: None,
         check: None,
         certificate: None,
         solves: 0,
@@ -296,14 +300,16 @@ pub fn prove(
             *best = Some((score, why));
         }
     };
+    let reach: Vec<f64> = (0..layout.n()).map(|s| x_fault[s] - centre.x[s]).collect();
     for &scale in &opts.box_scales {
         let shape = opts.box_shape.scaled(scale);
+        let bx = layout.boxed(shape, Some((&reach, opts.box_fit)));
         let sys = match enclose(
             model,
             &law,
             &layout,
             &centre,
-            shape,
+            &bx,
             case.dc_voltage,
             &opts.spread,
         ) {
@@ -385,20 +391,18 @@ pub fn prove(
                 {
                     report.check = Some(rep.clone());
                     report.certificate = Some(prop.cert.clone());
-                    report.box_shape = Some(shape);
+                    report.proof_box = Some(bx.clone());
                 }
                 if rep.proven() {
                     let reason = format!(
-                        "certified ellipsoid in the box ±{:.2} mm, ±{:.0} mm/s, ±{:.1} A \
-                         (decay {lambda} 1/s); the transient stays at √V ≤ {:.3} < 1",
-                        shape.gap * 1e3,
-                        shape.rate * 1e3,
-                        shape.current,
+                        "certified ellipsoid in the box {} (decay {lambda} 1/s); the \
+                         transient stays at √V ≤ {:.3} < 1",
+                        describe_box(&layout, &bx),
                         rep.bound
                     );
                     report.check = Some(rep);
                     report.certificate = Some(prop.cert);
-                    report.box_shape = Some(shape);
+                    report.proof_box = Some(bx.clone());
                     return done(report, Verdict::ProvenLevitated { reason });
                 }
                 note(&mut best, score, why);
@@ -417,6 +421,20 @@ pub fn prove(
     }
     let reason = best.map_or("no box tried".to_owned(), |(_, w)| w);
     done(report, Verdict::NotProven { reason })
+}
+
+/// `c1 ±1.20 mm, …` for the beam states of a box.
+fn describe_box(layout: &Layout, bx: &ProofBox) -> String {
+    (0..4 + layout.nw())
+        .map(|s| {
+            let (v, unit) = match s {
+                0..=3 => (bx.half[s] * 1e3, if s < 2 { "mm" } else { "mm/s" }),
+                _ => (bx.half[s], "A"),
+            };
+            format!("{} ±{v:.2} {unit}", layout.name(s))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn mid(v: &[Interval]) -> Vec<f64> {
