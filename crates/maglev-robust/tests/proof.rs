@@ -137,7 +137,11 @@ fn coil_break_of_magnets_1_and_3_at_330_v_is_not_proven_levitated() {
             &k,
             seed001::ALPHA,
             &case(mode, FaultKind::MagnetOpen, 330.0),
-            &ProofOptions::default(),
+            &ProofOptions {
+                box_scales: vec![1.0, 0.5],
+                decay_rates: vec![1.0],
+                ..ProofOptions::default()
+            },
         )
         .unwrap();
         assert!(!r.verdict.is_levitated(), "mode {mode}: {:?}", r.verdict);
@@ -384,4 +388,57 @@ fn marginal_lmis_are_judged_by_the_rounding_bound() {
     let (sys, _) = healthy_system();
     let cert: Certificate = healthy().certificate.clone().unwrap();
     assert!(is_spd(&neg_psi(&sys, &cert, 0)).proven);
+}
+
+/// `--robust`: with C ±3 % and both masses ±5 %, Krawczyk's box of the
+/// healthy equilibrium exists and contains the nominal Newton point, the
+/// moment argument still proves the one-sided modes lost (it uses only
+/// signs of lever arms), and the spread's residual is carried into the
+/// check, so the healthy loop's small-box certificate no longer suffices.
+#[test]
+fn spread_is_enclosed_and_keeps_the_statics() {
+    use maglev_robust::proof::prefault::enclose_prefault;
+    use maglev_robust::proof::Spread;
+    let (m, k) = (model(), seed001::k_prime());
+    let spread = Spread {
+        force_constant: 0.03,
+        beam_mass: 0.05,
+        car_mass: 0.05,
+    };
+    let pre = closed_loop_equilibrium(&m, &k, seed001::ALPHA, &[0, 1, 2, 3], 330.0).unwrap();
+    let working = vec![0, 1, 2, 3];
+    let layout = Layout { working };
+    let (_, law) = centre_and_law(&m, &k, &layout, &pre);
+    let z0 = [pre.x[0], pre.x[1], pre.x[4], pre.x[5], pre.x[6], pre.x[7]];
+    let z = enclose_prefault(&m, &law, z0, &spread).expect("Krawczyk box");
+    for (zi, z0i) in z.iter().zip(z0) {
+        assert!(zi.contains(z0i), "{zi:?} ∌ {z0i}");
+    }
+    // ±3 % of C moves the equilibrium current by about ±1.5 % (F ∝ C i²):
+    // the box must be at least that wide, and not absurdly wider.
+    assert!(
+        z[2].width() > 0.01 * z0[2] && z[2].width() < 0.2 * z0[2],
+        "{:?}",
+        z[2]
+    );
+    let opts = ProofOptions { spread, ..quick() };
+    let r = prove(
+        &m,
+        &k,
+        seed001::ALPHA,
+        &case(3, FaultKind::MagnetOpen, 330.0),
+        &opts,
+    )
+    .unwrap();
+    assert!(r.verdict.is_lost(), "{:?}", r.verdict);
+    let r = prove(
+        &m,
+        &k,
+        seed001::ALPHA,
+        &case(0, FaultKind::MagnetOpen, 330.0),
+        &opts,
+    )
+    .unwrap();
+    let c = r.check.as_ref().unwrap();
+    assert!(c.residual_level > 0.0 && !r.verdict.is_lost());
 }

@@ -188,23 +188,23 @@ pub struct ProofBox {
 pub struct BoxOutside(pub String);
 
 /// The model's data as intervals (the parameter spread included).
-struct Data {
-    c: Interval,
-    r: Interval,
-    fs: Interval,
+pub(crate) struct Data {
+    pub(crate) c: Interval,
+    pub(crate) r: Interval,
+    pub(crate) fs: Interval,
     /// `1/ρ` of beam and car masses (1 without spread).
-    inv_rho_b: Interval,
-    inv_rho_c: Interval,
+    pub(crate) inv_rho_b: Interval,
+    pub(crate) inv_rho_c: Interval,
     /// Nominal mobilities (beam: magnets → ends; beam ends → ends; car).
-    mob: [[Interval; 4]; 2],
-    ends: [[Interval; 2]; 2],
-    car: [[Interval; 2]; 2],
-    k: Interval,
-    d: Interval,
-    w: [[f64; 2]; 4],
-    car_half_load: Interval,
+    pub(crate) mob: [[Interval; 4]; 2],
+    pub(crate) ends: [[Interval; 2]; 2],
+    pub(crate) car: [[Interval; 2]; 2],
+    pub(crate) k: Interval,
+    pub(crate) d: Interval,
+    pub(crate) w: [[f64; 2]; 4],
+    pub(crate) car_half_load: Interval,
     /// `ρ` of the car mass: the springs' static load is `ρ_C M_C g / 2`.
-    rho_c: Interval,
+    pub(crate) rho_c: Interval,
 }
 
 fn mobility<const K: usize, const J: usize>(
@@ -224,15 +224,26 @@ fn spread_interval(rel: f64) -> Interval {
 }
 
 impl Data {
-    fn new(model: &ModuleModel, spread: &Spread) -> Self {
+    pub(crate) fn new(model: &ModuleModel, spread: &Spread) -> Self {
+        Self::with_factors(
+            model,
+            [
+                spread_interval(spread.force_constant),
+                spread_interval(spread.beam_mass),
+                spread_interval(spread.car_mass),
+            ],
+        )
+    }
+
+    /// The data for parameter factors `[C/C0, M_B/M_B0, M_C/M_C0]`.
+    pub(crate) fn with_factors(model: &ModuleModel, f: [Interval; 3]) -> Self {
         let w = std::array::from_fn(|j| [model.weights[(j, 0)], model.weights[(j, 1)]]);
         Self {
-            c: Interval::point(model.magnet.force_constant)
-                * spread_interval(spread.force_constant),
+            c: Interval::point(model.magnet.force_constant) * f[0],
             r: Interval::point(model.magnet.resistance),
             fs: Interval::point(model.magnet.saturation_force),
-            inv_rho_b: spread_interval(spread.beam_mass).recip(),
-            inv_rho_c: spread_interval(spread.car_mass).recip(),
+            inv_rho_b: f[1].recip(),
+            inv_rho_c: f[2].recip(),
             mob: mobility(
                 model.beam_mass,
                 model.beam_inertia,
@@ -255,7 +266,7 @@ impl Data {
             d: Interval::point(model.spring_damping),
             w,
             car_half_load: Interval::point(model.car_mass) * Interval::point(G) * 0.5,
-            rho_c: spread_interval(spread.car_mass),
+            rho_c: f[2],
         }
     }
 
@@ -270,7 +281,7 @@ impl Data {
     }
 
     /// `∂F/∂i`, `∂F/∂a` of `F = C i²/a² s^(−1/4)`.
-    fn force_partials(&self, i: Interval, a: Interval) -> (Interval, Interval) {
+    pub(crate) fn force_partials(&self, i: Interval, a: Interval) -> (Interval, Interval) {
         let (s, _, _) = self.sat(i, a);
         let s54 = s.sqrt().sqrt().recip() / s;
         let two_c = self.c * 2.0;
@@ -280,7 +291,7 @@ impl Data {
     }
 
     /// `F`, as a function of `(i, a)`.
-    fn force(&self, i: Interval, a: Interval) -> Interval {
+    pub(crate) fn force(&self, i: Interval, a: Interval) -> Interval {
         let (s, _, _) = self.sat(i, a);
         self.c * i.sqr() / a.sqr() * s.sqrt().sqrt().recip()
     }
@@ -642,10 +653,14 @@ fn k_si_exact(law: &LawData<'_>, layout: &Layout, kk: usize, s: usize) -> f64 {
 
 /// The lift the failed magnet `j` gave at the fault instant, and its flux
 /// linkage (interval, over the spread): `F0 = ψ0²/(4C)`.
-pub fn failed_flux(model: &ModuleModel, spread: &Spread, i: f64, a: f64) -> (Interval, Interval) {
+pub fn failed_flux(
+    model: &ModuleModel,
+    spread: &Spread,
+    i: Interval,
+    a: Interval,
+) -> (Interval, Interval) {
     let data = Data::new(model, spread);
-    let (ii, aa) = (Interval::point(i), Interval::point(a));
-    let f = data.force(ii, aa);
+    let f = data.force(i, a);
     // ψ = 2 √(C F) (F = ψ²/(4C)).
     let psi = (data.c * f).sqrt() * 2.0;
     (f, psi)

@@ -216,7 +216,15 @@ pub fn moment_argument(
     let weight = (model.beam_mass + model.car_mass) * G;
     let xs = model.magnet_x;
     if working.is_empty() {
-        return Some("no magnet works: nothing carries the module".to_owned());
+        // Heave: M z̈_cm = W − Σ F_j, so the centre of mass runs away when
+        // the failed lift stays below W (a levitated module keeps it bounded).
+        let lift: f64 = failed_bound.map_or(0.0, |b| b.iter().sum());
+        if lift >= weight * (1.0 - 1e-9) {
+            return None;
+        }
+        return Some(format!(
+            "no magnet works: at most {lift:.0} N of lift for a weight of {weight:.0} N"
+        ));
     }
     let pos = working.iter().all(|&j| xs[j] > 0.0);
     let neg = working.iter().all(|&j| xs[j] < 0.0);

@@ -26,7 +26,7 @@
 //! arithmetic and proves definiteness by a floating-point Cholesky with
 //! Rump's shift ([`spd`]).
 //!
-//! ```no_run
+//! ```
 //! use maglev_control::{seed001, FaultMode};
 //! use maglev_model::{module::ModuleModel, ModuleParams};
 //! use maglev_robust::proof::{prove, FaultKind, ProofCase, ProofOptions};
@@ -42,6 +42,7 @@ pub mod enclosure;
 pub mod equilibrium;
 pub mod interval;
 pub mod lmi;
+pub mod prefault;
 pub mod spd;
 pub mod transient;
 pub mod verdict;
@@ -142,7 +143,7 @@ impl Default for ProofOptions {
                 rate: 0.08,
                 current: 15.0,
             },
-            box_scales: vec![1.0, 0.6, 1.5],
+            box_scales: vec![1.0, 0.5, 0.2, 0.1],
             box_fit: 1.5,
             decay_rates: vec![1.0, 5.0],
             solver: SolveOptions::default(),
@@ -208,11 +209,30 @@ pub fn prove(
     };
     let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
         .map_err(|e| ProofError::PreFault(format!("{e:?}")))?;
-    let pre_gaps = model.magnet_gaps([pre.x[0], pre.x[1]]);
+    let op = model.nominal_point();
+    let hv = model.holding_voltage(&op);
+    let xr = model.state_at(&op);
+    let law = LawData {
+        gain,
+        alpha,
+        bias: [hv[0], hv[1], hv[2], hv[3]],
+        reference: std::array::from_fn(|l| xr[l]),
+    };
+    // The fault strikes the module at rest at its healthy equilibrium, for
+    // whatever parameters it has: Krawczyk's box of that equilibrium.
+    let z0 = [pre.x[0], pre.x[1], pre.x[4], pre.x[5], pre.x[6], pre.x[7]];
+    let Some(zpre) = prefault::enclose_prefault(model, &law, z0, &opts.spread) else {
+        return Err(ProofError::PreFault(
+            "Krawczyk's test found no enclosure of the healthy equilibrium over the spread".into(),
+        ));
+    };
+    let w = &model.weights;
+    let pre_gaps: [Interval; 4] =
+        std::array::from_fn(|j| zpre[0] * w[(j, 0)] + zpre[1] * w[(j, 1)]);
     // The failed magnets' lift and flux at the fault instant.
     let flux: Vec<(Interval, Interval)> = failed
         .iter()
-        .map(|&j| failed_flux(model, &opts.spread, pre.x[4 + j], pre_gaps[j]))
+        .map(|&j| failed_flux(model, &opts.spread, zpre[2 + j], pre_gaps[j]))
         .collect();
     let bound: [f64; 4] = std::array::from_fn(|j| {
         failed
@@ -229,16 +249,6 @@ pub fn prove(
     };
     if let Some(reason) = moment_argument(model, &working, lasting) {
         return done(report, Verdict::ProvenLost { reason });
-    }
-    if !opts.spread.is_zero() {
-        return done(
-            report,
-            Verdict::NotProven {
-                reason: "parameter spread: the enclosure of the pre-fault state over the \
-                         spread is not implemented"
-                    .into(),
-            },
-        );
     }
     let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage) {
         Ok(e) => e,
@@ -282,17 +292,17 @@ pub fn prove(
         x: reduced(&post.x),
         u: working.iter().map(|&j| post.voltage[j]).collect(),
     };
-    let x_fault = reduced(&pre.x);
+    // The fault-instant state (interval): beam at rest at the healthy
+    // equilibrium, the car on its static springs (y = c).
+    let mut x_fault = vec![Interval::point(0.0); layout.n()];
+    for l in 0..2 {
+        x_fault[l] = zpre[l];
+        x_fault[layout.y(l)] = zpre[l];
+    }
+    for (k, &j) in working.iter().enumerate() {
+        x_fault[layout.cur(k)] = zpre[2 + j];
+    }
     let lift: Vec<Interval> = flux.iter().map(|f| f.0).collect();
-    let op = model.nominal_point();
-    let hv = model.holding_voltage(&op);
-    let xr = model.state_at(&op);
-    let law = LawData {
-        gain,
-        alpha,
-        bias: [hv[0], hv[1], hv[2], hv[3]],
-        reference: std::array::from_fn(|l| xr[l]),
-    };
     let c2 = two_c(model, &opts.spread);
     let mut best: Option<(f64, String)> = None;
     let note = |best: &mut Option<(f64, String)>, score: f64, why: String| {
@@ -300,7 +310,9 @@ pub fn prove(
             *best = Some((score, why));
         }
     };
-    let reach: Vec<f64> = (0..layout.n()).map(|s| x_fault[s] - centre.x[s]).collect();
+    let reach: Vec<f64> = (0..layout.n())
+        .map(|s| (x_fault[s] - Interval::point(centre.x[s])).mag())
+        .collect();
     for &scale in &opts.box_scales {
         let shape = opts.box_shape.scaled(scale);
         let bx = layout.boxed(shape, Some((&reach, opts.box_fit)));
@@ -321,7 +333,7 @@ pub fn prove(
         };
         let t = sys.scaling.diagonal();
         let e0: Vec<Interval> = (0..layout.n())
-            .map(|s| (Interval::point(x_fault[s]) - Interval::point(centre.x[s])) * t[s])
+            .map(|s| (x_fault[s] - Interval::point(centre.x[s])) * t[s])
             .collect();
         let window = match case.kind {
             FaultKind::MagnetOpen => Window::None,
@@ -461,10 +473,14 @@ fn describe_failure(
             .filter(|(k, _)| v & (1 << k) != 0)
             .map(|(_, j)| (j + 1).to_string())
             .collect();
+        let vertex = if sat.is_empty() {
+            "the unsaturated vertex (u = u* + K e)".to_owned()
+        } else {
+            format!("the vertex where magnets {{{}}} saturate", sat.join(","))
+        };
         return format!(
-            "{at}: no certificate (solver: {status}); the Lyapunov LMI fails at the \
-             saturation vertex {{{}}} on the enclosure",
-            sat.join(",")
+            "{at}: no certificate (solver: {status}); the Lyapunov LMI fails at {vertex} \
+             on the enclosure of the box"
         );
     }
     if !rep.in_box || !rep.in_linear_region {
