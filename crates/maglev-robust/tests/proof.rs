@@ -290,8 +290,8 @@ fn enclosure_holds_on(
     }
 }
 
-/// A certificate that passes must fail once perturbed: `Q` scaled up (the
-/// ellipsoid no longer fits the box), one entry of `Q` changed (the Lyapunov
+/// A certificate that passes must fail once perturbed: `Q` scaled up until
+/// the ellipsoid pokes 0.1 % out of the box, one entry of `Q` changed (the Lyapunov
 /// LMI breaks), a multiplier zeroed (the S-procedure block loses
 /// definiteness), the box shrunk below the ellipsoid, and a decay rate the
 /// loop does not have.
@@ -300,10 +300,19 @@ fn perturbed_certificates_are_rejected() {
     let (sys, tr) = healthy_system();
     let cert = healthy().certificate.clone().unwrap();
     assert!(check(&sys, &cert, &tr).proven(), "the original passes");
+    // The LMIs are homogeneous in (Q, Z, μ), so a uniformly scaled
+    // certificate stays one as long as the ellipsoid fits the box: scale it
+    // to 0.1 % beyond the box in its tightest coordinate.
+    let f = 1.001
+        * (0..cert.q.len())
+            .map(|s| sys.half[s].unwrap().powi(2) / cert.q[s][s])
+            .fold(f64::INFINITY, f64::min);
     let mut big = cert.clone();
-    big.q.iter_mut().flatten().for_each(|v| *v *= 1.5);
-    big.z.iter_mut().flatten().for_each(|v| *v *= 1.5);
-    assert!(!check(&sys, &big, &tr).proven(), "Q scaled by 1.5");
+    big.q.iter_mut().flatten().for_each(|v| *v *= f);
+    big.z.iter_mut().flatten().for_each(|v| *v *= f);
+    big.multipliers.iter_mut().flatten().for_each(|v| *v *= f);
+    let r = check(&sys, &big, &tr);
+    assert!(!r.proven() && !r.in_box, "Q scaled by {f}: {r:?}");
     let mut entry = cert.clone();
     // Couple gap c1 with rate ċ2 strongly (symmetrically): Q stays positive
     // definite but the Lyapunov inequality fails.

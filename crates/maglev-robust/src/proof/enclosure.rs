@@ -8,20 +8,27 @@
 //!
 //! `ė = [f(x* + e, v) − f(x*, u*)] + f(x*, u*) + G_w w`.
 //!
-//! The bracket is, by the mean-value theorem applied to each scalar function
-//! of the model (the force `F_j(i_j, a_j)` of a working magnet and its
-//! current rate `g_j(i_j, a_j, ȧ_j, v_j)`), a sum of partial derivatives at
-//! some intermediate point times the increments. Every intermediate point
-//! lies in `B × V` (`V` the voltage range the law can command on `B`,
-//! clipped to `±U_dc`), so every partial lies in its interval hull over
-//! `B × V`, computed in outward-rounded interval arithmetic on the real law
-//! (saturation, incremental inductance, back-EMF, and the `v − R i` factor
-//! of `∂g/∂a`, `∂g/∂i` away from equilibrium). Each hull `[θ]` becomes
+//! The bracket is a sum, over the working magnets, of the increments of two
+//! scalar functions of the model: the force `F_j(i_j, a_j)` and the current
+//! rate `g_j(i_j, a_j, ȧ_j, v_j)`. Each increment is taken along a path that
+//! changes one variable at a time — the force along `(i*, a*) → (i*, a) →
+//! (i, a)`, the rate along `(i*, a*, 0, u*) → v → a → i → ȧ` — and each
+//! step is, by the mean-value theorem, a derivative at an intermediate point
+//! times that variable's increment (the force's current step in the secant
+//! form `G'(ξ)(i + i*) Δi` of `F = G(i²)`). Every intermediate point lies in
+//! `B × V` (`V` the voltage range the law can command on `B`, clipped to
+//! `±U_dc`), so each coefficient lies in its interval hull over the
+//! variables its step still lets vary, computed in outward-rounded interval
+//! arithmetic on the real law (saturation, incremental inductance, back-EMF,
+//! and the `v − R i` factor of the rate's gap and current steps away from
+//! equilibrium). The voltage step's coefficient is `1/L_inc(i*, a*)` itself,
+//! so the input matrix carries no uncertainty. Each hull `[θ]` becomes
 //! `θ = θ_c + θ_r δ`, `|δ| ≤ 1`: a rank-one term `δ d fᵀ` (norm-bounded, one
-//! S-procedure multiplier per `δ`). A polytope of hulls would need `2^{6 n_w}`
-//! vertices; the rank-one LFT needs one multiplier per hull, so it is the
-//! description used. The term `∂g_j/∂v · Δv_j` keeps `Δv_j = sat(u) − u*`
-//! as its factor: Hu–Lin puts `Δv_j ∈ co{K_j e, H_j e}`.
+//! S-procedure multiplier per `δ`). A polytope of hulls would need
+//! `2^{5 n_w}` vertices per saturation vertex; the rank-one LFT needs one
+//! multiplier per hull, so it is the description used. The voltage step
+//! keeps `Δv_j = sat(u) − u*` as its factor: Hu–Lin puts
+//! `Δv_j ∈ co{K_j e, H_j e}`.
 //!
 //! The car-body and spring rows are linear; the masses' spread scales whole
 //! rows (`mobility ∝ 1/M` for a uniform beam, `I ∝ M`), so it enters as a
@@ -296,6 +303,45 @@ impl Data {
         self.c * i.sqr() / a.sqr() * s.sqrt().sqrt().recip()
     }
 
+    /// The force's increments along `(i*, a*) → (i*, a) → (i, a)`:
+    /// `F(i*, a) − F(i*, a*) = ∂F/∂a(i*, ξ) Δa` (a hull over the gaps only)
+    /// and, with `F = G(i²)` at fixed `a`, `G'(u) = (C/a²) s^(−5/4)`,
+    /// `F(i, a) − F(i*, a) = G'(ξ) (i + i*) Δi` (`ξ` between `i*²` and
+    /// `i²`, so `s` over the box): half the relative width of `∂F/∂i` in
+    /// the current. Returns `(θ_a, θ_i)`.
+    pub(crate) fn force_steps(
+        &self,
+        i_star: Interval,
+        i: Interval,
+        a: Interval,
+    ) -> (Interval, Interval) {
+        let (_, da) = self.force_partials(i_star, a);
+        let (s, _, _) = self.sat(i, a);
+        let s54 = s.sqrt().sqrt().recip() / s;
+        let di = self.c / a.sqr() * s54 * (i + i_star);
+        (da, di)
+    }
+
+    /// The current rate's increments along `(i*, a*, 0, u*) → (i*, a*, 0, v)
+    /// → (i*, a, 0, v) → (i, a, 0, v) → (i, a, ȧ, v)`: `∂g/∂v = 1/L_inc`
+    /// at the equilibrium point itself, `∂g/∂a` at `i = i*`, `ȧ = 0`,
+    /// `∂g/∂i` at `ȧ = 0`, and the exact `i/a` of the term linear in `ȧ`.
+    /// Returns `(θ_v, θ_a, θ_i, θ_ȧ)`.
+    pub(crate) fn rate_steps(
+        &self,
+        i_star: Interval,
+        i: Interval,
+        a_star: Interval,
+        a: Interval,
+        v: Interval,
+    ) -> [Interval; 4] {
+        let (inv_l, _) = self.inv_inductance(i_star, a_star);
+        let zero = Interval::point(0.0);
+        let [_, da, _, _] = self.rate_partials(i_star, a, zero, v);
+        let [di, _, dadot, _] = self.rate_partials(i, a, zero, v);
+        [inv_l, da, di, dadot]
+    }
+
     /// `1/L_inc = a/(2C) s^(9/8)` and `s^(1/8)`.
     fn inv_inductance(&self, i: Interval, a: Interval) -> (Interval, Interval) {
         let (s, _, _) = self.sat(i, a);
@@ -436,7 +482,6 @@ pub fn enclose(
     let x = &centre.x;
     let pm = |c: f64, r: f64| Interval::around(c, r);
     let c_box = [pm(x[0], h[0]), pm(x[1], h[1])];
-    let cd_box = [pm(0.0, h[2]), pm(0.0, h[3])];
     let gap = |j: usize, v: &[Interval; 2]| v[0] * data.w[j][0] + v[1] * data.w[j][1];
     let gaps: [Interval; 4] = std::array::from_fn(|j| gap(j, &c_box));
     let skid = model.contact.skid_gap.m();
@@ -499,9 +544,14 @@ pub fn enclose(
             .expect("u* lies within ±U_dc");
         u_room[kk] = (Interval::point(dc_voltage) - Interval::point(u.mag())).lo;
         let a_j = gaps[j];
-        let adot_j = gap(j, &cd_box);
         let i_j = cur_box[kk];
-        let (dfi, dfa) = data.force_partials(i_j, a_j);
+        // Increments along the path (i*, a*) → (i*, a) → (i, a) for the
+        // force and (i*, a*, 0, u*) → v → a → i → ȧ for the current rate:
+        // each step's coefficient is a hull over fewer box variables than the
+        // plain mean-value partials (see `Data::force_steps`).
+        let i_star = Interval::point(x[layout.cur(kk)]);
+        let a_star = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
+        let (dfa, dfi) = data.force_steps(i_star, i_j, a_j);
         let name = |s: &str| format!("{s} of magnet {}", j + 1);
         let rows_f: Vec<(usize, Interval)> = (0..2).map(|r| (2 + r, -data.mob[r][j])).collect();
         let col_c: Vec<(usize, Interval)> =
@@ -513,7 +563,7 @@ pub fn enclose(
         let one = Interval::point(1.0);
         b.term(name("∂F/∂i"), dfi * data.inv_rho_b, &rows_f, &[(ci, one)]);
         b.term(name("∂F/∂a"), dfa * data.inv_rho_b, &rows_f, &col_c);
-        let [gi, ga, gad, gv] = data.rate_partials(i_j, a_j, adot_j, v_range);
+        let [gv, ga, gi, gad] = data.rate_steps(i_star, i_j, a_star, a_j, v_range);
         b.term(name("∂(di/dt)/∂i"), gi, &[(ci, one)], &[(ci, one)]);
         b.term(name("∂(di/dt)/∂a"), ga, &[(ci, one)], &col_c);
         b.term(name("∂(di/dt)/∂ȧ"), gad, &[(ci, one)], &col_cd);
