@@ -303,22 +303,26 @@ impl Data {
         self.c * i.sqr() / a.sqr() * s.sqrt().sqrt().recip()
     }
 
-    /// The force's increments along `(i*, a*) → (i*, a) → (i, a)`:
-    /// `F(i*, a) − F(i*, a*) = ∂F/∂a(i*, ξ) Δa` (a hull over the gaps only)
-    /// and, with `F = G(i²)` at fixed `a`, `G'(u) = (C/a²) s^(−5/4)`,
-    /// `F(i, a) − F(i*, a) = G'(ξ) (i + i*) Δi` (`ξ` between `i*²` and
-    /// `i²`, so `s` over the box): half the relative width of `∂F/∂i` in
-    /// the current. Returns `(θ_a, θ_i)`.
+    /// The force's increments along `(i*, a*) → (i*, a) → (i, a)`, each in
+    /// secant form. At fixed `i*`, `F = H(1/a²)` with
+    /// `H'(w) = C i*² s^(−5/4)`, so `F(i*, a) − F(i*, a*) =
+    /// −H'(ξ) (a + a*)/(a² a*²) Δa`; at fixed `a`, `F = G(i²)` with
+    /// `G'(u) = (C/a²) s^(−5/4)`, so `F(i, a) − F(i*, a) = G'(ξ)(i + i*) Δi`
+    /// (`ξ` between the end values, so `s` over the box). The sums `a + a*`,
+    /// `i + i*` halve the relative width of the plain partials' `a`, `i`.
+    /// Returns `(θ_a, θ_i)`.
     pub(crate) fn force_steps(
         &self,
         i_star: Interval,
         i: Interval,
+        a_star: Interval,
         a: Interval,
     ) -> (Interval, Interval) {
-        let (_, da) = self.force_partials(i_star, a);
+        let s54 = |s: Interval| s.sqrt().sqrt().recip() / s;
+        let (s_a, _, _) = self.sat(i_star, a);
+        let da = -(self.c * i_star.sqr() * s54(s_a) * (a + a_star) / (a.sqr() * a_star.sqr()));
         let (s, _, _) = self.sat(i, a);
-        let s54 = s.sqrt().sqrt().recip() / s;
-        let di = self.c / a.sqr() * s54 * (i + i_star);
+        let di = self.c / a.sqr() * s54(s) * (i + i_star);
         (da, di)
     }
 
@@ -551,7 +555,7 @@ pub fn enclose(
         // plain mean-value partials (see `Data::force_steps`).
         let i_star = Interval::point(x[layout.cur(kk)]);
         let a_star = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
-        let (dfa, dfi) = data.force_steps(i_star, i_j, a_j);
+        let (dfa, dfi) = data.force_steps(i_star, i_j, a_star, a_j);
         let name = |s: &str| format!("{s} of magnet {}", j + 1);
         let rows_f: Vec<(usize, Interval)> = (0..2).map(|r| (2 + r, -data.mob[r][j])).collect();
         let col_c: Vec<(usize, Interval)> =
