@@ -30,6 +30,7 @@ fn case(mode: u8, kind: FaultKind, dc_voltage: f64) -> ProofCase {
 fn quick() -> ProofOptions {
     ProofOptions {
         box_scales: vec![0.1],
+        fallback_scales: vec![],
         decay_rates: vec![1.0],
         ..ProofOptions::default()
     }
@@ -139,6 +140,7 @@ fn coil_break_of_magnets_1_and_3_at_330_v_is_not_proven_levitated() {
             &case(mode, FaultKind::MagnetOpen, 330.0),
             &ProofOptions {
                 box_scales: vec![1.0, 0.5],
+                fallback_scales: vec![0.2],
                 decay_rates: vec![1.0],
                 ..ProofOptions::default()
             },
@@ -146,6 +148,11 @@ fn coil_break_of_magnets_1_and_3_at_330_v_is_not_proven_levitated() {
         .unwrap();
         assert!(!r.verdict.is_levitated(), "mode {mode}: {:?}", r.verdict);
         assert!(!r.verdict.is_lost(), "mode {mode}: {:?}", r.verdict);
+        // The best certified set, if any, leaves the fault state outside.
+        if let Some(c) = r.check.as_ref().filter(|c| c.set_certified()) {
+            assert!(c.bound >= 1.0, "mode {mode}: {c:?}");
+            println!("mode {mode}: {}", r.verdict.reason());
+        }
     }
 }
 

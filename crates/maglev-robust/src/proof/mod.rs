@@ -128,6 +128,10 @@ pub struct ProofOptions {
     /// Each state's half-width is at least this multiple of its distance at
     /// the fault instant from the post-fault equilibrium.
     pub box_fit: f64,
+    /// Scales of plain boxes (not widened to the fault-instant state) tried
+    /// when no fitted box gives a proof: their certified sets measure the
+    /// factor by which the fault-instant state lies outside.
+    pub fallback_scales: Vec<f64>,
     /// Decay rates `λ` tried (1/s).
     pub decay_rates: Vec<f64>,
     /// The LMI layer's settings (backend, tolerance).
@@ -145,6 +149,7 @@ impl Default for ProofOptions {
             },
             box_scales: vec![1.0, 0.5, 0.2, 0.1],
             box_fit: 1.5,
+            fallback_scales: vec![0.2, 0.1],
             decay_rates: vec![1.0, 5.0],
             solver: SolveOptions::default(),
         }
@@ -313,9 +318,24 @@ pub fn prove(
     let reach: Vec<f64> = (0..layout.n())
         .map(|s| (x_fault[s] - Interval::point(centre.x[s])).mag())
         .collect();
-    for &scale in &opts.box_scales {
+    // Boxes fitted to the fault-instant state first; then, to measure by
+    // what factor that state lies outside the best set that can be
+    // certified, plain boxes (the fault state need not fit in them).
+    let nonzero_reach = reach.iter().any(|r| *r > 0.0);
+    let attempts: Vec<(f64, bool)> = opts
+        .box_scales
+        .iter()
+        .map(|&s| (s, true))
+        .chain(
+            opts.fallback_scales
+                .iter()
+                .filter(|_| nonzero_reach)
+                .map(|&s| (s, false)),
+        )
+        .collect();
+    for (scale, fit) in attempts {
         let shape = opts.box_shape.scaled(scale);
-        let bx = layout.boxed(shape, Some((&reach, opts.box_fit)));
+        let bx = layout.boxed(shape, fit.then_some((&reach[..], opts.box_fit)));
         let sys = match enclose(
             model,
             &law,
@@ -391,7 +411,12 @@ pub fn prove(
                 } else {
                     f64::INFINITY
                 };
-                let why = describe_failure(&rep, &sys, &prop.status, scale, lambda);
+                let label = if fit {
+                    format!("box ×{scale} fitted to the fault state")
+                } else {
+                    format!("plain box ×{scale}")
+                };
+                let why = describe_failure(&rep, &sys, &prop.status, &label, lambda);
                 if report.check.as_ref().is_none_or(|c: &CheckReport| {
                     score
                         < if c.set_certified() {
@@ -457,10 +482,10 @@ fn describe_failure(
     rep: &CheckReport,
     sys: &enclosure::UncertainSystem,
     status: &str,
-    scale: f64,
+    label: &str,
     lambda: f64,
 ) -> String {
-    let at = format!("box ×{scale}, λ = {lambda}");
+    let at = format!("{label}, λ = {lambda}");
     if !rep.q_positive {
         return format!("{at}: no certificate (solver: {status}; Q not positive definite)");
     }
