@@ -30,6 +30,7 @@ fn case(mode: u8, kind: FaultKind, dc_voltage: f64) -> ProofCase {
 fn quick() -> ProofOptions {
     ProofOptions {
         box_scales: vec![0.1],
+        fallback_scales: vec![],
         decay_rates: vec![1.0],
         ..ProofOptions::default()
     }
@@ -139,6 +140,7 @@ fn coil_break_of_magnets_1_and_3_at_330_v_is_not_proven_levitated() {
             &case(mode, FaultKind::MagnetOpen, 330.0),
             &ProofOptions {
                 box_scales: vec![1.0, 0.5],
+                fallback_scales: vec![0.2],
                 decay_rates: vec![1.0],
                 ..ProofOptions::default()
             },
@@ -146,6 +148,11 @@ fn coil_break_of_magnets_1_and_3_at_330_v_is_not_proven_levitated() {
         .unwrap();
         assert!(!r.verdict.is_levitated(), "mode {mode}: {:?}", r.verdict);
         assert!(!r.verdict.is_lost(), "mode {mode}: {:?}", r.verdict);
+        // The best certified set, if any, leaves the fault state outside.
+        if let Some(c) = r.check.as_ref().filter(|c| c.set_certified()) {
+            assert!(c.bound >= 1.0, "mode {mode}: {c:?}");
+            println!("mode {mode}: {}", r.verdict.reason());
+        }
     }
 }
 
@@ -290,8 +297,8 @@ fn enclosure_holds_on(
     }
 }
 
-/// A certificate that passes must fail once perturbed: `Q` scaled up (the
-/// ellipsoid no longer fits the box), one entry of `Q` changed (the Lyapunov
+/// A certificate that passes must fail once perturbed: `Q` scaled up until
+/// the ellipsoid pokes 0.1 % out of the box, one entry of `Q` changed (the Lyapunov
 /// LMI breaks), a multiplier zeroed (the S-procedure block loses
 /// definiteness), the box shrunk below the ellipsoid, and a decay rate the
 /// loop does not have.
@@ -300,10 +307,19 @@ fn perturbed_certificates_are_rejected() {
     let (sys, tr) = healthy_system();
     let cert = healthy().certificate.clone().unwrap();
     assert!(check(&sys, &cert, &tr).proven(), "the original passes");
+    // The LMIs are homogeneous in (Q, Z, μ), so a uniformly scaled
+    // certificate stays one as long as the ellipsoid fits the box: scale it
+    // to 0.1 % beyond the box in its tightest coordinate.
+    let f = 1.001
+        * (0..cert.q.len())
+            .map(|s| sys.half[s].unwrap().powi(2) / cert.q[s][s])
+            .fold(f64::INFINITY, f64::min);
     let mut big = cert.clone();
-    big.q.iter_mut().flatten().for_each(|v| *v *= 1.5);
-    big.z.iter_mut().flatten().for_each(|v| *v *= 1.5);
-    assert!(!check(&sys, &big, &tr).proven(), "Q scaled by 1.5");
+    big.q.iter_mut().flatten().for_each(|v| *v *= f);
+    big.z.iter_mut().flatten().for_each(|v| *v *= f);
+    big.multipliers.iter_mut().flatten().for_each(|v| *v *= f);
+    let r = check(&sys, &big, &tr);
+    assert!(!r.proven() && !r.in_box, "Q scaled by {f}: {r:?}");
     let mut entry = cert.clone();
     // Couple gap c1 with rate ċ2 strongly (symmetrically): Q stays positive
     // definite but the Lyapunov inequality fails.
