@@ -17,6 +17,11 @@
 #        MAGLEV_ARGS="run $SCENARIO"  the maglev command that makes the
 #                        recording (it gets --rrd FILE appended), e.g.
 #                        MAGLEV_ARGS=certify OUT=assets/screenshots/certify.png
+#                        Exit code 1 is accepted for `sweep` (it means "ran,
+#                        but some cases disagree"; the recording is complete),
+#                        any other failure stops the script.
+#        MAGLEV_BIN=...  use this maglev binary and skip `cargo build --release`
+#                        (default: build it, then $CARGO_TARGET_DIR/release/maglev)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -69,11 +74,22 @@ chmod 700 "$XDG_RUNTIME_DIR"
 "$RERUN" analytics disable >/dev/null
 
 # --- 2. the recording ------------------------------------------------------
-# A no-op when the release binary is up to date.
-CARGO_TARGET_DIR=$TARGET cargo build --release --bin maglev
+if [[ -n ${MAGLEV_BIN:-} ]]; then
+    MAGLEV=$MAGLEV_BIN
+else
+    # A no-op when the release binary is up to date.
+    CARGO_TARGET_DIR=$TARGET cargo build --release --bin maglev
+    MAGLEV=$TARGET/release/maglev
+fi
 rm -f "$WORK/run.rrd"
+# `sweep` exits 1 when some cases disagree; the recording is still complete.
+rc=0
 # shellcheck disable=SC2086 # MAGLEV_ARGS is a word list on purpose
-"$TARGET/release/maglev" $MAGLEV_ARGS --rrd "$WORK/run.rrd" >/dev/null
+"$MAGLEV" $MAGLEV_ARGS --rrd "$WORK/run.rrd" >/dev/null || rc=$?
+if ! { [[ $rc -eq 0 ]] || [[ $rc -eq 1 && ${MAGLEV_ARGS%% *} == sweep ]]; } || [[ ! -s $WORK/run.rrd ]]; then
+    echo "maglev $MAGLEV_ARGS failed (exit $rc)" >&2
+    exit 1
+fi
 
 # --- 3. viewer under Xvfb, screenshot --------------------------------------
 PIDS=()

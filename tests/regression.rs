@@ -229,3 +229,66 @@ fn every_fault_mode_under_every_fault_kind() {
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProofExpectations {
+    scenario: String,
+    dc_voltage: f64,
+    kinds: Vec<ExpectedProofs>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExpectedProofs {
+    kind: String,
+    /// The proof's verdict for modes 0..15: levitated, lost or not proven.
+    proofs: Vec<String>,
+}
+
+/// The proofs about the nonlinear, voltage-limited module hold in the
+/// simulation: no proven-levitated case comes down, no proven-lost case
+/// stays up (the sweep's agreement rule), and each verdict is the reviewed
+/// one, so that a change in proof coverage is seen.
+#[test]
+fn proofs_hold_in_the_simulation() {
+    let exp: ProofExpectations = expectations("module-proofs.toml");
+    let kinds: Vec<&str> = exp.kinds.iter().map(|k| k.kind.as_str()).collect();
+    let udc = exp.dc_voltage.to_string();
+    let report = sweep(&[
+        &exp.scenario,
+        "--mode-kind",
+        &kinds.join(","),
+        "--udc",
+        &udc,
+        "--prove",
+    ]);
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 16 * kinds.len());
+    let mut failures = Vec::new();
+    for (chunk, e) in cases.chunks(16).zip(&exp.kinds) {
+        for (m, (case, want)) in chunk.iter().zip(&e.proofs).enumerate() {
+            let proof = case["proof"].as_str().unwrap_or("none");
+            let outcome = case["outcome"].as_str().unwrap();
+            if proof == "levitated" && outcome != "levitated" {
+                failures.push(format!(
+                    "{} mode {m}: proven levitated, simulated {outcome}",
+                    e.kind
+                ));
+            }
+            if proof == "lost" && outcome == "levitated" {
+                failures.push(format!(
+                    "{} mode {m}: proven lost, simulated levitated",
+                    e.kind
+                ));
+            }
+            if proof != want {
+                failures.push(format!(
+                    "{} mode {m}: proof expected {want}, got {proof} ({})",
+                    e.kind, case["proof_reason"]
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}

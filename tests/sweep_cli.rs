@@ -325,3 +325,31 @@ fn mode_kinds_and_voltages() {
         "{text}"
     );
 }
+
+/// `--prove`: each mode case gets a proof verdict with its reason, the
+/// proof decides the agreement, and the summary gives the coverage. Modes 0
+/// (healthy: proven levitated) and 3 (no lift at end 1: proven lost) are the
+/// quick ones.
+#[test]
+fn prove_gives_three_verdicts_and_the_coverage() {
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--modes",
+        "0,3",
+        "--mode-kind",
+        "magnet-open",
+        "--prove",
+        "--duration",
+        "0.4",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains(
+            "Proof coverage (proven / proved cases): magnet open 2 of 2 (1 levitated, 1 lost)"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("all lie on the rear half"), "{text}");
+}

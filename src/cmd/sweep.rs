@@ -64,6 +64,12 @@ pub struct Args {
     /// [default: the parameter file's].
     #[arg(long, value_delimiter = ',', value_name = "V,..")]
     pub udc: Option<Vec<f64>>,
+    /// Prove each mode case about the nonlinear, voltage-limited module
+    /// after the fault (proven levitated / proven lost / not proven, with
+    /// the reason); the proof then decides the agreement, and the summary
+    /// gives the proof coverage per fault kind. Seconds per case.
+    #[arg(long)]
+    pub prove: bool,
     /// When the faults strike (s).
     #[arg(long, default_value_t = 0.1)]
     pub fault_time: f64,
@@ -168,7 +174,7 @@ pub fn run(args: Args) -> CmdResult {
             "the sweep has no cases: name --module, --single-magnet or --single-chopper".into(),
         );
     }
-    let analyses = Analyses::of(&base).map_err(|e| format!("certifying the base gain: {e}"))?;
+    let mut analyses = Analyses::of(&base).map_err(|e| format!("certifying the base gain: {e}"))?;
     let mine: Vec<_> = all
         .iter()
         .filter(|c| args.shard.is_none_or(|s| s.owns(c.index)))
@@ -178,6 +184,14 @@ pub fn run(args: Args) -> CmdResult {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
         .build()?;
+    if args.prove {
+        let Some(analyses) = analyses.as_mut() else {
+            return Err("--prove needs a module under seed 001's weighted law".into());
+        };
+        let opts = maglev_robust::proof::ProofOptions::default();
+        pool.install(|| analyses.prove(&base, &mine, &opts))
+            .map_err(|e| format!("proving the mode cases: {e}"))?;
+    }
     let recording = args
         .viewer
         .open(rerun_config(&file), MultiRunRecording::from_stream)?;
@@ -215,6 +229,7 @@ pub fn run(args: Args) -> CmdResult {
             &file.text,
             &format!("{spec:?}"),
             &format!("{:?}", base.steps),
+            &format!("prove: {}", args.prove),
         ]),
         total_cases: all.len(),
         shard: args.shard,
@@ -364,6 +379,7 @@ fn report_table(report: &SweepReport) -> Table {
         "certified",
         "margin",
         "decay",
+        "proof",
         "simulated",
         "max dev mm",
         "max A",
@@ -387,6 +403,7 @@ fn report_table(report: &SweepReport) -> Table {
             flag(c.certified, "yes", "no"),
             opt(c.certificate_margin, 3),
             opt(c.decay_rate, 3),
+            c.proof.clone().unwrap_or_else(|| "-".to_owned()),
             c.outcome.as_str().to_owned(),
             num(c.max_gap_deviation_mm, 3),
             num(c.max_current, 3),
@@ -397,6 +414,57 @@ fn report_table(report: &SweepReport) -> Table {
         ]);
     }
     table
+}
+
+/// ` Proof coverage: switch open 3 of 16 (1 levitated, 2 lost), ...`, and
+/// the proofs' reasons (each once), when the sweep proved.
+fn proof_coverage(report: &SweepReport) -> String {
+    let proved: Vec<&CaseResult> = report.cases.iter().filter(|c| c.proof.is_some()).collect();
+    if proved.is_empty() {
+        return String::new();
+    }
+    let mut kinds: Vec<FaultKind> = Vec::new();
+    for c in &proved {
+        let k = kind_of(&c.case.fault);
+        if !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    let parts: Vec<String> = kinds
+        .iter()
+        .map(|&k| {
+            let of = |tag: &str| {
+                proved
+                    .iter()
+                    .filter(|c| kind_of(&c.case.fault) == k && c.proof.as_deref() == Some(tag))
+                    .count()
+            };
+            let all = proved
+                .iter()
+                .filter(|c| kind_of(&c.case.fault) == k)
+                .count();
+            let (lev, lost) = (of("levitated"), of("lost"));
+            format!(
+                "{} {} of {all} ({lev} levitated, {lost} lost)",
+                k.name(),
+                lev + lost
+            )
+        })
+        .collect();
+    let mut text = format!(
+        "\nProof coverage (proven / proved cases): {}.",
+        parts.join("; ")
+    );
+    for c in proved {
+        if let Some(reason) = &c.proof_reason {
+            text.push_str(&format!(
+                "\n  {}: {}: {reason}",
+                c.label,
+                c.proof.as_deref().unwrap_or("")
+            ));
+        }
+    }
+    text
 }
 
 /// The fault kind of a case: a mode's, or its channel's.
@@ -487,5 +555,6 @@ fn summary(report: &SweepReport) -> String {
             ));
         }
     }
+    text.push_str(&proof_coverage(report));
     text
 }

@@ -8,7 +8,7 @@
 
 use maglev_control::seed001;
 use maglev_model::{module::ModuleModel, ModuleParams};
-use maglev_robust::proof::{prove_all, FaultKind, ProofOptions};
+use maglev_robust::proof::{prove_all, ProofOptions, PROVABLE_KINDS};
 use std::time::Instant;
 
 fn main() {
@@ -30,7 +30,7 @@ fn main() {
     };
     for u in voltages {
         let start = Instant::now();
-        let reports = prove_all(&model, &gain, seed001::ALPHA, u, &FaultKind::ALL, &opts)
+        let reports = prove_all(&model, &gain, seed001::ALPHA, u, &PROVABLE_KINDS, &opts)
             .expect("the healthy loop has an equilibrium");
         println!("\n## U_dc = {u} V ({:.1} s)", start.elapsed().as_secs_f64());
         for r in &reports {

@@ -2,6 +2,7 @@
 //! soundness of the enclosure against the model's own vector field, and a
 //! proof check that rejects perturbed certificates and marginal LMIs.
 
+use maglev_control::chopper::FaultKind;
 use maglev_control::{seed001, FaultMode};
 use maglev_model::module::{ModuleCarState, ModuleInput, ModuleModel};
 use maglev_model::ModuleParams;
@@ -11,7 +12,7 @@ use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
 use maglev_robust::proof::interval::Interval;
 use maglev_robust::proof::spd::is_spd;
 use maglev_robust::proof::transient::Window;
-use maglev_robust::proof::{prove, FaultKind, ProofCase, ProofOptions, ProofReport};
+use maglev_robust::proof::{prove, ProofCase, ProofOptions, ProofReport};
 use std::sync::OnceLock;
 
 fn model() -> ModuleModel {

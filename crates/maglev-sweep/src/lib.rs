@@ -27,6 +27,7 @@ use maglev_control::chopper::FaultKind;
 use maglev_control::{linear, seed001, FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
 use maglev_robust::certify::{certify_all, CertifyOptions, Loop, ModuleCertificate};
+use maglev_robust::proof::{self, ProofCase, ProofError, ProofOptions, ProofReport};
 use maglev_sim::control::LawSpec;
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::{Event, EventKind, Layout, Recorder, RecorderError, Sample, Tee};
@@ -244,6 +245,10 @@ pub fn cases(spec: &SweepSpec, modules: usize, magnets: usize) -> Vec<Case> {
 pub struct Analyses {
     pub verdicts: Vec<linear::ModeVerdict>,
     pub certificates: ModuleCertificate,
+    /// Proofs about the nonlinear, voltage-limited module after each
+    /// (mode, kind, U_dc) of the sweep's mode cases, when asked for
+    /// ([`Analyses::prove`]).
+    pub proofs: Vec<ProofReport>,
 }
 
 impl Analyses {
@@ -269,7 +274,55 @@ impl Analyses {
         Ok(Self {
             verdicts,
             certificates,
+            proofs: Vec::new(),
         })
+    }
+
+    /// Proves every (mode, kind, U_dc) among the nominal mode cases of
+    /// `cases` (in parallel on the current rayon pool); `dc_voltage` is the
+    /// base scenario's, for cases that do not set their own.
+    pub fn prove(
+        &mut self,
+        setup: &Setup,
+        cases: &[Case],
+        opts: &ProofOptions,
+    ) -> Result<(), ProofError> {
+        let (LawSpec::Weighted { gain, alpha }, Some(model)) = (&setup.law, &setup.module_model)
+        else {
+            return Ok(());
+        };
+        let mut wanted: Vec<ProofCase> = Vec::new();
+        for c in cases.iter().filter(|c| c.sample == 0) {
+            if let Fault::Mode { mode, kind, .. } = c.fault {
+                let pc = ProofCase {
+                    mode,
+                    kind,
+                    dc_voltage: c.dc_voltage.unwrap_or(setup.vehicle.dc_voltage),
+                };
+                if !wanted.contains(&pc) {
+                    wanted.push(pc);
+                }
+            }
+        }
+        self.proofs = wanted
+            .par_iter()
+            .map(|pc| proof::prove(model, gain, *alpha, pc, opts))
+            .collect::<Result<_, _>>()?;
+        Ok(())
+    }
+
+    /// The proof of a nominal mode case, if one was made.
+    pub fn proof_of(&self, case: &Case, dc_voltage: f64) -> Option<&ProofReport> {
+        let Fault::Mode { mode, kind, .. } = case.fault else {
+            return None;
+        };
+        (case.sample == 0)
+            .then(|| {
+                self.proofs.iter().find(|p| {
+                    p.case.mode == mode && p.case.kind == kind && p.case.dc_voltage == dc_voltage
+                })
+            })
+            .flatten()
     }
 }
 
@@ -311,6 +364,13 @@ pub struct CaseResult {
     pub certificate_margin: Option<f64>,
     /// Decay rate the certificate proves (1/s).
     pub decay_rate: Option<f64>,
+    /// The proof about the nonlinear, voltage-limited module after the
+    /// fault (`levitated`, `lost` or `not proven`), when the sweep proves.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proof: Option<String>,
+    /// Why, in words.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proof_reason: Option<String>,
     pub outcome: SimOutcome,
     /// Largest |gap − nominal| over all magnets after the fault (mm).
     pub max_gap_deviation_mm: f64,
@@ -327,20 +387,38 @@ pub struct CaseResult {
     pub disagreement: Option<String>,
 }
 
-/// The rules of DESIGN.md 1: a mode the certificate accepts must stay
-/// levitated, one the eigenvalues reject must come down; and a certified
-/// mode must be linearly stable.
+/// The rules the analyses and the simulation must agree by.
+///
+/// With a proof (`proof`: the verdict's tag), it decides: proven levitated
+/// must stay levitated, proven lost must come down, not proven may do
+/// either. Without one, the healthy-equilibrium certificate is held to the
+/// same rule as a proof of levitation. Either way a mode the eigenvalues
+/// reject must come down.
 pub fn agreement(
     linear_stable: Option<bool>,
     certified: Option<bool>,
+    proof: Option<&str>,
     outcome: SimOutcome,
 ) -> Option<String> {
     let levitated = outcome == SimOutcome::Levitated;
-    if certified == Some(true) && !levitated {
-        return Some(format!(
-            "certified, but the simulation ended {}",
-            outcome.as_str()
-        ));
+    match proof {
+        Some("levitated") if !levitated => {
+            return Some(format!(
+                "proven levitated, but the simulation ended {}",
+                outcome.as_str()
+            ))
+        }
+        Some("lost") if levitated => {
+            return Some("proven lost, but the simulation stayed levitated".into())
+        }
+        Some(_) => {}
+        None if certified == Some(true) && !levitated => {
+            return Some(format!(
+                "certified, but the simulation ended {}",
+                outcome.as_str()
+            ));
+        }
+        None => {}
     }
     if linear_stable == Some(false) && levitated {
         return Some("linearly unstable, but the simulation stayed levitated".into());
@@ -562,7 +640,9 @@ pub fn run_case(
     let cert = mode.and_then(|m| analyses.map(|a| &a.certificates.modes[m.index() as usize]));
     let linear_stable = verdict.map(|v| v.stable);
     let certified = cert.map(|c| c.certified());
-    let disagreement = agreement(linear_stable, certified, outcome);
+    let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
+    let proof = proven.map(|p| p.verdict.tag().to_owned());
+    let disagreement = agreement(linear_stable, certified, proof.as_deref(), outcome);
     Ok(Some(CaseResult {
         case: *case,
         label,
@@ -576,6 +656,8 @@ pub fn run_case(
         decay_rate: cert
             .and_then(|c| c.polytope.certificate())
             .map(|c| c.decay_rate),
+        proof,
+        proof_reason: proven.map(|p| p.verdict.reason().to_owned()),
         outcome,
         max_gap_deviation_mm: watch.max_deviation() * 1e3,
         max_current: summary
@@ -957,13 +1039,19 @@ mod tests {
     #[test]
     fn agreement_rules() {
         use SimOutcome::*;
-        assert!(agreement(Some(true), Some(true), Levitated).is_none());
-        assert!(agreement(Some(true), Some(true), LandedOnSkids).is_some());
-        assert!(agreement(Some(false), Some(false), Levitated).is_some());
-        assert!(agreement(Some(false), Some(false), LandedOnSkids).is_none());
+        assert!(agreement(Some(true), Some(true), None, Levitated).is_none());
+        assert!(agreement(Some(true), Some(true), None, LandedOnSkids).is_some());
+        assert!(agreement(Some(false), Some(false), None, Levitated).is_some());
+        assert!(agreement(Some(false), Some(false), None, LandedOnSkids).is_none());
         // Linearly stable but not certified: no claim either way.
-        assert!(agreement(Some(true), Some(false), RailStrike).is_none());
-        assert!(agreement(None, None, RailStrike).is_none());
+        assert!(agreement(Some(true), Some(false), None, RailStrike).is_none());
+        assert!(agreement(None, None, None, RailStrike).is_none());
+        // A proof decides instead of the certificate: not proven allows
+        // either outcome, a proven verdict must hold.
+        assert!(agreement(Some(true), Some(true), Some("not proven"), RailStrike).is_none());
+        assert!(agreement(Some(true), Some(true), Some("levitated"), RailStrike).is_some());
+        assert!(agreement(Some(false), Some(false), Some("lost"), Levitated).is_some());
+        assert!(agreement(Some(false), Some(false), Some("lost"), LandedOnSkids).is_none());
     }
 
     #[test]
@@ -993,6 +1081,8 @@ mod tests {
                     certified: None,
                     certificate_margin: None,
                     decay_rate: None,
+                    proof: None,
+                    proof_reason: None,
                     outcome: SimOutcome::Levitated,
                     max_gap_deviation_mm: 0.0,
                     max_current: 0.0,

@@ -29,7 +29,8 @@
 //! ```
 //! use maglev_control::{seed001, FaultMode};
 //! use maglev_model::{module::ModuleModel, ModuleParams};
-//! use maglev_robust::proof::{prove, FaultKind, ProofCase, ProofOptions};
+//! use maglev_control::chopper::FaultKind;
+//! use maglev_robust::proof::{prove, ProofCase, ProofOptions};
 //! let model = ModuleModel::new(&ModuleParams::cms3());
 //! let case = ProofCase { mode: FaultMode::new(3).unwrap(), kind: FaultKind::MagnetOpen, dc_voltage: 330.0 };
 //! let report = prove(&model, &seed001::k_prime(), seed001::ALPHA, &case, &ProofOptions::default()).unwrap();
@@ -55,6 +56,7 @@ use crate::lmi::{LmiError, SolveOptions};
 use enclosure::{enclose, failed_flux, two_c, Centre, LawData, Layout};
 use equilibrium::{closed_loop_equilibrium, moment_argument, NoEquilibrium};
 use interval::Interval;
+use maglev_control::chopper::FaultKind;
 use maglev_control::{FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
 use rayon::prelude::*;
@@ -62,33 +64,15 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use transient::Window;
 
-/// How a failed channel behaves after the fault (the simulator's names).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FaultKind {
-    /// Coil break: the current is 0 at once, forever.
-    MagnetOpen,
-    /// The coil sees `−U_dc` until its current reaches 0, then 0.
-    GateDriveLoss,
-    /// The coil freewheels at 0 V: the slow `L/R` decay.
-    SwitchOpen,
-}
-
-impl FaultKind {
-    pub const ALL: [FaultKind; 3] = [
-        FaultKind::MagnetOpen,
-        FaultKind::GateDriveLoss,
-        FaultKind::SwitchOpen,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            FaultKind::MagnetOpen => "magnet_open",
-            FaultKind::GateDriveLoss => "gate_drive_loss",
-            FaultKind::SwitchOpen => "switch_open",
-        }
-    }
-}
+/// The fault kinds a proof covers: the failed coil's current goes to zero
+/// at once (coil break), by de-excitation at `−U_dc` (gate-drive loss) or
+/// by freewheeling at 0 V (one switch open). For the other kinds [`prove`]
+/// answers [`Verdict::NotProven`] and says why.
+pub const PROVABLE_KINDS: [FaultKind; 3] = [
+    FaultKind::MagnetOpen,
+    FaultKind::GateDriveLoss,
+    FaultKind::SwitchOpen,
+];
 
 /// One case: which magnets fail, how, and the DC-link voltage.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -212,6 +196,23 @@ pub fn prove(
         r.seconds = start.elapsed().as_secs_f64();
         Ok(r)
     };
+    // A healthy mode fails nothing: its kind does not matter.
+    let kind = if case.mode.failed_count() == 0 {
+        FaultKind::MagnetOpen
+    } else {
+        case.kind
+    };
+    if !PROVABLE_KINDS.contains(&kind) {
+        return done(
+            report,
+            Verdict::NotProven {
+                reason: format!(
+                    "{}: the proof covers coil break, gate-drive loss and open switch only",
+                    case.kind.name()
+                ),
+            },
+        );
+    }
     let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
         .map_err(|e| ProofError::PreFault(format!("{e:?}")))?;
     let op = model.nominal_point();
@@ -245,12 +246,13 @@ pub fn prove(
             .position(|&f| f == j)
             .map_or(0.0, |k| flux[k].0.hi)
     });
-    let lasting = match case.kind {
+    let lasting = match kind {
         // The lift is gone at once, or by T = ψ0/U_dc: from then on the
         // moment argument applies with no failed lift.
         FaultKind::MagnetOpen | FaultKind::GateDriveLoss => None,
         // ψ never increases: the lift stays below its pre-fault value.
         FaultKind::SwitchOpen => Some(&bound),
+        _ => unreachable!("only provable kinds get here"),
     };
     if let Some(reason) = moment_argument(model, &working, lasting) {
         return done(report, Verdict::ProvenLost { reason });
@@ -355,7 +357,7 @@ pub fn prove(
         let e0: Vec<Interval> = (0..layout.n())
             .map(|s| (x_fault[s] - Interval::point(centre.x[s])) * t[s])
             .collect();
-        let window = match case.kind {
+        let window = match kind {
             FaultKind::MagnetOpen => Window::None,
             FaultKind::GateDriveLoss => {
                 let psi = flux.iter().map(|f| f.1.hi).fold(0.0, f64::max);
@@ -372,6 +374,7 @@ pub fn prove(
                 let mu = (Interval::point(2.0 * model.magnet.resistance) * a_min / c2).lo;
                 Window::Exponential { rate: mu }
             }
+            _ => unreachable!("only provable kinds get here"),
         };
         let tr = check::Transient {
             fault_state: e0.clone(),
