@@ -180,6 +180,20 @@ struct ExpectedKind {
     disagree: Vec<u8>,
 }
 
+/// The 16-mode sweep of `scenario` under each `--mode-kind` of `kinds` at
+/// one voltage: 16 cases per kind, kind by kind.
+fn sweep_kinds(scenario: &str, kinds: &[&str], udc: f64, extra: &[&str]) -> serde_json::Value {
+    let (kinds, udc) = (kinds.join(","), udc.to_string());
+    let report = sweep(&[&[scenario, "--mode-kind", &kinds, "--udc", &udc], extra].concat());
+    let cases = report["cases"].as_array().unwrap().len();
+    assert_eq!(
+        cases,
+        16 * kinds.split(',').count(),
+        "one case per mode and kind"
+    );
+    report
+}
+
 /// Every fault mode under every way its failed actuators can fail (coil
 /// break, gate-drive loss, open switch, shorted switch, shorted bridge with
 /// its over-current trip) at 330 V must end as reviewed.
@@ -187,16 +201,8 @@ struct ExpectedKind {
 fn every_fault_mode_under_every_fault_kind() {
     let exp: KindExpectations = expectations("module-modes-kinds.toml");
     let kinds: Vec<&str> = exp.kinds.iter().map(|k| k.kind.as_str()).collect();
-    let udc = exp.dc_voltage.to_string();
-    let report = sweep(&[
-        &exp.scenario,
-        "--mode-kind",
-        &kinds.join(","),
-        "--udc",
-        &udc,
-    ]);
+    let report = sweep_kinds(&exp.scenario, &kinds, exp.dc_voltage, &[]);
     let cases = report["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 16 * kinds.len(), "one case per mode and kind");
     let mut failures = Vec::new();
     for (chunk, e) in cases.chunks(16).zip(&exp.kinds) {
         for (m, (case, want)) in chunk.iter().zip(&e.outcomes).enumerate() {
@@ -254,17 +260,8 @@ struct ExpectedProofs {
 fn proofs_hold_in_the_simulation() {
     let exp: ProofExpectations = expectations("module-proofs.toml");
     let kinds: Vec<&str> = exp.kinds.iter().map(|k| k.kind.as_str()).collect();
-    let udc = exp.dc_voltage.to_string();
-    let report = sweep(&[
-        &exp.scenario,
-        "--mode-kind",
-        &kinds.join(","),
-        "--udc",
-        &udc,
-        "--prove",
-    ]);
+    let report = sweep_kinds(&exp.scenario, &kinds, exp.dc_voltage, &["--prove"]);
     let cases = report["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 16 * kinds.len());
     let mut failures = Vec::new();
     for (chunk, e) in cases.chunks(16).zip(&exp.kinds) {
         for (m, (case, want)) in chunk.iter().zip(&e.proofs).enumerate() {
