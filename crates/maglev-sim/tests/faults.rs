@@ -482,3 +482,30 @@ fn saturated_iron_bounds_the_force_of_a_runaway_coil() {
         "{peak_f} vs {bound}"
     );
 }
+
+/// The optional current limit: coil breaks of magnets 1 and 3 ask the
+/// survivors for up to 64 A; limited at 40 A, no coil carries more than the
+/// limit plus what one control period at +U_dc can add against the
+/// dead-beat cap (330 V × 0.1 ms / 0.17 H ≈ 0.2 A).
+#[test]
+fn current_limit_caps_every_coil() {
+    let mut s = module(
+        0.4,
+        ScheduledFault::mode(
+            0.05,
+            0,
+            maglev_control::FaultMode::new(5).unwrap(),
+            FaultKind::MagnetOpen,
+        ),
+    );
+    s.vehicle.dc_voltage = 400.0;
+    s.vehicle.protection.current_limit = Some(40.0);
+    let (mem, result) = common::run(s, 1e-4);
+    result.unwrap();
+    let peak = mem
+        .samples
+        .iter()
+        .flat_map(|s| s.magnets.iter().map(|m| m.current))
+        .fold(0.0, f64::max);
+    assert!(peak > 39.0 && peak < 40.2, "{peak}");
+}
