@@ -353,3 +353,35 @@ fn prove_gives_three_verdicts_and_the_coverage() {
     );
     assert!(text.contains("all lie on the rear half"), "{text}");
 }
+
+/// `--prove --robust`: one proof over the spread that encloses every drawn
+/// sample stands for all of them: mode 3's loss holds for any masses.
+#[test]
+fn robust_proofs_stand_for_every_sample() {
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--modes",
+        "3",
+        "--mode-kind",
+        "magnet-open",
+        "--prove",
+        "--robust",
+        "--monte-carlo",
+        "3",
+        "--duration",
+        "0.4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4, "the nominal plant and three samples");
+    for c in cases {
+        assert_eq!(c["proof"], "lost", "{c}");
+        assert_ne!(c["outcome"], "levitated", "{c}");
+    }
+    let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--robust"]);
+    assert_eq!(out.status.code(), Some(2), "--robust needs --prove");
+}

@@ -70,6 +70,11 @@ pub struct Args {
     /// gives the proof coverage per fault kind. Seconds per case.
     #[arg(long)]
     pub prove: bool,
+    /// With --prove: one proof per case over the parameter spread that
+    /// encloses every Monte Carlo sample drawn (the largest |factor - 1|
+    /// of each parameter), so it stands for every sample.
+    #[arg(long, requires = "prove")]
+    pub robust: bool,
     /// When the faults strike (s).
     #[arg(long, default_value_t = 0.1)]
     pub fault_time: f64,
@@ -188,7 +193,10 @@ pub fn run(args: Args) -> CmdResult {
         let Some(analyses) = analyses.as_mut() else {
             return Err("--prove needs a module under seed 001's weighted law".into());
         };
-        let opts = maglev_robust::proof::ProofOptions::default();
+        let mut opts = maglev_robust::proof::ProofOptions::default();
+        if args.robust {
+            opts.spread = sweep::realized_spread(&spec.spread, spec.seed, spec.monte_carlo);
+        }
         pool.install(|| analyses.prove(&base, &mine, &opts))
             .map_err(|e| format!("proving the mode cases: {e}"))?;
     }
@@ -229,7 +237,7 @@ pub fn run(args: Args) -> CmdResult {
             &file.text,
             &format!("{spec:?}"),
             &format!("{:?}", base.steps),
-            &format!("prove: {}", args.prove),
+            &format!("prove: {}, robust: {}", args.prove, args.robust),
         ]),
         total_cases: all.len(),
         shard: args.shard,

@@ -249,6 +249,9 @@ pub struct Analyses {
     /// (mode, kind, U_dc) of the sweep's mode cases, when asked for
     /// ([`Analyses::prove`]).
     pub proofs: Vec<ProofReport>,
+    /// Whether the proofs cover the parameter spread (then they hold for
+    /// every Monte Carlo sample, not only the nominal plant).
+    pub robust: bool,
 }
 
 impl Analyses {
@@ -275,12 +278,15 @@ impl Analyses {
             verdicts,
             certificates,
             proofs: Vec::new(),
+            robust: false,
         })
     }
 
-    /// Proves every (mode, kind, U_dc) among the nominal mode cases of
-    /// `cases` (in parallel on the current rayon pool); `dc_voltage` is the
-    /// base scenario's, for cases that do not set their own.
+    /// Proves every (mode, kind, U_dc) among the mode cases of `cases` (in
+    /// parallel on the current rayon pool); cases that do not set their own
+    /// voltage take the base scenario's. A proof with a nonzero
+    /// `opts.spread` covers every plant in it, so it then stands for every
+    /// sample of its case (give the [`realized_spread`] of the sweep).
     pub fn prove(
         &mut self,
         setup: &Setup,
@@ -292,7 +298,8 @@ impl Analyses {
             return Ok(());
         };
         let mut wanted: Vec<ProofCase> = Vec::new();
-        for c in cases.iter().filter(|c| c.sample == 0) {
+        self.robust = !opts.spread.is_zero();
+        for c in cases {
             if let Fault::Mode { mode, kind, .. } = c.fault {
                 let pc = ProofCase {
                     mode,
@@ -311,12 +318,12 @@ impl Analyses {
         Ok(())
     }
 
-    /// The proof of a nominal mode case, if one was made.
+    /// The proof of a mode case, if one was made and covers its plant.
     pub fn proof_of(&self, case: &Case, dc_voltage: f64) -> Option<&ProofReport> {
         let Fault::Mode { mode, kind, .. } = case.fault else {
             return None;
         };
-        (case.sample == 0)
+        (case.sample == 0 || self.robust)
             .then(|| {
                 self.proofs.iter().find(|p| {
                     p.case.mode == mode && p.case.kind == kind && p.case.dc_voltage == dc_voltage
@@ -468,13 +475,7 @@ pub fn perturb(setup: &mut Setup, spread: &Spread, seed: u64, sample: usize) {
     if sample == 0 {
         return;
     }
-    let mut rng = SplitMix64::new(seed ^ (sample as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let mut factor = |sigma: f64| 1.0 + sigma * rng.normal();
-    let (fc, fb, fm) = (
-        factor(spread.magnet),
-        factor(spread.beam_mass),
-        factor(spread.car_mass),
-    );
+    let [fc, fb, fm] = sample_factors(spread, seed, sample);
     let v = &mut setup.vehicle;
     v.coil.magnet.force_constant *= fc;
     for c in &mut v.carriers {
@@ -490,6 +491,39 @@ pub fn perturb(setup: &mut Setup, spread: &Spread, seed: u64, sample: usize) {
     }
     for l in &mut v.loads {
         l.force *= fm;
+    }
+}
+
+/// The factors of Monte Carlo sample `sample` (1 for sample 0) on the
+/// force constant, the beam masses and the car mass, as [`perturb`]
+/// applies them.
+pub fn sample_factors(spread: &Spread, seed: u64, sample: usize) -> [f64; 3] {
+    if sample == 0 {
+        return [1.0; 3];
+    }
+    let mut rng = SplitMix64::new(seed ^ (sample as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut factor = |sigma: f64| 1.0 + sigma * rng.normal();
+    [
+        factor(spread.magnet),
+        factor(spread.beam_mass),
+        factor(spread.car_mass),
+    ]
+}
+
+/// The relative half-widths that enclose every sample a sweep draws: the
+/// largest `|factor − 1|` of each parameter over samples `1..=samples`,
+/// for a proof that covers them all ([`Analyses::prove`]).
+pub fn realized_spread(spread: &Spread, seed: u64, samples: usize) -> proof::Spread {
+    let mut w = [0.0f64; 3];
+    for sample in 1..=samples {
+        for (w, f) in w.iter_mut().zip(sample_factors(spread, seed, sample)) {
+            *w = w.max((f - 1.0).abs());
+        }
+    }
+    proof::Spread {
+        force_constant: w[0],
+        beam_mass: w[1],
+        car_mass: w[2],
     }
 }
 

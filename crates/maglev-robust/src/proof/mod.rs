@@ -213,6 +213,14 @@ pub fn prove(
             },
         );
     }
+    // A coil break or a gate-drive loss leaves no lift on the failed
+    // magnets (at once, or by T = ψ0/U_dc): the moment argument needs
+    // nothing of the state at the fault, for any positive masses.
+    if matches!(kind, FaultKind::MagnetOpen | FaultKind::GateDriveLoss) {
+        if let Some(reason) = moment_argument(model, &working, None) {
+            return done(report, Verdict::ProvenLost { reason });
+        }
+    }
     let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
         .map_err(|e| ProofError::PreFault(format!("{e:?}")))?;
     let op = model.nominal_point();
@@ -228,9 +236,14 @@ pub fn prove(
     // whatever parameters it has: Krawczyk's box of that equilibrium.
     let z0 = [pre.x[0], pre.x[1], pre.x[4], pre.x[5], pre.x[6], pre.x[7]];
     let Some(zpre) = prefault::enclose_prefault(model, &law, z0, &opts.spread) else {
-        return Err(ProofError::PreFault(
-            "Krawczyk's test found no enclosure of the healthy equilibrium over the spread".into(),
-        ));
+        return done(
+            report,
+            Verdict::NotProven {
+                reason: "Krawczyk's test found no enclosure of the healthy equilibrium over \
+                         the parameter spread: the state at the fault is not bounded"
+                    .into(),
+            },
+        );
     };
     let w = &model.weights;
     let pre_gaps: [Interval; 4] =
