@@ -324,3 +324,47 @@ fn both_solvers_certify_the_same_modes_at_the_same_rates() {
     }
     assert_eq!(certified, 9);
 }
+
+/// `certify --prove`: the three-verdict proofs per mode, kind and voltage
+/// beside the certificates, in the JSON too. Mode 3 loses end 1 (proven
+/// lost whatever the voltage); the healthy mode 0 is proven levitated.
+#[test]
+fn certify_prove_gives_the_proofs_per_kind_and_voltage() {
+    let out = maglev(&[
+        "certify",
+        "--modes",
+        "0,3",
+        "--prove",
+        "--mode-kind",
+        "magnet-open",
+        "--udc",
+        "280,400",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let proofs = v["proofs"].as_array().unwrap();
+    assert_eq!(proofs.len(), 4, "2 modes x 1 kind x 2 voltages");
+    let verdicts: Vec<&str> = proofs
+        .iter()
+        .map(|p| p["verdict"]["verdict"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        verdicts,
+        [
+            "proven_levitated",
+            "proven_lost",
+            "proven_levitated",
+            "proven_lost"
+        ]
+    );
+    assert_eq!(v["certificates"]["modes"].as_array().unwrap().len(), 2);
+    let out = maglev(&["certify", "--prove", "--mode-kind", "chopper-off"]);
+    assert_eq!(out.status.code(), Some(2));
+}

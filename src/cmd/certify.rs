@@ -15,6 +15,7 @@ use maglev_robust::certify::{
     PolytopeSolver,
 };
 use maglev_robust::polytope::GapBox;
+use maglev_robust::proof::{self, ProofCase, ProofOptions, ProofReport};
 use std::process::ExitCode;
 
 /// Certify a module gain in every fault mode: eigenvalues with and without
@@ -38,6 +39,23 @@ pub struct Args {
     /// re-checked in f64, so the two cross-check each other).
     #[arg(long, value_enum, default_value_t = Solver::Centers)]
     pub solver: Solver,
+    /// Also prove each mode about the nonlinear, voltage-limited module
+    /// after the fault (proven levitated / proven lost / not proven, with
+    /// the reason), for every `--mode-kind` and `--udc`. Seconds per mode.
+    #[arg(long)]
+    pub prove: bool,
+    /// With --prove: what the failed actuators do (switch-open,
+    /// magnet-open, gate-drive-loss, or all; the proof covers these).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "KIND,..",
+        default_value = "switch-open"
+    )]
+    pub mode_kind: Vec<String>,
+    /// With --prove: DC-link voltages (V) [default: the parameter file's].
+    #[arg(long, value_delimiter = ',', value_name = "V,..")]
+    pub udc: Option<Vec<f64>>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -94,11 +112,93 @@ pub fn run(args: Args) -> CmdResult {
         ))?;
         recording.flush()?;
     }
+    if args.prove {
+        let proofs = prove(
+            &args,
+            &model,
+            &gain,
+            alpha,
+            &modes,
+            params.chopper.dc_voltage,
+        )?;
+        let proof_table = proof_table(&proofs);
+        let both = serde_json::json!({ "certificates": report, "proofs": proofs });
+        print(args.format, &both, &table)?;
+        if args.format == Format::Table {
+            println!("{footer}");
+            println!("\nProofs about the nonlinear, voltage-limited module after the fault:");
+            print!("{}", proof_table.to_text());
+            println!("{}", proof_summary(&proofs));
+        } else if args.format == Format::Csv {
+            print!("{}", proof_table.to_csv());
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     print(args.format, &report, &table)?;
     if args.format == Format::Table {
         println!("{footer}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Every (mode, kind, U_dc) of the arguments, proven in parallel.
+fn prove(
+    args: &Args,
+    model: &ModuleModel,
+    gain: &maglev_control::ModuleGain,
+    alpha: f64,
+    modes: &[FaultMode],
+    default_udc: f64,
+) -> Result<Vec<ProofReport>, Box<dyn std::error::Error>> {
+    use rayon::prelude::*;
+    let kinds = super::mode_kinds(&args.mode_kind)?;
+    let voltages = args.udc.clone().unwrap_or_else(|| vec![default_udc]);
+    if let Some(u) = voltages.iter().find(|u| !(u.is_finite() && **u > 0.0)) {
+        return Err(format!("--udc: {u} V is not a positive DC-link voltage").into());
+    }
+    let cases: Vec<ProofCase> = voltages
+        .iter()
+        .flat_map(|&dc_voltage| {
+            kinds.iter().flat_map(move |&kind| {
+                modes.iter().map(move |&mode| ProofCase {
+                    mode,
+                    kind,
+                    dc_voltage,
+                })
+            })
+        })
+        .collect();
+    let opts = ProofOptions::default();
+    Ok(cases
+        .par_iter()
+        .map(|c| proof::prove(model, gain, alpha, c, &opts))
+        .collect::<Result<_, _>>()?)
+}
+
+/// One row per proof: the case, the verdict, its reason.
+fn proof_table(proofs: &[ProofReport]) -> Table {
+    let mut table = Table::new(&["mode", "kind", "U_dc V", "proof", "reason"]);
+    for p in proofs {
+        table.push(vec![
+            p.case.mode.to_string(),
+            p.case.kind.name().to_owned(),
+            num(p.case.dc_voltage, 3),
+            p.verdict.tag().to_owned(),
+            p.verdict.reason().to_owned(),
+        ]);
+    }
+    table
+}
+
+/// `Proof coverage: 8 of 16 (1 levitated, 7 lost)`.
+fn proof_summary(proofs: &[ProofReport]) -> String {
+    let lev = proofs.iter().filter(|p| p.verdict.is_levitated()).count();
+    let lost = proofs.iter().filter(|p| p.verdict.is_lost()).count();
+    format!(
+        "Proof coverage: {} of {} ({lev} levitated, {lost} lost); the rest not proven.",
+        lev + lost,
+        proofs.len()
+    )
 }
 
 /// The subtree of a lone module's mode, as the sweep names its cases.

@@ -139,3 +139,61 @@ pub fn load_scenario(
     let setup = file.resolve(base, overrides, &mut |p| std::fs::read_to_string(p))?;
     Ok((file, setup))
 }
+
+/// The `--mode-kind` names, the fault each gives a mode's failed actuators.
+const MODE_KINDS: [(&str, maglev_control::chopper::FaultKind); 5] = [
+    (
+        "switch-open",
+        maglev_control::chopper::FaultKind::SwitchOpen,
+    ),
+    (
+        "magnet-open",
+        maglev_control::chopper::FaultKind::MagnetOpen,
+    ),
+    (
+        "gate-drive-loss",
+        maglev_control::chopper::FaultKind::GateDriveLoss,
+    ),
+    (
+        "switch-short",
+        maglev_control::chopper::FaultKind::SwitchShort,
+    ),
+    (
+        "bridge-short",
+        maglev_control::chopper::FaultKind::BridgeShort,
+    ),
+];
+
+/// The fault kinds of `--mode-kind` values; a renamed one gets its new name.
+pub fn mode_kinds(names: &[String]) -> Result<Vec<maglev_control::chopper::FaultKind>, String> {
+    let mut kinds = Vec::new();
+    for name in names {
+        let name = name.trim();
+        if name == "all" {
+            kinds.extend(MODE_KINDS.iter().map(|(_, k)| *k));
+            continue;
+        }
+        if let Some((_, k)) = MODE_KINDS.iter().find(|(n, _)| *n == name) {
+            kinds.push(*k);
+            continue;
+        }
+        let renamed = maglev_control::chopper::RENAMED_KINDS
+            .iter()
+            .find(|(old, _)| old.replace('_', "-") == name);
+        return Err(match renamed {
+            Some((_, new)) => {
+                let (kind, why) = new.split_once(' ').unwrap_or((new, ""));
+                format!(
+                    "--mode-kind {name} was renamed: use {} {why}",
+                    kind.replace('_', "-")
+                )
+            }
+            None => format!(
+                "--mode-kind: unknown kind `{name}` (one of {}, or all)",
+                MODE_KINDS.map(|(n, _)| n).join(", ")
+            ),
+        });
+    }
+    kinds.dedup();
+    Ok(kinds)
+}

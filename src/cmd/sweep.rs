@@ -4,7 +4,7 @@
 use super::certify::recording_analyses;
 use super::run::rerun_config;
 use super::viewer::ViewerArgs;
-use super::{load_scenario, CmdResult};
+use super::{load_scenario, mode_kinds, CmdResult};
 use crate::output::{num, progress_bar, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
@@ -113,49 +113,6 @@ pub struct Args {
     /// its own subtree (`mode09/vehicle/...`), with the verdict table.
     #[command(flatten)]
     pub viewer: ViewerArgs,
-}
-
-/// The `--mode-kind` names, the fault each gives a mode's failed actuators.
-const MODE_KINDS: [(&str, FaultKind); 5] = [
-    ("switch-open", FaultKind::SwitchOpen),
-    ("magnet-open", FaultKind::MagnetOpen),
-    ("gate-drive-loss", FaultKind::GateDriveLoss),
-    ("switch-short", FaultKind::SwitchShort),
-    ("bridge-short", FaultKind::BridgeShort),
-];
-
-/// The fault kinds of `--mode-kind` values; a renamed one gets its new name.
-fn mode_kinds(names: &[String]) -> Result<Vec<FaultKind>, String> {
-    let mut kinds = Vec::new();
-    for name in names {
-        let name = name.trim();
-        if name == "all" {
-            kinds.extend(MODE_KINDS.iter().map(|(_, k)| *k));
-            continue;
-        }
-        if let Some((_, k)) = MODE_KINDS.iter().find(|(n, _)| *n == name) {
-            kinds.push(*k);
-            continue;
-        }
-        let renamed = maglev_control::chopper::RENAMED_KINDS
-            .iter()
-            .find(|(old, _)| old.replace('_', "-") == name);
-        return Err(match renamed {
-            Some((_, new)) => {
-                let (kind, why) = new.split_once(' ').unwrap_or((new, ""));
-                format!(
-                    "--mode-kind {name} was renamed: use {} {why}",
-                    kind.replace('_', "-")
-                )
-            }
-            None => format!(
-                "--mode-kind: unknown kind `{name}` (one of {}, or all)",
-                MODE_KINDS.map(|(n, _)| n).join(", ")
-            ),
-        });
-    }
-    kinds.dedup();
-    Ok(kinds)
 }
 
 pub fn run(args: Args) -> CmdResult {
