@@ -44,18 +44,9 @@ pub struct Args {
     /// the reason), for every `--mode-kind` and `--udc`. Seconds per mode.
     #[arg(long)]
     pub prove: bool,
-    /// With --prove: what the failed actuators do (switch-open,
-    /// magnet-open, gate-drive-loss, or all; the proof covers these).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        value_name = "KIND,..",
-        default_value = "switch-open"
-    )]
-    pub mode_kind: Vec<String>,
-    /// With --prove: DC-link voltages (V) [default: the parameter file's].
-    #[arg(long, value_delimiter = ',', value_name = "V,..")]
-    pub udc: Option<Vec<f64>>,
+    /// With --prove: the fault kinds and DC-link voltages proven.
+    #[command(flatten)]
+    pub faults: super::FaultArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -151,11 +142,8 @@ fn prove(
     default_udc: f64,
 ) -> Result<Vec<ProofReport>, Box<dyn std::error::Error>> {
     use rayon::prelude::*;
-    let kinds = super::mode_kinds(&args.mode_kind)?;
-    let voltages = args.udc.clone().unwrap_or_else(|| vec![default_udc]);
-    if let Some(u) = voltages.iter().find(|u| !(u.is_finite() && **u > 0.0)) {
-        return Err(format!("--udc: {u} V is not a positive DC-link voltage").into());
-    }
+    let kinds = args.faults.kinds()?;
+    let voltages = args.faults.voltages()?.unwrap_or_else(|| vec![default_udc]);
     let cases: Vec<ProofCase> = voltages
         .iter()
         .flat_map(|&dc_voltage| {

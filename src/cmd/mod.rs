@@ -140,6 +140,48 @@ pub fn load_scenario(
     Ok((file, setup))
 }
 
+/// `--mode-kind` and `--udc`: how a mode's failed actuators fail, and at
+/// which DC-link voltages (`maglev sweep`, `maglev certify --prove`).
+#[derive(Debug, clap::Args)]
+pub struct FaultArgs {
+    /// What a mode's failed actuators do, one or more of: switch-open (one
+    /// bridge switch open: freewheel at ~0 V, the slow L/R decay of the
+    /// seed's L), magnet-open (coil break: no current at once),
+    /// gate-drive-loss (both switches open: -U_dc until the current is 0),
+    /// switch-short (one switch shorted: only 0..+U_dc), bridge-short (both
+    /// shorted: +U_dc until the over-current trip), or all.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "KIND,..",
+        default_value = "switch-open"
+    )]
+    pub mode_kind: Vec<String>,
+    /// DC-link voltages (V), e.g. `280,330,400`: every case under each
+    /// [default: the parameter file's].
+    #[arg(long, value_delimiter = ',', value_name = "V,..")]
+    pub udc: Option<Vec<f64>>,
+}
+
+impl FaultArgs {
+    pub fn kinds(&self) -> Result<Vec<maglev_control::chopper::FaultKind>, String> {
+        mode_kinds(&self.mode_kind)
+    }
+
+    /// The voltages given, each checked positive and finite.
+    pub fn voltages(&self) -> Result<Option<Vec<f64>>, String> {
+        if let Some(u) = self
+            .udc
+            .iter()
+            .flatten()
+            .find(|u| !(u.is_finite() && **u > 0.0))
+        {
+            return Err(format!("--udc: {u} V is not a positive DC-link voltage"));
+        }
+        Ok(self.udc.clone())
+    }
+}
+
 /// The `--mode-kind` names, the fault each gives a mode's failed actuators.
 const MODE_KINDS: [(&str, maglev_control::chopper::FaultKind); 5] = [
     (
@@ -165,7 +207,7 @@ const MODE_KINDS: [(&str, maglev_control::chopper::FaultKind); 5] = [
 ];
 
 /// The fault kinds of `--mode-kind` values; a renamed one gets its new name.
-pub fn mode_kinds(names: &[String]) -> Result<Vec<maglev_control::chopper::FaultKind>, String> {
+fn mode_kinds(names: &[String]) -> Result<Vec<maglev_control::chopper::FaultKind>, String> {
     let mut kinds = Vec::new();
     for name in names {
         let name = name.trim();

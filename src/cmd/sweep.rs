@@ -4,7 +4,7 @@
 use super::certify::recording_analyses;
 use super::run::rerun_config;
 use super::viewer::ViewerArgs;
-use super::{load_scenario, mode_kinds, CmdResult};
+use super::{load_scenario, CmdResult, FaultArgs};
 use crate::output::{num, progress_bar, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
@@ -47,23 +47,8 @@ pub struct Args {
     /// Every single chopper fault kind on every channel [default: on for a vehicle].
     #[arg(long)]
     pub single_chopper: bool,
-    /// What a mode's failed actuators do, one or more of: switch-open (one
-    /// bridge switch open: freewheel at ~0 V, the slow L/R decay of the
-    /// seed's L), magnet-open (coil break: no current at once),
-    /// gate-drive-loss (both switches open: -U_dc until the current is 0),
-    /// switch-short (one switch shorted: only 0..+U_dc), bridge-short (both
-    /// shorted: +U_dc until the over-current trip), or all.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        value_name = "KIND,..",
-        default_value = "switch-open"
-    )]
-    pub mode_kind: Vec<String>,
-    /// DC-link voltages (V), e.g. `280,330,400`: every case under each
-    /// [default: the parameter file's].
-    #[arg(long, value_delimiter = ',', value_name = "V,..")]
-    pub udc: Option<Vec<f64>>,
+    #[command(flatten)]
+    pub faults: FaultArgs,
     /// Prove each mode case about the nonlinear, voltage-limited module
     /// after the fault (proven levitated / proven lost / not proven, with
     /// the reason); the proof then decides the agreement, and the summary
@@ -282,16 +267,8 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
             .unwrap_or_else(|| FaultMode::all().collect()),
         single_magnet: args.single_magnet || (vehicle && !any_explicit),
         single_chopper: args.single_chopper || (vehicle && !any_explicit),
-        mode_kinds: mode_kinds(&args.mode_kind)?,
-        dc_voltages: match &args.udc {
-            None => Vec::new(),
-            Some(list) => {
-                if let Some(u) = list.iter().find(|u| !(u.is_finite() && **u > 0.0)) {
-                    return Err(format!("--udc: {u} V is not a positive DC-link voltage"));
-                }
-                list.clone()
-            }
-        },
+        mode_kinds: args.faults.kinds()?,
+        dc_voltages: args.faults.voltages()?.unwrap_or_default(),
         fault_time: args.fault_time,
         monte_carlo: args.monte_carlo,
         seed: args.seed,
