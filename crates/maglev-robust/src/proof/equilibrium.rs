@@ -11,6 +11,7 @@
 //! residual `f(x*)` rigorously and carries it as a constant disturbance
 //! ([`crate::proof::enclosure`]).
 
+use super::Spread;
 use maglev_control::ModuleGain;
 use maglev_model::contact::FORCE_FLOOR;
 use maglev_model::module::{ModuleModel, ModuleState};
@@ -212,8 +213,11 @@ pub fn moment_argument(
     model: &ModuleModel,
     working: &[usize],
     failed_bound: Option<&[f64; 4]>,
+    spread: &Spread,
 ) -> Option<String> {
-    let weight = (model.beam_mass + model.car_mass) * G;
+    // The lightest module the spread allows: the argument must hold for it.
+    let weight =
+        (model.beam_mass * (1.0 - spread.beam_mass) + model.car_mass * (1.0 - spread.car_mass)) * G;
     let xs = model.magnet_x;
     if working.is_empty() {
         // Heave: M z̈_cm = W − Σ F_j, so the centre of mass runs away when

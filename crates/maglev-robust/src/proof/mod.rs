@@ -217,7 +217,7 @@ pub fn prove(
     // magnets (at once, or by T = ψ0/U_dc): the moment argument needs
     // nothing of the state at the fault, for any positive masses.
     if matches!(kind, FaultKind::MagnetOpen | FaultKind::GateDriveLoss) {
-        if let Some(reason) = moment_argument(model, &working, None) {
+        if let Some(reason) = moment_argument(model, &working, None, &opts.spread) {
             return done(report, Verdict::ProvenLost { reason });
         }
     }
@@ -267,7 +267,7 @@ pub fn prove(
         FaultKind::SwitchOpen => Some(&bound),
         _ => unreachable!("only provable kinds get here"),
     };
-    if let Some(reason) = moment_argument(model, &working, lasting) {
+    if let Some(reason) = moment_argument(model, &working, lasting, &opts.spread) {
         return done(report, Verdict::ProvenLost { reason });
     }
     let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage) {
