@@ -104,12 +104,7 @@ impl Magnet {
     /// of [`Magnet::flux_linkage`], `ψ_lin = ψ (1 − y⁸)^(−1/8)` with
     /// `y = ψ/ψ_s`. Infinite at and above `ψ_s`.
     pub fn current_for_flux(&self, psi: f64, a: Gap) -> f64 {
-        let y = psi / self.saturation_flux();
-        let y8 = (y * y) * (y * y) * ((y * y) * (y * y));
-        if y8 >= 1.0 {
-            return f64::INFINITY;
-        }
-        psi / self.inductance(a) * root8(1.0 - y8)
+        psi / self.inductance(a) * unsaturation(psi / self.saturation_flux())
     }
 
     /// Incremental inductance `∂ψ/∂i = (2C/a) (1 + q⁴)^(−9/8)` (H).
@@ -170,6 +165,17 @@ impl Magnet {
 /// saturates at `B_s` (T).
 pub fn saturation_force(pole_area: f64, flux_density: f64) -> f64 {
     pole_area * flux_density * flux_density / MU0
+}
+
+/// `(1 − y⁸)^(−1/8)` for `y = ψ/ψ_s`: the current that carries a flux
+/// over the ideal iron's current for it; infinite at and above `y = 1`.
+pub fn unsaturation(y: f64) -> f64 {
+    let y2 = y * y;
+    let y8 = (y2 * y2) * (y2 * y2);
+    if y8 >= 1.0 {
+        return f64::INFINITY;
+    }
+    root8(1.0 - y8)
 }
 
 /// `s^(−1/4)` by two square roots (the innermost loops call it).

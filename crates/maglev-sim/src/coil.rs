@@ -14,6 +14,7 @@
 //! the rail.
 
 use maglev_model::contact::ContactLaw;
+use maglev_model::magnet::unsaturation;
 use maglev_model::{Gap, Magnet};
 
 /// What a piece of a step did to a coil.
@@ -163,14 +164,15 @@ impl Coil {
     }
 }
 
-/// `(1 − y⁸)^(−1/8)`, `y = ψ/ψ_s`: the current at flux `ψ` over the ideal
-/// iron's. Capped at 1e-14 below saturation (a current 56 times the one at
-/// which the iron saturates: far past any over-current trip).
+/// [`unsaturation`] with the flux held 1e-14 (in `y⁸`) below saturation:
+/// a finite current, 56 times the one at which the iron saturates, far
+/// past any over-current trip.
 fn unsaturate(y: f64) -> f64 {
-    let y2 = y * y;
-    let y8 = (y2 * y2) * (y2 * y2);
-    1.0 / (1.0 - y8.min(1.0 - 1e-14)).sqrt().sqrt().sqrt()
+    unsaturation(y.min(Y_CAP))
 }
+
+/// `(1 − 1e-14)^(1/8)`: the largest `ψ/ψ_s` the coil step uses.
+const Y_CAP: f64 = 0.999_999_999_999_998_8;
 
 /// `φ(x) = (1 − e^{−x})/x` for `x ≥ 0`, so that `e^{−x} = 1 − xφ(x)`: the
 /// series for the small arguments of a coil step (`R dt/L` ≈ 3e-4 at
@@ -267,6 +269,8 @@ mod tests {
             assert!(i <= 660.0 * (1.0 + 1e-9), "{i}");
         }
         assert!(i > 650.0, "{i}");
+        // At and past saturation the step's current stays finite.
+        assert!(unsaturate(1.0).is_finite() && unsaturate(2.0) == unsaturate(1.0));
     }
 
     #[test]

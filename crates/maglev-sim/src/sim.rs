@@ -688,8 +688,7 @@ impl Simulation {
     fn report_trips(&mut self, t: f64, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
         let limit = self.setup.vehicle.protection.trip_current;
         for (g, current) in self.trips.drain(..) {
-            let module = self.offsets.iter().rposition(|&o| o <= g).unwrap_or(0);
-            let magnet = g - self.offsets[module];
+            let (module, magnet) = self.magnets.owner[g];
             feed.event(&Event {
                 time: t,
                 kind: EventKind::Trip,
