@@ -338,7 +338,7 @@ fn report_table(report: &SweepReport) -> Table {
         table.push(vec![
             c.case.index.to_string(),
             c.label.clone(),
-            kind_of(&c.case.fault).name().to_owned(),
+            c.case.fault.kind().name().to_owned(),
             num(c.dc_voltage, 3),
             flag(c.linear_stable, "stable", "unstable"),
             opt(c.max_re, 3),
@@ -367,7 +367,7 @@ fn proof_coverage(report: &SweepReport) -> String {
     }
     let mut kinds: Vec<FaultKind> = Vec::new();
     for c in &proved {
-        let k = kind_of(&c.case.fault);
+        let k = c.case.fault.kind();
         if !kinds.contains(&k) {
             kinds.push(k);
         }
@@ -378,13 +378,10 @@ fn proof_coverage(report: &SweepReport) -> String {
             let of = |tag: &str| {
                 proved
                     .iter()
-                    .filter(|c| kind_of(&c.case.fault) == k && c.proof.as_deref() == Some(tag))
+                    .filter(|c| c.case.fault.kind() == k && c.proof.as_deref() == Some(tag))
                     .count()
             };
-            let all = proved
-                .iter()
-                .filter(|c| kind_of(&c.case.fault) == k)
-                .count();
+            let all = proved.iter().filter(|c| c.case.fault.kind() == k).count();
             let (lev, lost) = (of("levitated"), of("lost"));
             format!(
                 "{} {} of {all} ({lev} levitated, {lost} lost)",
@@ -407,13 +404,6 @@ fn proof_coverage(report: &SweepReport) -> String {
         }
     }
     text
-}
-
-/// The fault kind of a case: a mode's, or its channel's.
-fn kind_of(fault: &sweep::Fault) -> FaultKind {
-    match *fault {
-        sweep::Fault::Mode { kind, .. } | sweep::Fault::Channel { kind, .. } => kind,
-    }
 }
 
 /// The simulated outcome of every mode under every fault kind and voltage

@@ -99,6 +99,19 @@ pub enum Fault {
 }
 
 impl Fault {
+    /// The fault kind: a mode's failed actuators', or the channel's.
+    pub fn kind(&self) -> FaultKind {
+        match *self {
+            Fault::Mode { kind, .. } | Fault::Channel { kind, .. } => kind,
+        }
+    }
+
+    /// How labels and slugs name a mode's kind: not at all for the seed's
+    /// [`FaultKind::SwitchOpen`], the default.
+    fn mode_kind_name(kind: FaultKind) -> Option<&'static str> {
+        (kind != FaultKind::SwitchOpen).then(|| kind.name())
+    }
+
     /// The actuator-failure mode the linear analyses see, if the fault is an
     /// actuator loss ([`FaultKind::disables_actuator`]).
     pub fn mode(&self) -> Option<(usize, FaultMode)> {
@@ -396,7 +409,7 @@ pub struct CaseResult {
 
 /// The rules the analyses and the simulation must agree by.
 ///
-/// With a proof (`proof`: the verdict's tag), it decides: proven levitated
+/// With a proof, it decides: proven levitated
 /// must stay levitated, proven lost must come down, not proven may do
 /// either. Without one, the healthy-equilibrium certificate is held to the
 /// same rule as a proof of levitation. Either way a mode the eigenvalues
@@ -404,18 +417,18 @@ pub struct CaseResult {
 pub fn agreement(
     linear_stable: Option<bool>,
     certified: Option<bool>,
-    proof: Option<&str>,
+    proof: Option<&proof::Verdict>,
     outcome: SimOutcome,
 ) -> Option<String> {
     let levitated = outcome == SimOutcome::Levitated;
     match proof {
-        Some("levitated") if !levitated => {
+        Some(proof::Verdict::ProvenLevitated { .. }) if !levitated => {
             return Some(format!(
                 "proven levitated, but the simulation ended {}",
                 outcome.as_str()
             ))
         }
-        Some("lost") if levitated => {
+        Some(proof::Verdict::ProvenLost { .. }) if levitated => {
             return Some("proven lost, but the simulation stayed levitated".into())
         }
         Some(_) => {}
@@ -532,13 +545,8 @@ pub fn realized_spread(spread: &Spread, seed: u64, samples: usize) -> proof::Spr
 /// the voltage. A mode's kind is named unless it is the seed's
 /// [`FaultKind::SwitchOpen`].
 pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
-    let kind_of = |kind: FaultKind| {
-        if kind == FaultKind::SwitchOpen {
-            String::new()
-        } else {
-            format!(": {}", kind.name())
-        }
-    };
+    let kind_of =
+        |kind: FaultKind| Fault::mode_kind_name(kind).map_or(String::new(), |k| format!(": {k}"));
     let mut what = match case.fault {
         Fault::Mode { mode, kind, .. } if modules == 1 => format!("{mode}{}", kind_of(kind)),
         Fault::Mode { module, mode, kind } => {
@@ -567,9 +575,9 @@ pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> St
 pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
     let mode = |m: FaultMode, kind: FaultKind| {
         let mut s = format!("mode{:02}", m.index());
-        if kind != FaultKind::SwitchOpen {
+        if let Some(k) = Fault::mode_kind_name(kind) {
             s.push(' ');
-            s.push_str(kind.name());
+            s.push_str(k);
         }
         s
     };
@@ -675,8 +683,12 @@ pub fn run_case(
     let linear_stable = verdict.map(|v| v.stable);
     let certified = cert.map(|c| c.certified());
     let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
-    let proof = proven.map(|p| p.verdict.tag().to_owned());
-    let disagreement = agreement(linear_stable, certified, proof.as_deref(), outcome);
+    let disagreement = agreement(
+        linear_stable,
+        certified,
+        proven.map(|p| &p.verdict),
+        outcome,
+    );
     Ok(Some(CaseResult {
         case: *case,
         label,
@@ -690,7 +702,7 @@ pub fn run_case(
         decay_rate: cert
             .and_then(|c| c.polytope.certificate())
             .map(|c| c.decay_rate),
-        proof,
+        proof: proven.map(|p| p.verdict.tag().to_owned()),
         proof_reason: proven.map(|p| p.verdict.reason().to_owned()),
         outcome,
         max_gap_deviation_mm: watch.max_deviation() * 1e3,
@@ -1082,10 +1094,14 @@ mod tests {
         assert!(agreement(None, None, None, RailStrike).is_none());
         // A proof decides instead of the certificate: not proven allows
         // either outcome, a proven verdict must hold.
-        assert!(agreement(Some(true), Some(true), Some("not proven"), RailStrike).is_none());
-        assert!(agreement(Some(true), Some(true), Some("levitated"), RailStrike).is_some());
-        assert!(agreement(Some(false), Some(false), Some("lost"), Levitated).is_some());
-        assert!(agreement(Some(false), Some(false), Some("lost"), LandedOnSkids).is_none());
+        let reason = String::new;
+        let not_proven = proof::Verdict::NotProven { reason: reason() };
+        let up = proof::Verdict::ProvenLevitated { reason: reason() };
+        let down = proof::Verdict::ProvenLost { reason: reason() };
+        assert!(agreement(Some(true), Some(true), Some(&not_proven), RailStrike).is_none());
+        assert!(agreement(Some(true), Some(true), Some(&up), RailStrike).is_some());
+        assert!(agreement(Some(false), Some(false), Some(&down), Levitated).is_some());
+        assert!(agreement(Some(false), Some(false), Some(&down), LandedOnSkids).is_none());
     }
 
     #[test]
