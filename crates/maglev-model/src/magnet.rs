@@ -170,12 +170,15 @@ pub fn saturation_force(pole_area: f64, flux_density: f64) -> f64 {
 /// `(1 − y⁸)^(−1/8)` for `y = ψ/ψ_s`: the current that carries a flux
 /// over the ideal iron's current for it; infinite at and above `y = 1`.
 pub fn unsaturation(y: f64) -> f64 {
+    unsaturation_capped(y, 1.0)
+}
+
+/// [`unsaturation`] with `y⁸` held at or below `y8_max` (finite for
+/// `y8_max < 1`).
+pub fn unsaturation_capped(y: f64, y8_max: f64) -> f64 {
     let y2 = y * y;
     let y8 = (y2 * y2) * (y2 * y2);
-    if y8 >= 1.0 {
-        return f64::INFINITY;
-    }
-    root8(1.0 - y8)
+    root8(1.0 - y8.min(y8_max))
 }
 
 /// `s^(−1/4)` by two square roots (the innermost loops call it).

@@ -14,7 +14,7 @@
 //! the rail.
 
 use maglev_model::contact::ContactLaw;
-use maglev_model::magnet::unsaturation;
+use maglev_model::magnet::unsaturation_capped;
 use maglev_model::{Gap, Magnet};
 
 /// What a piece of a step did to a coil.
@@ -164,15 +164,12 @@ impl Coil {
     }
 }
 
-/// [`unsaturation`] with the flux held 1e-14 (in `y⁸`) below saturation:
-/// a finite current, 56 times the one at which the iron saturates, far
-/// past any over-current trip.
+/// `(1 − y⁸)^(−1/8)` with `y⁸` held 1e-14 below saturation: a finite
+/// current, 56 times the one at which the iron saturates, far past any
+/// over-current trip.
 fn unsaturate(y: f64) -> f64 {
-    unsaturation(y.min(Y_CAP))
+    unsaturation_capped(y, 1.0 - 1e-14)
 }
-
-/// `(1 − 1e-14)^(1/8)`: the largest `ψ/ψ_s` the coil step uses.
-const Y_CAP: f64 = 0.999_999_999_999_998_8;
 
 /// `φ(x) = (1 − e^{−x})/x` for `x ≥ 0`, so that `e^{−x} = 1 − xφ(x)`: the
 /// series for the small arguments of a coil step (`R dt/L` ≈ 3e-4 at
