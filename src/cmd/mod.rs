@@ -13,6 +13,7 @@ pub mod sweep;
 pub mod synthesize;
 pub mod viewer;
 
+use maglev_control::chopper::{FaultKind, RENAMED_KINDS};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -164,7 +165,7 @@ pub struct FaultArgs {
 }
 
 impl FaultArgs {
-    pub fn kinds(&self) -> Result<Vec<maglev_control::chopper::FaultKind>, String> {
+    pub fn kinds(&self) -> Result<Vec<FaultKind>, String> {
         mode_kinds(&self.mode_kind)
     }
 
@@ -183,31 +184,16 @@ impl FaultArgs {
 }
 
 /// The `--mode-kind` names, the fault each gives a mode's failed actuators.
-const MODE_KINDS: [(&str, maglev_control::chopper::FaultKind); 5] = [
-    (
-        "switch-open",
-        maglev_control::chopper::FaultKind::SwitchOpen,
-    ),
-    (
-        "magnet-open",
-        maglev_control::chopper::FaultKind::MagnetOpen,
-    ),
-    (
-        "gate-drive-loss",
-        maglev_control::chopper::FaultKind::GateDriveLoss,
-    ),
-    (
-        "switch-short",
-        maglev_control::chopper::FaultKind::SwitchShort,
-    ),
-    (
-        "bridge-short",
-        maglev_control::chopper::FaultKind::BridgeShort,
-    ),
+const MODE_KINDS: [(&str, FaultKind); 5] = [
+    ("switch-open", FaultKind::SwitchOpen),
+    ("magnet-open", FaultKind::MagnetOpen),
+    ("gate-drive-loss", FaultKind::GateDriveLoss),
+    ("switch-short", FaultKind::SwitchShort),
+    ("bridge-short", FaultKind::BridgeShort),
 ];
 
 /// The fault kinds of `--mode-kind` values; a renamed one gets its new name.
-fn mode_kinds(names: &[String]) -> Result<Vec<maglev_control::chopper::FaultKind>, String> {
+fn mode_kinds(names: &[String]) -> Result<Vec<FaultKind>, String> {
     let mut kinds = Vec::new();
     for name in names {
         let name = name.trim();
@@ -219,7 +205,7 @@ fn mode_kinds(names: &[String]) -> Result<Vec<maglev_control::chopper::FaultKind
             kinds.push(*k);
             continue;
         }
-        let renamed = maglev_control::chopper::RENAMED_KINDS
+        let renamed = RENAMED_KINDS
             .iter()
             .find(|(old, _)| old.replace('_', "-") == name);
         return Err(match renamed {
@@ -236,6 +222,12 @@ fn mode_kinds(names: &[String]) -> Result<Vec<maglev_control::chopper::FaultKind
             ),
         });
     }
-    kinds.dedup();
-    Ok(kinds)
+    // Each kind once, in the order first named (`all,magnet-open` is all).
+    let mut unique = Vec::new();
+    for k in kinds {
+        if !unique.contains(&k) {
+            unique.push(k);
+        }
+    }
+    Ok(unique)
 }
