@@ -13,8 +13,10 @@
 
 use super::check::Certificate;
 use super::enclosure::{Factor, UncertainSystem};
+use super::interval::Interval;
 use crate::lmi::{Affine, LmiError, Problem, SolveOptions};
 use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
 
 /// The targets of the objective.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,14 +34,83 @@ pub struct Proposal {
     pub status: String,
 }
 
-fn mid(m: &[Vec<super::interval::Interval>]) -> DMatrix<f64> {
-    let r = m.len();
-    let c = if r == 0 { 0 } else { m[0].len() };
-    DMatrix::from_fn(r, c, |i, j| m[i][j].mid_rad().0)
+/// What one solve is posed on: the midpoints of an enclosure
+/// ([`UncertainSystem`]), the decay rate and the targets, in scaled
+/// coordinates. It is all [`propose`] reads, so it can be written out
+/// (serde) and the same LMIs posed elsewhere (`bench/cvxpy_proof.py`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LmiData {
+    /// Midpoints of `[A]` (n×n), `[B]` (n×nw) and `K` (nw×n), rows.
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+    pub k: Vec<Vec<f64>>,
+    /// The norm-bounded terms `δ d (fᵀ e or p Δv_j)` at their midpoints.
+    pub deltas: Vec<MidDelta>,
+    /// `ū_j`, the room of each working chopper.
+    pub u_room: Vec<f64>,
+    /// The box's scaled half-widths (`None`: unconstrained).
+    pub half: Vec<Option<f64>>,
+    /// The decay rate `λ` (1/s).
+    pub lambda: f64,
+    /// The vectors to fit in the ellipsoid with their weights.
+    pub targets: Vec<(Vec<f64>, f64)>,
 }
 
-fn col(v: &[super::interval::Interval]) -> DMatrix<f64> {
-    DMatrix::from_fn(v.len(), 1, |i, _| v[i].mid_rad().0)
+/// A [`super::enclosure::Delta`] at its midpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MidDelta {
+    pub d: Vec<f64>,
+    pub f: MidFactor,
+}
+
+/// A [`Factor`] at its midpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MidFactor {
+    State(Vec<f64>),
+    /// `p Δv_j`: `(j, p)`.
+    Input(usize, f64),
+}
+
+fn mid_rows(m: &[Vec<Interval>]) -> Vec<Vec<f64>> {
+    m.iter().map(|row| mid_vec(row)).collect()
+}
+
+fn mid_vec(v: &[Interval]) -> Vec<f64> {
+    v.iter().map(|x| x.mid_rad().0).collect()
+}
+
+fn dense(rows: &[Vec<f64>], cols: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(rows.len(), cols, |i, j| rows[i][j])
+}
+
+fn column(v: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_column_slice(v.len(), 1, v)
+}
+
+impl LmiData {
+    pub fn new(sys: &UncertainSystem, lambda: f64, targets: &Targets) -> Self {
+        Self {
+            a: mid_rows(&sys.a),
+            b: mid_rows(&sys.b),
+            k: mid_rows(&sys.k),
+            deltas: sys
+                .deltas
+                .iter()
+                .map(|d| MidDelta {
+                    d: mid_vec(&d.d),
+                    f: match &d.f {
+                        Factor::State(f) => MidFactor::State(mid_vec(f)),
+                        Factor::Input(j, p) => MidFactor::Input(*j, *p),
+                    },
+                })
+                .collect(),
+            u_room: sys.u_room.clone(),
+            half: sys.half.clone(),
+            lambda,
+            targets: targets.vectors.clone(),
+        }
+    }
 }
 
 /// Solves for a certificate with decay rate `lambda`.
@@ -49,12 +120,18 @@ pub fn propose(
     targets: &Targets,
     options: SolveOptions,
 ) -> Result<Proposal, LmiError> {
-    let n = sys.layout.n();
-    let nw = sys.layout.nw();
-    let nd = sys.deltas.len();
-    let a = mid(&sys.a);
-    let b = mid(&sys.b);
-    let k = mid(&sys.k);
+    solve(&LmiData::new(sys, lambda, targets), options)
+}
+
+/// Poses the LMIs of `data` (see the module documentation) and solves them.
+pub fn solve(data: &LmiData, options: SolveOptions) -> Result<Proposal, LmiError> {
+    let n = data.a.len();
+    let nw = data.u_room.len();
+    let nd = data.deltas.len();
+    let lambda = data.lambda;
+    let a = dense(&data.a, n);
+    let b = dense(&data.b, nw);
+    let k = dense(&data.k, n);
     let mut prob = Problem::with_options(options);
     let q = prob.symmetric(n);
     let z = prob.matrix(nw, n);
@@ -77,12 +154,12 @@ pub fn propose(
         let mut top = aq.sym() + qe.clone() * (2.0 * lambda);
         let mu: Vec<_> = (0..nd).map(|_| prob.scalar()).collect();
         let mut fq_rows = Vec::with_capacity(nd);
-        for (kk, d) in sys.deltas.iter().enumerate() {
-            let dv = col(&d.d);
+        for (kk, d) in data.deltas.iter().enumerate() {
+            let dv = column(&d.d);
             top = top + Affine::scalar_times(mu[kk], &dv * dv.transpose());
             let row = match &d.f {
-                Factor::State(f) => qe.lmul(&col(f).transpose()),
-                Factor::Input(j, p) => {
+                MidFactor::State(f) => qe.lmul(&column(f).transpose()),
+                MidFactor::Input(j, p) => {
                     let mut e = DMatrix::zeros(1, nw);
                     e[(0, *j)] = *p;
                     s.lmul(&e)
@@ -101,7 +178,7 @@ pub fn propose(
         prob.nsd(format!("Ψ vertex {sigma}"), psi, 1e-6);
         mus.push(mu);
     }
-    for (s, h) in sys.half.iter().enumerate() {
+    for (s, h) in data.half.iter().enumerate() {
         if let Some(h) = h {
             // A hair inside the box so that the exact check Q_ss ≤ b² holds.
             let b2 = h * h * (1.0 - 1e-6);
@@ -115,7 +192,7 @@ pub fn propose(
     for j in 0..nw {
         // [[1, Z_j/ū_j], [., Q]] ≻ 0 (the check's block divided by ū_j on
         // its first row and column): a margin relative to 1, not to ū².
-        let room = sys.u_room[j] * (1.0 - 1e-6);
+        let room = data.u_room[j] * (1.0 - 1e-6);
         let zj = ze.lmul(&{
             let mut e = DMatrix::zeros(1, nw);
             e[(0, j)] = 1.0 / room;
@@ -132,7 +209,7 @@ pub fn propose(
     }
     let t = prob.scalar();
     prob.psd("t >= 0", Affine::from(t), 0.0);
-    for (i, (v, w)) in targets.vectors.iter().enumerate() {
+    for (i, (v, w)) in data.targets.iter().enumerate() {
         let g = DMatrix::from_column_slice(n, 1, v);
         prob.psd(
             format!("target {i}"),

@@ -120,6 +120,9 @@ pub struct ProofOptions {
     pub decay_rates: Vec<f64>,
     /// The LMI layer's settings (backend, tolerance).
     pub solver: SolveOptions,
+    /// Keep the data of every LMI solve in [`ProofReport::lmis`] (to pose
+    /// the same LMIs elsewhere, e.g. `bench/cvxpy_proof.py`).
+    pub record_lmis: bool,
 }
 
 impl Default for ProofOptions {
@@ -136,6 +139,7 @@ impl Default for ProofOptions {
             fallback_scales: vec![0.2, 0.1],
             decay_rates: vec![1.0, 5.0],
             solver: SolveOptions::default(),
+            record_lmis: false,
         }
     }
 }
@@ -155,6 +159,9 @@ pub struct ProofReport {
     pub certificate: Option<Certificate>,
     /// LMI solves made.
     pub solves: usize,
+    /// The data of each solve, in order, with [`ProofOptions::record_lmis`].
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub lmis: Vec<lmi::LmiData>,
     /// Wall time (s).
     pub seconds: f64,
 }
@@ -166,6 +173,16 @@ pub enum ProofError {
     PreFault(String),
     #[error(transparent)]
     Lmi(#[from] LmiError),
+}
+
+/// The kind a case is proven under: a healthy mode fails nothing, so its
+/// kind does not matter (it is proven as a coil break).
+fn proven_kind(case: &ProofCase) -> FaultKind {
+    if case.mode.failed_count() == 0 {
+        FaultKind::MagnetOpen
+    } else {
+        case.kind
+    }
 }
 
 /// Proves one case; see the module documentation.
@@ -189,6 +206,7 @@ pub fn prove(
         check: None,
         certificate: None,
         solves: 0,
+        lmis: Vec::new(),
         seconds: 0.0,
     };
     let done = |mut r: ProofReport, v: Verdict| {
@@ -196,12 +214,7 @@ pub fn prove(
         r.seconds = start.elapsed().as_secs_f64();
         Ok(r)
     };
-    // A healthy mode fails nothing: its kind does not matter.
-    let kind = if case.mode.failed_count() == 0 {
-        FaultKind::MagnetOpen
-    } else {
-        case.kind
-    };
+    let kind = proven_kind(case);
     if !PROVABLE_KINDS.contains(&kind) {
         return done(
             report,
@@ -414,7 +427,12 @@ pub fn prove(
                 }
                 let targets = lmi::Targets { vectors };
                 report.solves += 1;
-                let prop = match lmi::propose(&sys, lambda, &targets, opts.solver) {
+                let data = lmi::LmiData::new(&sys, lambda, &targets);
+                let prop = lmi::solve(&data, opts.solver);
+                if opts.record_lmis {
+                    report.lmis.push(data);
+                }
+                let prop = match prop {
                     Ok(p) => p,
                     Err(e) => {
                         note(&mut best, f64::INFINITY, format!("solver: {e}"));
@@ -537,7 +555,9 @@ fn describe_failure(
     )
 }
 
-/// [`prove`] for the 16 modes × `kinds` at one `U_dc`, in parallel.
+/// [`prove`] for the 16 modes × `kinds` at one `U_dc`, in parallel. Cases
+/// that are proven alike (the healthy mode under every kind) are proven
+/// once and the report is copied.
 pub fn prove_all(
     model: &ModuleModel,
     gain: &ModuleGain,
@@ -555,8 +575,27 @@ pub fn prove_all(
             })
         })
         .collect();
-    cases
+    let proven_as = |c: &ProofCase| ProofCase {
+        kind: proven_kind(c),
+        ..*c
+    };
+    let mut distinct: Vec<ProofCase> = Vec::new();
+    for c in cases.iter().map(proven_as) {
+        if !distinct.contains(&c) {
+            distinct.push(c);
+        }
+    }
+    let reports: Vec<ProofReport> = distinct
         .par_iter()
         .map(|c| prove(model, gain, alpha, c, opts))
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok(cases
+        .iter()
+        .map(|c| {
+            let at = distinct.iter().position(|d| *d == proven_as(c));
+            let mut r = reports[at.expect("every case has its distinct one")].clone();
+            r.case = *c;
+            r
+        })
+        .collect())
 }
