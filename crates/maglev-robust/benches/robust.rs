@@ -1,7 +1,9 @@
-//! Benchmarks of the three analyses: the 16-mode certificate of seed 001's
-//! K', the fault-tolerant synthesis, and seed 000's 101×101 ellipsoid grid.
+//! Benchmarks of the analyses: the 16-mode certificate of seed 001's K',
+//! the fault-tolerant synthesis, seed 000's 101×101 ellipsoid grid, and the
+//! proofs about the faulted nonlinear module.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_control::chopper::FaultKind;
 use maglev_control::seed001;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
@@ -9,6 +11,7 @@ use maglev_model::point::PointModel;
 use maglev_model::{ModuleParams, PointParams};
 use maglev_robust::certify::{certify_all, polytope_certificates, CertifyOptions, Loop};
 use maglev_robust::ellipsoid::{grid_search, Grid, SaturatedPlant};
+use maglev_robust::proof::{prove_all, ProofOptions};
 use maglev_robust::synthesis::{design, free_gain, SynthesisOptions};
 use maglev_robust::StateScaling;
 use std::hint::black_box;
@@ -64,5 +67,32 @@ fn ellipsoid(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, certify, synthesis, ellipsoid);
+/// The whole proof table at one voltage with the default options: every
+/// equilibrium, enclosure, LMI solve and interval check (the cvxpy +
+/// clarabel reference, `bench/cvxpy_proof.py`, times the same solves).
+fn proofs(c: &mut Criterion) {
+    let model = ModuleModel::new(&ModuleParams::cms3());
+    let gain = seed001::k_prime();
+    let opts = ProofOptions::default();
+    let mut g = c.benchmark_group("proofs");
+    g.sample_size(10).measurement_time(Duration::from_secs(30));
+    g.bench_function("16 modes x 5 kinds at 330 V", |b| {
+        b.iter(|| {
+            black_box(
+                prove_all(
+                    &model,
+                    &gain,
+                    seed001::ALPHA,
+                    330.0,
+                    &FaultKind::CHOPPER,
+                    &opts,
+                )
+                .unwrap(),
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, certify, synthesis, ellipsoid, proofs);
 criterion_main!(benches);
