@@ -77,7 +77,7 @@ def pose(d):
     cons.append(t >= 0)
     for g, w in d["targets"]:
         g = np.array(g).reshape(n, 1)
-        cons.append(cp.bmat([[cp.reshape(t * w * w, (1, 1)), g.T], [g, q]]) >> 0)
+        cons.append(cp.bmat([[cp.reshape(t * w * w, (1, 1), order="C"), g.T], [g, q]]) >> 0)
     return cp.Problem(cp.Minimize(t), cons), t
 
 
