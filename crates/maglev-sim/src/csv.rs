@@ -4,17 +4,52 @@
 //! `…_current_a`, `…_voltage_v`, `…_force_n` (`k` 1-based, as in the seeds).
 //! Events are not rows; they go to the other recorders. The writer is
 //! buffered and flushed at every event and at the end, so an interrupted or
-//! diverged run leaves a readable file.
+//! diverged run leaves a readable file. A file made by
+//! [`CsvRecorder::create`] is written to a temporary name and renamed into
+//! place by [`CsvRecorder::commit`] (see [`crate::atomic`]): a reader never
+//! finds a CSV cut short by a failed write.
 
+use crate::atomic::{AtomicFile, OutputError};
 use crate::recorder::{Event, Layout, Recorder, RecorderError, Sample};
 use std::fmt::Write as _;
 use std::io::{BufWriter, Write};
+use std::path::Path;
 
 /// Writes the samples of a run as CSV.
 pub struct CsvRecorder<W: Write> {
     out: BufWriter<W>,
     interval: Option<f64>,
     line: String,
+    /// Whether a write failed (the output then lacks rows).
+    failed: bool,
+}
+
+impl CsvRecorder<AtomicFile> {
+    /// A CSV file at `path` that appears only once [`CsvRecorder::commit`]
+    /// renames it into place; rows every `interval` seconds.
+    pub fn create(path: &Path, interval: Option<f64>) -> Result<Self, OutputError> {
+        Ok(Self::new(AtomicFile::create(path)?, interval))
+    }
+
+    /// Flushes the rows and renames the file into place, unless a write
+    /// failed: then the temporary file is removed and the old file, if
+    /// any, stays.
+    pub fn commit(self) -> Result<(), OutputError> {
+        let failed = self.failed;
+        let file = self.out.into_inner().map_err(|e| {
+            let (error, out) = e.into_parts();
+            out.get_ref().error(error)
+        })?;
+        if failed {
+            let what = if file.in_place() {
+                "a write failed earlier, so it lacks rows"
+            } else {
+                "a write failed earlier, so the file was not put in place"
+            };
+            return Err(file.error(std::io::Error::other(what)));
+        }
+        file.commit()
+    }
 }
 
 impl<W: Write> CsvRecorder<W> {
@@ -24,6 +59,7 @@ impl<W: Write> CsvRecorder<W> {
             out: BufWriter::new(out),
             interval,
             line: String::new(),
+            failed: false,
         }
     }
 
@@ -49,9 +85,15 @@ impl<W: Write> CsvRecorder<W> {
 
     fn write_line(&mut self) -> Result<(), RecorderError> {
         self.line.push('\n');
-        self.out
-            .write_all(self.line.as_bytes())
-            .map_err(|e| RecorderError::new("csv: write", e))
+        let written = self.out.write_all(self.line.as_bytes());
+        self.failed |= written.is_err();
+        written.map_err(|e| RecorderError::new("csv: write", e))
+    }
+
+    fn flush(&mut self) -> Result<(), RecorderError> {
+        let flushed = self.out.flush();
+        self.failed |= flushed.is_err();
+        flushed.map_err(|e| RecorderError::new("csv: flush", e))
     }
 }
 
@@ -82,15 +124,11 @@ impl<W: Write> Recorder for CsvRecorder<W> {
     }
 
     fn event(&mut self, _event: &Event) -> Result<(), RecorderError> {
-        self.out
-            .flush()
-            .map_err(|e| RecorderError::new("csv: flush", e))
+        self.flush()
     }
 
     fn finish(&mut self, _summary: &str) -> Result<(), RecorderError> {
-        self.out
-            .flush()
-            .map_err(|e| RecorderError::new("csv: flush", e))
+        self.flush()
     }
 }
 

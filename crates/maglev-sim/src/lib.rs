@@ -9,6 +9,8 @@
 //! [`recorder::Recorder`] interface with two recorders: [`memory`] and [`csv`].
 //! The physics is maglev-model's (force law, contact floor) and the control
 //! laws maglev-control's; nothing here reads files, prints or opens a viewer.
+//! [`atomic`] is how the program writes an output file (complete or not at
+//! all), the CSV trace included.
 //!
 //! Rapier steps the bodies at 1 ms while currents, choppers, sensors,
 //! controllers and air springs run at 0.1 ms inside each step, on a
@@ -37,6 +39,7 @@
 
 extern crate rapier3d_f64 as rapier3d;
 
+pub mod atomic;
 pub mod coil;
 pub mod control;
 pub mod csv;
