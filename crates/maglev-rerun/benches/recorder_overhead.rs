@@ -4,7 +4,7 @@
 //! driven at 10 kHz for one simulated second into an `.rrd` file in a temp
 //! dir; the recorder decimates to its default 1 kHz trace rate. One
 //! iteration is one simulated second, from opening the file to the end of
-//! `finish` and the drop that finalizes the file, so the reported time is the
+//! `finish` and the `close` that finalizes the file, so the reported time is the
 //! logging cost per simulated second. The requirement: well under ~50 ms.
 //!
 //! The same for the program's 10-module (40-magnet) vehicle. Part of the
@@ -22,7 +22,9 @@
 //! The `per_module` variants use [`SeriesLayout::PerModule`].
 //!
 //! Experiments: `MAGLEV_BENCH_BATCH=<samples>` and `MAGLEV_BENCH_3D=0`
-//! override the batch size and switch the 3D view off.
+//! override the batch size and switch the 3D view off;
+//! `MAGLEV_BENCH_FOOTER=0` leaves the RRD footer out (the cost of the
+//! footer is the difference).
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -178,6 +180,9 @@ fn config(series_layout: SeriesLayout) -> RerunConfig {
     if std::env::var("MAGLEV_BENCH_3D").as_deref() == Ok("0") {
         cfg.log_3d = false;
     }
+    if std::env::var("MAGLEV_BENCH_FOOTER").as_deref() == Ok("0") {
+        cfg.rrd_footer = false;
+    }
     cfg
 }
 
@@ -229,6 +234,7 @@ fn run_one_second(
     }
     if let Some(mut r) = recorder {
         r.finish("bench").unwrap();
+        r.close().unwrap();
     }
 }
 
@@ -336,7 +342,7 @@ fn bench(c: &mut Criterion) {
                     let sinks = [Sink::Rrd(path.clone())];
                     let mut rec = RerunRecorder::open(&sinks, config(SeriesLayout::PerMagnet));
                     run(Some(rec.as_mut().unwrap()));
-                    drop(rec);
+                    rec.unwrap().close().unwrap();
                     total += start.elapsed();
                     std::fs::remove_file(&path).ok();
                 }

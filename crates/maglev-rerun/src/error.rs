@@ -14,11 +14,23 @@ use rerun::RecordingStreamError;
 #[derive(Debug, thiserror::Error)]
 pub enum RerunError {
     /// The `.rrd` file could not be created.
-    #[error("cannot create the recording file {path}: {source}")]
+    #[error("cannot create the recording file {}: {source}", path.display())]
     RrdFile {
         path: PathBuf,
         #[source]
-        source: RecordingStreamError,
+        source: std::io::Error,
+    },
+
+    /// Writing the `.rrd` file failed: it holds what was written before
+    /// the failure, and no RRD footer.
+    #[error(
+        "cannot write the recording file {}: {source} (the file stops there, without an RRD footer)",
+        path.display()
+    )]
+    RrdWrite {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
     },
 
     /// No `rerun` executable was found to spawn a viewer.

@@ -58,6 +58,7 @@
 //! recorder.begin(&layout)?;
 //! // ... the time loop calls recorder.sample(..) and recorder.event(..) ...
 //! recorder.finish("levitated: yes")?;
+//! recorder.close()?; // the RRD footer; a failed write is an error here
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
@@ -72,7 +73,7 @@
 //!     // ... run mode `mode` into `recorder` ...
 //! #   let _ = &mut recorder;
 //! }
-//! sweep.flush()?;
+//! sweep.close()?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -89,8 +90,8 @@ pub use error::RerunError;
 pub use paths::{Quantity, RunPaths, SeriesLayout, SeriesSpec, Source, SIM_TIME};
 pub use pose::UpAxis;
 pub use recorder::{
-    open_stream, MultiRunRecording, RerunConfig, RerunRecorder, FAILED_COLOR, HEALTHY_COLOR,
-    REPORT, SATURATED_COLOR,
+    open_stream, MultiRunRecording, OpenedStream, RerunConfig, RerunRecorder, FAILED_COLOR,
+    HEALTHY_COLOR, REPORT, SATURATED_COLOR,
 };
 pub use sink::{ConnectTimeouts, Sink, SpawnConfig, DEFAULT_VIEWER_PORT};
 

@@ -27,6 +27,10 @@ pub struct Readback {
     /// Chunks of blueprint stores.
     pub blueprint: Vec<Chunk>,
     pub recording_store_ids: Vec<String>,
+    /// The stores the RRD footer has a manifest for (as
+    /// `recording_store_ids`), recording and blueprint stores alike; empty
+    /// when the file has no footer (written without one, or cut short).
+    pub footer_store_ids: Vec<String>,
 }
 
 fn path_key(chunk: &Chunk) -> String {
@@ -57,6 +61,16 @@ impl Readback {
             }
         }
         Ok(())
+    }
+
+    /// Whether the file ends with an RRD footer with a manifest for every
+    /// recording store (what `rerun rrd verify` asks of a file).
+    pub fn has_footer(&self) -> bool {
+        !self.footer_store_ids.is_empty()
+            && self
+                .recording_store_ids
+                .iter()
+                .all(|id| self.footer_store_ids.contains(id))
     }
 
     /// Whether the recording has data at `path` (no leading `/`).
@@ -141,15 +155,22 @@ impl Readback {
     }
 }
 
-/// Decodes a whole `.rrd` (finished or not) with Rerun's own decoder; the
-/// error names the file and what could not be read.
+/// Decodes a whole `.rrd` (finished or not) with Rerun's own decoder, the
+/// footer's manifests too; the error names the file and what could not be
+/// read.
 pub fn read_rrd(path: &Path) -> Result<Readback, String> {
     let what = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let file = std::fs::File::open(path).map_err(|e| what(&e))?;
     let mut out = Readback::default();
-    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+    let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
+    for msg in messages.by_ref() {
         out.push(msg.map_err(|e| what(&e))?)?;
     }
+    let manifests = messages.rrd_manifests().map_err(|e| what(&e))?;
+    out.footer_store_ids = manifests
+        .iter()
+        .map(|m| format!("{:?}", m.store_id))
+        .collect();
     Ok(out)
 }
 

@@ -21,7 +21,7 @@ use rerun::{
 use crate::analysis::{self, ModeAnalysis, ModeChart};
 use crate::paths::{entity, Quantity, RunPaths, SeriesLayout, Source, SIM_TIME};
 use crate::pose::{exaggerate, UpAxis};
-use crate::sink::{open_sink, ConnectTimeouts, OpenOptions, Sink};
+use crate::sink::{open_sink, ConnectTimeouts, OpenOptions, RrdFileState, Sink};
 use crate::{blueprint, RerunError};
 
 /// Colour of a healthy magnet in the 3D view.
@@ -73,11 +73,12 @@ pub struct RerunConfig {
     pub blueprint: bool,
     /// Bounds for opening network sinks.
     pub connect_timeouts: ConnectTimeouts,
-    /// Write the RRD footer (a manifest of every chunk, for random access
-    /// into large files) when an `.rrd` sink is closed. Default false:
-    /// building it costs about a third of the logging time, the files of
-    /// this program are read whole anyway, and an interrupted run never
-    /// gets a footer.
+    /// Write the RRD footer (a manifest of every chunk, which `rerun rrd
+    /// verify` and random access into large files need) when an `.rrd`
+    /// sink is closed. Default true, as in the SDK; the footer is written
+    /// by [`RerunRecorder::close`] / [`MultiRunRecording::close`] (or when
+    /// the last handle of the stream is dropped), also after an
+    /// interruption. Off, the file is still a valid, readable recording.
     pub rrd_footer: bool,
     /// How long `finish` waits for the sinks to take everything.
     pub finish_timeout: Duration,
@@ -97,7 +98,7 @@ impl Default for RerunConfig {
             log_3d: true,
             blueprint: true,
             connect_timeouts: ConnectTimeouts::default(),
-            rrd_footer: false,
+            rrd_footer: true,
             finish_timeout: Duration::from_secs(30),
         }
     }
@@ -132,8 +133,49 @@ impl RerunConfig {
     }
 }
 
+/// A recording stream and the `.rrd` files among its sinks, whose write
+/// errors and footers `close` reports (see [`RerunRecorder::close`]).
+#[derive(Clone)]
+pub struct OpenedStream {
+    pub rec: RecordingStream,
+    files: Vec<Arc<RrdFileState>>,
+    /// Whether `close` finishes the sinks (not for one run of several).
+    owner: bool,
+}
+
+impl From<RecordingStream> for OpenedStream {
+    /// A stream on sinks opened elsewhere (e.g. a memory sink): nothing to
+    /// check at `close`.
+    fn from(rec: RecordingStream) -> Self {
+        Self {
+            rec,
+            files: Vec::new(),
+            owner: true,
+        }
+    }
+}
+
+impl OpenedStream {
+    /// Waits until the sinks took everything, finishes the `.rrd` files
+    /// (their footers are written and they are synced to disk; network
+    /// sinks stay open) and returns the first write error of any of them.
+    fn close(&self, timeout: Duration) -> Result<(), RerunError> {
+        let flushed = self.rec.flush_with_timeout(timeout);
+        if !self.owner {
+            return Ok(flushed?);
+        }
+        self.rec.finalize_deferred_sinks();
+        // A file's own error says more than the flush that saw it.
+        for file in &self.files {
+            file.result()?;
+        }
+        flushed?;
+        Ok(())
+    }
+}
+
 /// Open a recording stream on several sinks. Every failure is returned.
-fn open_stream_strict(sinks: &[Sink], cfg: &RerunConfig) -> Result<RecordingStream, RerunError> {
+fn open_stream_strict(sinks: &[Sink], cfg: &RerunConfig) -> Result<OpenedStream, RerunError> {
     let (rec, failures) = open_stream(sinks, cfg, false)?;
     debug_assert!(failures.is_empty());
     Ok(rec)
@@ -148,7 +190,7 @@ pub fn open_stream(
     sinks: &[Sink],
     cfg: &RerunConfig,
     lenient: bool,
-) -> Result<(RecordingStream, Vec<RerunError>), RerunError> {
+) -> Result<(OpenedStream, Vec<RerunError>), RerunError> {
     cfg.validate()?;
     let app_id = rerun::ApplicationId::try_from(cfg.application_id.clone())
         .map_err(|e| RerunError::Config(format!("application id: {e}")))?;
@@ -156,6 +198,7 @@ pub fn open_stream(
         return Err(RerunError::NoSink);
     }
     let mut opened: Vec<Box<dyn LogSink>> = Vec::new();
+    let mut files = Vec::new();
     let mut failures = Vec::new();
     for sink in sinks {
         let options = OpenOptions {
@@ -163,7 +206,10 @@ pub fn open_stream(
             rrd_footer: cfg.rrd_footer,
         };
         match open_sink(sink, options) {
-            Ok(s) => opened.push(s),
+            Ok((s, file)) => {
+                opened.push(s);
+                files.extend(file);
+            }
             Err(e) if lenient && e.is_viewer_failure() => failures.push(e),
             Err(e) => return Err(e),
         }
@@ -177,7 +223,14 @@ pub fn open_stream(
         builder = builder.recording_name(name.clone());
     }
     let rec = builder.set_sinks(opened)?;
-    Ok((rec, failures))
+    Ok((
+        OpenedStream {
+            rec,
+            files,
+            owner: true,
+        },
+        failures,
+    ))
 }
 
 /// Registry of the runs of a [`MultiRunRecording`], for its blueprint.
@@ -232,6 +285,7 @@ fn send_blueprint(
 /// shows all runs side by side and is re-sent as runs begin.
 pub struct MultiRunRecording {
     rec: RecordingStream,
+    stream: OpenedStream,
     cfg: RerunConfig,
     registry: Arc<Mutex<RunRegistry>>,
 }
@@ -253,10 +307,13 @@ impl MultiRunRecording {
         Ok((Self::from_stream(rec, cfg), failures))
     }
 
-    /// Use an existing stream.
-    pub fn from_stream(rec: RecordingStream, cfg: RerunConfig) -> Self {
+    /// Use an existing stream (a [`RecordingStream`] or what
+    /// [`open_stream`] opened).
+    pub fn from_stream(stream: impl Into<OpenedStream>, cfg: RerunConfig) -> Self {
+        let stream = stream.into();
         Self {
-            rec,
+            rec: stream.rec.clone(),
+            stream,
             cfg,
             registry: Arc::default(),
         }
@@ -266,6 +323,11 @@ impl MultiRunRecording {
     pub fn run(&self, prefix: &str) -> RerunRecorder {
         RerunRecorder {
             rec: self.rec.clone(),
+            stream: OpenedStream {
+                rec: self.rec.clone(),
+                files: Vec::new(),
+                owner: false,
+            },
             cfg: self.cfg.clone(),
             paths: RunPaths::new(prefix),
             registry: Some(self.registry.clone()),
@@ -319,6 +381,14 @@ impl MultiRunRecording {
         self.rec.flush_with_timeout(self.cfg.finish_timeout)?;
         Ok(())
     }
+
+    /// Ends the recording: flushes, finishes every `.rrd` file (footer,
+    /// sync) and returns the first error writing any of them, naming the
+    /// file and the reason. Without `close` the files are finished when
+    /// the last handle is dropped, and an error there goes unreported.
+    pub fn close(self) -> Result<(), RerunError> {
+        self.stream.close(self.cfg.finish_timeout)
+    }
 }
 
 /// A [`Recorder`] that logs a run to Rerun sinks.
@@ -331,6 +401,9 @@ impl MultiRunRecording {
 /// leaves a readable `.rrd`.
 pub struct RerunRecorder {
     rec: RecordingStream,
+    /// The `.rrd` files to check at `close` (none for a run of a
+    /// [`MultiRunRecording`], which closes them itself).
+    stream: OpenedStream,
     cfg: RerunConfig,
     paths: RunPaths,
     registry: Option<Arc<Mutex<RunRegistry>>>,
@@ -358,10 +431,13 @@ impl RerunRecorder {
         Ok((Self::from_stream(rec, cfg), failures))
     }
 
-    /// Log to an existing stream (e.g. a memory sink).
-    pub fn from_stream(rec: RecordingStream, cfg: RerunConfig) -> Self {
+    /// Log to an existing stream (a [`RecordingStream`], e.g. on a memory
+    /// sink, or what [`open_stream`] opened).
+    pub fn from_stream(stream: impl Into<OpenedStream>, cfg: RerunConfig) -> Self {
+        let stream = stream.into();
         Self {
-            rec,
+            rec: stream.rec.clone(),
+            stream,
             cfg,
             paths: RunPaths::new(""),
             registry: None,
@@ -421,6 +497,21 @@ impl RerunRecorder {
         }
         self.run = Some(run);
         Ok(())
+    }
+
+    /// Ends the recording: sends what is buffered (an interrupted run),
+    /// flushes, finishes every `.rrd` file (footer, sync) and returns the
+    /// first error writing any of them, naming the file and the reason.
+    /// Without `close` the files are finished when the last handle of the
+    /// stream is dropped, and an error there goes unreported.
+    pub fn close(mut self) -> Result<(), RerunError> {
+        if let Some(run) = self.run.as_mut() {
+            if !self.finished {
+                run.send_batch(&self.rec)?;
+                self.finished = true;
+            }
+        }
+        self.stream.close(self.cfg.finish_timeout)
     }
 
     fn finish_impl(&mut self, summary: &str) -> Result<(), RerunError> {

@@ -4,9 +4,13 @@
 use std::ffi::OsString;
 use std::net::{SocketAddr, TcpStream, ToSocketAddrs as _};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use rerun::sink::{FileSink, FileSinkOptions, GrpcSink, GrpcSinkConnectionState, LogSink};
+use rerun::external::re_log_encoding::{CrateVersion, EncodeError, Encoder, EncodingOptions};
+use rerun::log::LogMsg;
+use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 
 use crate::RerunError;
 
@@ -16,7 +20,8 @@ pub const DEFAULT_VIEWER_PORT: u16 = rerun::DEFAULT_SERVER_PORT;
 /// One destination of a recording.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Sink {
-    /// Write an `.rrd` file (created or truncated).
+    /// Write an `.rrd` file (created or truncated), with the RRD footer
+    /// unless [`crate::RerunConfig::rrd_footer`] is off.
     Rrd(PathBuf),
     /// Start a local Rerun viewer (or use one already listening on the
     /// port) and stream to it.
@@ -154,25 +159,224 @@ impl Default for ConnectTimeouts {
     }
 }
 
-/// Open one sink as a boxed Rerun log sink.
-pub(crate) fn open_sink(sink: &Sink, options: OpenOptions) -> Result<Box<dyn LogSink>, RerunError> {
+/// Open one sink as a boxed Rerun log sink; an `.rrd` file sink also
+/// gives the handle its write errors and footer are reported through.
+pub(crate) fn open_sink(
+    sink: &Sink,
+    options: OpenOptions,
+) -> Result<(Box<dyn LogSink>, Option<Arc<RrdFileState>>), RerunError> {
     let timeouts = options.timeouts;
     match sink {
         Sink::Rrd(path) => {
-            let options = FileSinkOptions {
-                write_footer: options.rrd_footer,
-            };
-            let file =
-                FileSink::with_options(path.clone(), options).map_err(|e| RerunError::RrdFile {
-                    path: path.clone(),
-                    source: e.into(),
-                })?;
-            Ok(Box::new(file))
+            let file = RrdFileSink::create(path, options.rrd_footer)?;
+            let state = file.state.clone();
+            Ok((Box::new(file), Some(state)))
         }
-        Sink::Connect(url) => Ok(Box::new(connect(url, timeouts)?)),
+        Sink::Connect(url) => Ok((Box::new(connect(url, timeouts)?), None)),
         Sink::Spawn(cfg) => {
             let url = spawn_viewer(cfg)?;
-            Ok(Box::new(connect(&url, timeouts)?))
+            Ok((Box::new(connect(&url, timeouts)?), None))
+        }
+    }
+}
+
+/// What is known about an `.rrd` file being written: its first write error
+/// and whether its writer finished (with the footer, if asked for).
+#[derive(Debug)]
+pub(crate) struct RrdFileState {
+    pub path: PathBuf,
+    error: Mutex<Option<std::io::Error>>,
+    closed: AtomicBool,
+}
+
+impl RrdFileState {
+    fn fail(&self, e: std::io::Error) {
+        let mut error = self.error.lock().unwrap_or_else(|e| e.into_inner());
+        if error.is_none() {
+            *error = Some(e);
+        }
+    }
+
+    fn failed(&self) -> bool {
+        self.error
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .is_some()
+    }
+
+    /// `Ok` once the writer finished without an error (the footer, if
+    /// asked for, is then the last thing in the file); else why not.
+    pub fn result(&self) -> Result<(), RerunError> {
+        let err = |source| RerunError::RrdWrite {
+            path: self.path.clone(),
+            source,
+        };
+        if let Some(e) = &*self.error.lock().unwrap_or_else(|e| e.into_inner()) {
+            return Err(err(std::io::Error::new(e.kind(), e.to_string())));
+        }
+        if !self.closed.load(Ordering::Acquire) {
+            return Err(err(std::io::Error::other("the writer has not finished")));
+        }
+        Ok(())
+    }
+
+    fn reason(&self) -> String {
+        match &*self.error.lock().unwrap_or_else(|e| e.into_inner()) {
+            Some(e) => format!("{}: {e}", self.path.display()),
+            None => format!("{}: the writer stopped", self.path.display()),
+        }
+    }
+}
+
+enum FileCommand {
+    Send(LogMsg),
+    Flush(mpsc::SyncSender<Result<(), String>>),
+}
+
+/// The `.rrd` file sink: the SDK's encoder on a writer thread, as the SDK's
+/// `FileSink`, except that a failed write is kept (with the path and the
+/// operating system's reason) and returned by every later flush and by
+/// [`RrdFileState::result`] instead of only being logged, and that the file
+/// is synced to disk when it is finished.
+struct RrdFileSink {
+    tx: Mutex<mpsc::SyncSender<Option<FileCommand>>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    state: Arc<RrdFileState>,
+}
+
+/// The operating system's error inside an encoder error, if there is one.
+fn io_error(e: EncodeError) -> std::io::Error {
+    match e {
+        EncodeError::Write(e) => e,
+        other => std::io::Error::other(other.to_string()),
+    }
+}
+
+impl RrdFileSink {
+    fn create(path: &Path, footer: bool) -> Result<Self, RerunError> {
+        let create_err = |source| RerunError::RrdFile {
+            path: path.to_owned(),
+            source,
+        };
+        let file = std::fs::File::create(path).map_err(create_err)?;
+        // The stream header is written here: a full disk fails at once.
+        let mut encoder = Encoder::new_eager(
+            CrateVersion::LOCAL,
+            EncodingOptions::PROTOBUF_COMPRESSED,
+            file,
+        )
+        .map_err(|e| create_err(io_error(e)))?;
+        if !footer {
+            encoder.do_not_emit_footer();
+        }
+        let state = Arc::new(RrdFileState {
+            path: path.to_owned(),
+            error: Mutex::new(None),
+            closed: AtomicBool::new(false),
+        });
+        let (tx, rx) = mpsc::sync_channel(1024);
+        let thread_state = state.clone();
+        let thread = std::thread::Builder::new()
+            .name("maglev_rrd_writer".into())
+            .spawn(move || write_rrd(encoder, &rx, &thread_state))
+            .map_err(create_err)?;
+        Ok(Self {
+            tx: Mutex::new(tx),
+            thread: Some(thread),
+            state,
+        })
+    }
+}
+
+/// The writer thread: encodes every message until the sink is dropped,
+/// then writes the footer and syncs the file. After a failed write the
+/// rest is dropped (the file ends where the failure was, without footer).
+fn write_rrd(
+    mut encoder: Encoder<std::fs::File>,
+    rx: &mpsc::Receiver<Option<FileCommand>>,
+    state: &RrdFileState,
+) {
+    while let Ok(Some(cmd)) = rx.recv() {
+        match cmd {
+            FileCommand::Send(msg) => {
+                if !state.failed() {
+                    if let Err(e) = encoder.append(&msg) {
+                        state.fail(io_error(e));
+                    }
+                }
+            }
+            FileCommand::Flush(done) => {
+                if !state.failed() {
+                    if let Err(e) = encoder.flush_blocking() {
+                        state.fail(io_error(e));
+                    }
+                }
+                let result = if state.failed() {
+                    Err(state.reason())
+                } else {
+                    Ok(())
+                };
+                done.send(result).ok();
+            }
+        }
+    }
+    if state.failed() {
+        // Nothing more goes into a file that lost data, not even a footer.
+        encoder.do_not_emit_footer();
+    } else if let Err(e) = encoder.finish() {
+        state.fail(io_error(e));
+    }
+    match encoder.into_inner() {
+        Ok(file) => {
+            if !state.failed() {
+                if let Err(e) = file.sync_all() {
+                    state.fail(e);
+                }
+            }
+        }
+        Err(e) => state.fail(io_error(e)),
+    }
+    state.closed.store(true, Ordering::Release);
+}
+
+impl LogSink for RrdFileSink {
+    fn send(&self, msg: LogMsg) {
+        let tx = self.tx.lock().unwrap_or_else(|e| e.into_inner());
+        tx.send(Some(FileCommand::Send(msg))).ok();
+    }
+
+    fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        let (done, result) = mpsc::sync_channel(1);
+        {
+            let tx = self.tx.lock().unwrap_or_else(|e| e.into_inner());
+            if tx.send(Some(FileCommand::Flush(done))).is_err() {
+                return Err(SinkFlushError::failed(self.state.reason()));
+            }
+        }
+        match result.recv_timeout(timeout) {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(message)) => Err(SinkFlushError::failed(message)),
+            Err(mpsc::RecvTimeoutError::Timeout) => Err(SinkFlushError::Timeout),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                Err(SinkFlushError::failed(self.state.reason()))
+            }
+        }
+    }
+
+    /// The footer is written when the sink is dropped, so
+    /// `RecordingStream::finalize_deferred_sinks` drops it.
+    fn defers_finalization_to_shutdown(&self) -> bool {
+        true
+    }
+}
+
+impl Drop for RrdFileSink {
+    fn drop(&mut self) {
+        let tx = self.tx.lock().unwrap_or_else(|e| e.into_inner());
+        tx.send(None).ok();
+        drop(tx);
+        if let Some(thread) = self.thread.take() {
+            thread.join().ok();
         }
     }
 }

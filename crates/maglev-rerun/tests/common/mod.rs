@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+#[allow(unused_imports)] // not every test file uses `ns`
 pub use maglev_rerun::readback::{ns, Readback};
 use maglev_sim::recorder::{
     BodyInfo, BodyKind, BodyPose, Event, Layout, MagnetHealth, MagnetSample, ModuleInfo, Recorder,
