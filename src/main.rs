@@ -44,7 +44,45 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    // `print!` panics when stdout cannot be written (`> /dev/full`, a full
+    // disk, a closed pipe): that is an output error like any other, a line
+    // on stderr and exit code 2, not a panic. The unwinding still finishes
+    // the files being written (a recording's footer, a temporary file's
+    // removal).
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if stdout_failure(info.payload()).is_none() {
+            default_hook(info);
+        }
+    }));
+    let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli))) {
+        Ok(result) => result,
+        Err(payload) => match stdout_failure(payload.as_ref()) {
+            Some(message) => Err(message.into()),
+            None => std::panic::resume_unwind(payload),
+        },
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {}", cmd::error_chain(err.as_ref()));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// `cannot write to stdout: REASON` if a panic is `print!`'s failure.
+fn stdout_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {
+    let text = match payload.downcast_ref::<String>() {
+        Some(s) => s.as_str(),
+        None => *payload.downcast_ref::<&str>()?,
+    };
+    let reason = text.strip_prefix("failed printing to stdout: ")?;
+    Some(format!("cannot write to stdout: {reason}"))
+}
+
+fn dispatch(cli: Cli) -> cmd::CmdResult {
+    match cli.command {
         Command::Modes(args) => cmd::modes::run(args),
         Command::Place(args) => cmd::place::run(args),
         Command::Linearize(args) => cmd::linearize::run(args),
@@ -56,12 +94,5 @@ fn main() -> ExitCode {
         Command::Synthesize(args) => cmd::synthesize::run(args),
         Command::Ellipsoid(args) => cmd::ellipsoid::run(args),
         // (and dispatched here)
-    };
-    match result {
-        Ok(code) => code,
-        Err(err) => {
-            eprintln!("error: {}", cmd::error_chain(err.as_ref()));
-            ExitCode::from(2)
-        }
     }
 }

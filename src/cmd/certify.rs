@@ -67,6 +67,8 @@ pub enum Solver {
 }
 
 pub fn run(args: Args) -> CmdResult {
+    let inputs = [args.module.inputs(), args.gain.inputs()].concat();
+    super::check_outputs(&inputs, &args.viewer.outputs())?;
     let params = args.module.load()?;
     let (gain, alpha) = args.gain.load()?;
     let model = ModuleModel::new(&params);
@@ -101,7 +103,7 @@ pub fn run(args: Args) -> CmdResult {
             table.to_markdown(),
             footer.trim().replace('\n', "\n\n")
         ))?;
-        recording.flush()?;
+        recording.close()?;
     }
     if args.prove {
         let proofs = prove(

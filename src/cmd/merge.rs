@@ -13,7 +13,8 @@ pub struct Args {
     /// The shard reports (JSON), in any order.
     #[arg(required = true)]
     pub shards: Vec<PathBuf>,
-    /// Write the merged report as JSON to this file.
+    /// Write the merged report as JSON to this file (complete or not at
+    /// all; it may not be one of the shards).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Format of what is printed.
@@ -22,6 +23,14 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CmdResult {
+    let inputs: Vec<(&str, &std::path::Path)> = args
+        .shards
+        .iter()
+        .map(|p| ("a shard", p.as_path()))
+        .collect();
+    let outputs: Vec<(&'static str, &std::path::Path)> =
+        args.out.iter().map(|p| ("--out", p.as_path())).collect();
+    super::check_outputs(&inputs, &outputs)?;
     let mut shards = Vec::new();
     for path in &args.shards {
         let name = path.display().to_string();
@@ -31,8 +40,8 @@ pub fn run(args: Args) -> CmdResult {
     }
     let merged = sweep::merge(shards)?;
     if let Some(path) = &args.out {
-        std::fs::write(path, serde_json::to_string_pretty(&merged)? + "\n")
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let json = serde_json::to_string_pretty(&merged)? + "\n";
+        maglev_sim::atomic::write_atomic(path, json.as_bytes())?;
     }
     super::sweep::print_report(args.format, &merged)?;
     Ok(super::sweep::exit_code(&merged))

@@ -4,9 +4,10 @@ use super::viewer::ViewerArgs;
 use super::{load_scenario, CmdResult};
 use crate::output::{num, print, progress_bar, Format, Table};
 use maglev_rerun::{RerunConfig, RerunRecorder};
+use maglev_sim::atomic::AtomicFile;
 use maglev_sim::csv::CsvRecorder;
 use maglev_sim::memory::MemoryRecorder;
-use maglev_sim::recorder::{Event, EventLevel, Recorder, Tee};
+use maglev_sim::recorder::{Event, EventLevel, Tee};
 use maglev_sim::scenario::Overrides;
 use maglev_sim::summary::Outcome;
 use maglev_sim::{RunControl, ScenarioFile, SimError, Simulation, Summary};
@@ -19,8 +20,10 @@ use std::process::ExitCode;
 /// verdict (levitated / landed on skids / rail strike / diverged).
 ///
 /// Exit code 0 when the run completes, whatever the verdict; 130 when
-/// interrupted (Ctrl-C; what was written stays readable); 3 when the
-/// simulation diverges; 2 on bad input.
+/// interrupted (Ctrl-C; the outputs are complete up to there); 3 when the
+/// simulation diverges; 2 on bad input or an output that cannot be
+/// written. The CSV appears only once complete (it is written to a
+/// temporary file and renamed); an output naming an input is refused.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The scenario file (TOML), e.g. scenarios/default.toml.
@@ -74,16 +77,40 @@ pub fn run(args: Args) -> CmdResult {
         duration: args.duration,
         dt: args.dt,
     };
-    let (file, setup) = load_scenario(&args.scenario, &overrides)?;
+    let scenario = load_scenario(&args.scenario, &overrides)?;
+    let csv_path = args.csv.as_deref().or(scenario.file.csv_path());
+    let mut outputs: Vec<(&'static str, &std::path::Path)> = Vec::new();
+    outputs.extend(csv_path.map(|p| {
+        (
+            if args.csv.is_some() {
+                "--csv"
+            } else {
+                "output.csv"
+            },
+            p,
+        )
+    }));
+    outputs.extend(args.viewer.outputs());
+    super::check_outputs(&scenario.inputs(), &outputs)?;
+    let super::Scenario { file, setup, .. } = scenario;
     let duration = setup.steps.duration;
     let mut sim = Simulation::new(setup)?;
 
-    let mut outputs = recorders(&args, &file)?;
+    let mut csv = match args.csv.as_deref().or(file.csv_path()) {
+        Some(path) => Some(CsvRecorder::create(path, file.trace_interval())?),
+        None => None,
+    };
+    let mut recording = args
+        .viewer
+        .open(rerun_config(&file), RerunRecorder::from_stream)?;
     // Keeps the events for the report; one sample per run is enough.
     let mut log = MemoryRecorder::every(f64::MAX);
     let mut tee = Tee::new();
-    for r in outputs.iter_mut() {
-        tee.push(r.as_mut());
+    if let Some(r) = csv.as_mut() {
+        tee.push(r);
+    }
+    if let Some(r) = recording.as_mut() {
+        tee.push(r);
     }
     tee.push(&mut log);
 
@@ -99,10 +126,15 @@ pub fn run(args: Args) -> CmdResult {
     );
     bar.finish_and_clear();
     drop(tee);
+    // The CSV is renamed into place and the recording gets its footer, also
+    // after an interruption or a divergence (both are complete up to
+    // there); a CSV that lost a row is not.
+    let saved = save(csv, recording);
 
     match result {
         Ok(summary) => {
             report(args.format, &summary, &log.events)?;
+            saved?;
             Ok(if summary.outcome == Outcome::Interrupted {
                 eprintln!(
                     "interrupted at t = {:.4} s; the outputs are complete up to there",
@@ -117,6 +149,9 @@ pub fn run(args: Args) -> CmdResult {
             Some(summary) => {
                 report(args.format, summary, &log.events)?;
                 eprintln!("error: {}", super::error_chain(&err));
+                if let Err(e) = saved {
+                    eprintln!("error: {}", super::error_chain(e.as_ref()));
+                }
                 Ok(ExitCode::from(
                     if matches!(err, SimError::Diverged { .. }) {
                         3
@@ -130,21 +165,17 @@ pub fn run(args: Args) -> CmdResult {
     }
 }
 
-/// The recorders a run writes to: the CSV file and the Rerun sinks asked for.
-fn recorders(
-    args: &Args,
-    file: &ScenarioFile,
-) -> Result<Vec<Box<dyn Recorder>>, Box<dyn std::error::Error>> {
-    let mut out: Vec<Box<dyn Recorder>> = Vec::new();
-    if let Some(path) = args.csv.as_deref().or(file.csv_path()) {
-        let f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        out.push(Box::new(CsvRecorder::new(f, file.trace_interval())));
-    }
-    let recorder = args
-        .viewer
-        .open(rerun_config(file), RerunRecorder::from_stream)?;
-    out.extend(recorder.map(|r| Box::new(r) as Box<dyn Recorder>));
-    Ok(out)
+/// Puts the CSV in place and closes the recording (its footer); the first
+/// error, naming the file.
+fn save(
+    csv: Option<CsvRecorder<AtomicFile>>,
+    recording: Option<RerunRecorder>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let csv = csv.map(CsvRecorder::commit).transpose();
+    let rrd = recording.map(RerunRecorder::close).transpose();
+    csv?;
+    rrd?;
+    Ok(())
 }
 
 /// The Rerun settings of a scenario: its trace rate, if it sets one.

@@ -10,6 +10,7 @@ use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
 use maglev_rerun::MultiRunRecording;
 use maglev_robust::certify::Loop;
+use maglev_sim::atomic::write_atomic;
 use maglev_sim::control::LawSpec;
 use maglev_sim::recorder::Recorder;
 use maglev_sim::scenario::Overrides;
@@ -28,8 +29,10 @@ use std::process::ExitCode;
 /// chopper fault (gate-drive loss, switch open, switch short, bridge short,
 /// half gain) on every channel, plus the 16 modes of `--module K` when
 /// given. `--mode-kind` and `--udc` take lists: every case runs under each. Exit code 0 when every case agrees, 1
-/// when any disagrees (the summary names them), 2 on bad input, 130 when
-/// interrupted (Ctrl-C; a recording stays readable up to there).
+/// when any disagrees (the summary names them), 2 on bad input or an output
+/// that cannot be written, 130 when interrupted (Ctrl-C; a recording stays
+/// readable up to there, with its footer; no report is written). `--out`
+/// appears complete or not at all (a temporary file, renamed).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The base scenario (its own faults, if any, stay in every case).
@@ -105,7 +108,14 @@ pub fn run(args: Args) -> CmdResult {
         duration: args.duration,
         dt: None,
     };
-    let (file, base) = load_scenario(&args.scenario, &overrides)?;
+    let scenario = load_scenario(&args.scenario, &overrides)?;
+    let mut outputs: Vec<(&'static str, &std::path::Path)> = Vec::new();
+    outputs.extend(args.out.as_deref().map(|p| ("--out", p)));
+    outputs.extend(args.viewer.outputs());
+    super::check_outputs(&scenario.inputs(), &outputs)?;
+    let super::Scenario {
+        file, setup: base, ..
+    } = scenario;
     let spec = spec(&args, &base)?;
     if spec.fault_time >= base.steps.duration {
         return Err(format!(
@@ -160,12 +170,14 @@ pub fn run(args: Args) -> CmdResult {
     let results = pool.install(|| sweep::run_cases(&base, &mine, &spec, analyses.as_ref(), &hooks));
     bar.finish_and_clear();
     if let Err(sweep::SweepError::Interrupted { finished, total }) = &results {
-        if let Some(recording) = &recording {
-            recording.flush()?;
+        let recorded = recording.is_some();
+        if let Some(recording) = recording {
+            // The cases that ran, with the footer.
+            recording.close()?;
         }
         eprintln!(
             "interrupted: {finished} of {total} cases finished{}; no report",
-            if recording.is_some() {
+            if recorded {
                 " (the recording holds every case up to where it stopped)"
             } else {
                 ""
@@ -186,12 +198,14 @@ pub fn run(args: Args) -> CmdResult {
         cases: results?,
     };
     if let Some(path) = &args.out {
-        std::fs::write(path, serde_json::to_string_pretty(&report)? + "\n")
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        write_atomic(
+            path,
+            (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+        )?;
     }
-    if let Some(recording) = &recording {
+    if let Some(recording) = recording {
         if let Some(analyses) = &analyses {
-            log_mode_analyses(recording, &base, &mine, analyses)?;
+            log_mode_analyses(&recording, &base, &mine, analyses)?;
         }
         let table = report_table(&report).to_markdown();
         recording.log_report(&format!(
@@ -199,7 +213,7 @@ pub fn run(args: Args) -> CmdResult {
             file.origin,
             summary(&report)
         ))?;
-        recording.flush()?;
+        recording.close()?;
     }
     print_report(args.format, &report)?;
     Ok(exit_code(&report))

@@ -77,6 +77,7 @@ pub enum Pick {
 }
 
 pub fn run(args: Args) -> CmdResult {
+    super::check_outputs(&args.module.inputs(), &super::flag_path("--out", &args.out))?;
     let params = args.module.load()?;
     let model = ModuleModel::new(&params);
     let mut opts = SynthesisOptions::seed(&model);
@@ -145,7 +146,7 @@ pub fn run(args: Args) -> CmdResult {
     let report = render(args.format, &d, pick)?;
     match &args.out {
         Some(path) => {
-            std::fs::write(path, file.to_toml()).map_err(|e| format!("{}: {e}", path.display()))?;
+            maglev_sim::atomic::write_atomic(path, file.to_toml().as_bytes())?;
             print!("{report}");
             // stderr, so that a JSON or CSV report on stdout stays parseable.
             eprintln!("wrote {}", path.display());

@@ -1,17 +1,23 @@
 //! Where a command's Rerun recording goes: the `--rrd`, `--spawn` and
 //! `--connect` options that `run`, `sweep` and `certify` share.
 
-use maglev_rerun::rerun::RecordingStream;
-use maglev_rerun::{open_stream, RerunConfig, RerunError, Sink};
-use std::path::PathBuf;
+use maglev_rerun::{open_stream, OpenedStream, RerunConfig, RerunError, Sink};
+use std::path::{Path, PathBuf};
 
 /// The Rerun sinks of a command.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct ViewerArgs {
     /// Save the traces as a Rerun recording (.rrd), readable even if the run
-    /// is interrupted; open it with `rerun FILE`.
+    /// is interrupted; open it with `rerun FILE`. It ends with the RRD
+    /// footer (the chunk manifest `rerun rrd verify` checks), also after
+    /// Ctrl-C; a write that fails is an error naming the file.
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
+    /// Leave the RRD footer out of the --rrd file (it then costs no memory
+    /// per chunk while logging, and `rerun rrd verify` refuses the file;
+    /// `rerun rrd optimize` can add it later).
+    #[arg(long, requires = "rrd")]
+    pub no_rrd_footer: bool,
     /// Stream the traces to a new Rerun viewer (`rerun` on PATH, from
     /// `pip install rerun-sdk==0.36.3`). Without --rrd a missing viewer is an
     /// error; with it, a warning.
@@ -40,17 +46,23 @@ impl ViewerArgs {
     /// sink was asked for.
     pub fn open<T>(
         &self,
-        cfg: RerunConfig,
-        from_stream: fn(RecordingStream, RerunConfig) -> T,
+        mut cfg: RerunConfig,
+        from_stream: fn(OpenedStream, RerunConfig) -> T,
     ) -> Result<Option<T>, RerunError> {
         let sinks = self.sinks();
         if sinks.is_empty() {
             return Ok(None);
         }
+        cfg.rrd_footer = !self.no_rrd_footer;
         let (rec, failures) = open_stream(&sinks, &cfg, self.rrd.is_some())?;
         for failure in failures {
             eprintln!("warning: {failure} (the recording still goes to the .rrd file)");
         }
         Ok(Some(from_stream(rec, cfg)))
+    }
+
+    /// The output file given (`--rrd`), for [`super::check_outputs`].
+    pub fn outputs(&self) -> Vec<(&'static str, &Path)> {
+        self.rrd.iter().map(|p| ("--rrd", p.as_path())).collect()
     }
 }
