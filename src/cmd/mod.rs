@@ -11,6 +11,7 @@ pub mod run;
 pub mod step;
 pub mod sweep;
 pub mod synthesize;
+pub mod synthesize_proof;
 pub mod viewer;
 
 use maglev_control::chopper::{FaultKind, RENAMED_KINDS};
@@ -312,7 +313,7 @@ const MODE_KINDS: [(&str, FaultKind); 5] = [
 ];
 
 /// The fault kinds of `--mode-kind` values; a renamed one gets its new name.
-fn mode_kinds(names: &[String]) -> Result<Vec<FaultKind>, String> {
+pub(crate) fn mode_kinds(names: &[String]) -> Result<Vec<FaultKind>, String> {
     let mut kinds = Vec::new();
     for name in names {
         let name = name.trim();

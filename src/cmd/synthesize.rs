@@ -52,6 +52,14 @@ pub struct Args {
     /// Format of the report.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Synthesize for the proof instead: search seed 001's weighted gain
+    /// structure for the gain that `certify --prove` proves levitated in
+    /// the most tolerated cases under `--proof-kinds` at `--proof-udc`, and
+    /// bound what any gain can prove (the free-gain relaxation). Minutes.
+    #[arg(long)]
+    pub prove: bool,
+    #[command(flatten)]
+    pub proof: super::synthesize_proof::ProofArgs,
 }
 
 /// `--solver`.
@@ -80,6 +88,9 @@ pub fn run(args: Args) -> CmdResult {
     super::check_outputs(&args.module.inputs(), &super::flag_path("--out", &args.out))?;
     let params = args.module.load()?;
     let model = ModuleModel::new(&params);
+    if args.prove {
+        return super::synthesize_proof::run(&args, &model);
+    }
     let mut opts = SynthesisOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;
     opts.solver = match args.solver {
@@ -178,7 +189,7 @@ fn pick(d: &Design, p: Pick) -> Option<usize> {
     d.candidates.iter().position(|c| c.method == method)
 }
 
-fn list(modes: &[FaultMode]) -> String {
+pub(super) fn list(modes: &[FaultMode]) -> String {
     modes
         .iter()
         .map(|m| m.index().to_string())

@@ -477,6 +477,35 @@ pub fn enclose(
     dc_voltage: f64,
     spread: &Spread,
 ) -> Result<UncertainSystem, BoxOutside> {
+    enclose_for(model, law, layout, centre, bx, dc_voltage, spread, false)
+}
+
+/// [`enclose`] with the chopper's voltage anywhere in `±U_dc` rather than
+/// in the range the law commands on the box: an enclosure that holds for
+/// every gain (the law's `K` and `u*` are still those of `law`).
+pub fn enclose_any_gain(
+    model: &ModuleModel,
+    law: &LawData<'_>,
+    layout: &Layout,
+    centre: &Centre,
+    bx: &ProofBox,
+    dc_voltage: f64,
+    spread: &Spread,
+) -> Result<UncertainSystem, BoxOutside> {
+    enclose_for(model, law, layout, centre, bx, dc_voltage, spread, true)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn enclose_for(
+    model: &ModuleModel,
+    law: &LawData<'_>,
+    layout: &Layout,
+    centre: &Centre,
+    bx: &ProofBox,
+    dc_voltage: f64,
+    spread: &Spread,
+    any_gain: bool,
+) -> Result<UncertainSystem, BoxOutside> {
     let n = layout.n();
     let nw = layout.nw();
     let scaling = layout.scaling(bx);
@@ -543,9 +572,14 @@ pub fn enclose(
                 j + 1
             )));
         }
-        let v_range = Interval::new(u.lo - kappa, u.hi + kappa)
-            .intersect(Interval::new(-dc_voltage, dc_voltage))
-            .expect("u* lies within ±U_dc");
+        let all = Interval::new(-dc_voltage, dc_voltage);
+        let v_range = if any_gain {
+            all
+        } else {
+            Interval::new(u.lo - kappa, u.hi + kappa)
+                .intersect(all)
+                .expect("u* lies within ±U_dc")
+        };
         u_room[kk] = (Interval::point(dc_voltage) - Interval::point(u.mag())).lo;
         let a_j = gaps[j];
         let i_j = cur_box[kk];

@@ -113,7 +113,22 @@ impl LmiData {
     }
 }
 
-/// Solves for a certificate with decay rate `lambda`.
+/// The feedback a certificate is posed for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Feedback {
+    /// The law's `K` of the system (`sys.k`): an analysis.
+    Law,
+    /// Any state feedback whose command on the ellipsoid stays within
+    /// `±max_command` (V) per chopper: `Y = K Q` is a variable, and
+    /// `[[κ², Y_j], [Y_jᵀ, Q]] ≽ 0` keeps `|K_j e| ≤ κ` there (without it
+    /// the problem is unbounded in `Y` and ill-posed). Posed on an
+    /// enclosure whose voltage range is the whole `±U_dc`, its optimum
+    /// bounds what every such gain can certify on that box (a relaxation of
+    /// the synthesis).
+    Free { max_command: f64 },
+}
+
+/// Solves for a certificate of the law's feedback with decay rate `lambda`.
 pub fn propose(
     sys: &UncertainSystem,
     lambda: f64,
@@ -123,22 +138,55 @@ pub fn propose(
     solve(&LmiData::new(sys, lambda, targets), options)
 }
 
-/// Poses the LMIs of `data` (see the module documentation) and solves them.
+/// Poses the LMIs of `data` (see the module documentation) for the law's
+/// feedback and solves them.
 pub fn solve(data: &LmiData, options: SolveOptions) -> Result<Proposal, LmiError> {
+    pose(data, options, Feedback::Law).map(|(p, _)| p)
+}
+
+/// [`solve`] for either feedback; with [`Feedback::Free`] also returns the
+/// gain `K = Y Q⁻¹` (scaled coordinates).
+pub fn pose(
+    data: &LmiData,
+    options: SolveOptions,
+    feedback: Feedback,
+) -> Result<(Proposal, Option<DMatrix<f64>>), LmiError> {
     let n = data.a.len();
     let nw = data.u_room.len();
     let nd = data.deltas.len();
     let lambda = data.lambda;
     let a = dense(&data.a, n);
     let b = dense(&data.b, nw);
-    let k = dense(&data.k, n);
     let mut prob = Problem::with_options(options);
     let q = prob.symmetric(n);
     let z = prob.matrix(nw, n);
     let qe = q.expr();
     let ze = z.expr();
     prob.strict_psd("Q", qe.clone());
-    let kq = qe.lmul(&k);
+    let y = match feedback {
+        Feedback::Law => None,
+        Feedback::Free { max_command } => {
+            let y = prob.matrix(nw, n);
+            for j in 0..nw {
+                let mut e = DMatrix::zeros(1, nw);
+                e[(0, j)] = 1.0 / max_command;
+                prob.psd(
+                    format!("command bound {j}"),
+                    Affine::sym_block(
+                        Affine::constant(DMatrix::from_element(1, 1, 1.0)),
+                        y.expr().lmul(&e),
+                        qe.clone(),
+                    ),
+                    0.0,
+                );
+            }
+            Some(y)
+        }
+    };
+    let kq = match &y {
+        Some(y) => y.expr(),
+        None => qe.lmul(&dense(&data.k, n)),
+    };
     let mut mus = Vec::new();
     for sigma in 0..1usize << nw {
         let dh = DMatrix::from_fn(nw, nw, |i, j| {
@@ -238,9 +286,20 @@ pub fn solve(data: &LmiData, options: SolveOptions) -> Result<Proposal, LmiError
             .collect(),
         decay_rate: lambda,
     };
-    Ok(Proposal {
-        cert,
-        t: sol.scalar(t),
-        status: sol.status.clone(),
-    })
+    let gain = y.map(|y| {
+        let qv = DMatrix::from_fn(n, n, |i, j| cert.q[i][j]);
+        // K = Y Q⁻¹ (Q ≻ 0 by the strict constraint).
+        let qinv = qv
+            .cholesky()
+            .map_or_else(|| DMatrix::zeros(n, n), |c| c.inverse());
+        sol.mat(&y) * qinv
+    });
+    Ok((
+        Proposal {
+            cert,
+            t: sol.scalar(t),
+            status: sol.status.clone(),
+        },
+        gain,
+    ))
 }

@@ -45,6 +45,7 @@ pub mod interval;
 pub mod lmi;
 pub mod prefault;
 pub mod spd;
+pub mod synthesis;
 pub mod transient;
 pub mod verdict;
 
@@ -185,53 +186,104 @@ fn proven_kind(case: &ProofCase) -> FaultKind {
     }
 }
 
-/// Proves one case; see the module documentation.
-pub fn prove(
+/// A case posed for a certificate: the post-fault equilibrium the box is
+/// centred on, the reduced layout, and the state and lift at the fault
+/// instant. [`prove`] searches boxes and decay rates on it;
+/// [`synthesis`] searches gains.
+pub(crate) struct Posed<'a> {
+    pub(crate) kind: FaultKind,
+    pub(crate) failed: Vec<usize>,
+    pub(crate) layout: Layout,
+    pub(crate) law: LawData<'a>,
+    pub(crate) centre: Centre,
+    pub(crate) equilibrium_mm: [f64; 2],
+    /// The fault-instant state (interval, reduced layout, SI).
+    pub(crate) x_fault: Vec<Interval>,
+    /// Its distance from the centre, per state (SI).
+    pub(crate) reach: Vec<f64>,
+    /// The failed magnets' lift (N) and flux linkage (Wb) at the fault.
+    pub(crate) flux: Vec<(Interval, Interval)>,
+}
+
+impl Posed<'_> {
+    pub(crate) fn lift(&self) -> Vec<Interval> {
+        self.flux.iter().map(|f| f.0).collect()
+    }
+
+    /// The fault-instant state relative to the centre, in `sys`'s scaled
+    /// coordinates.
+    pub(crate) fn scaled_fault_state(&self, sys: &enclosure::UncertainSystem) -> Vec<Interval> {
+        let t = sys.scaling.diagonal();
+        (0..self.layout.n())
+            .map(|s| (self.x_fault[s] - Interval::point(self.centre.x[s])) * t[s])
+            .collect()
+    }
+
+    /// The shape of the failed lift's bound after the fault, on `sys`'s box.
+    pub(crate) fn window(
+        &self,
+        model: &ModuleModel,
+        sys: &enclosure::UncertainSystem,
+        dc_voltage: f64,
+        spread: &Spread,
+    ) -> Window {
+        match self.kind {
+            FaultKind::MagnetOpen => Window::None,
+            FaultKind::GateDriveLoss => {
+                let psi = self.flux.iter().map(|f| f.1.hi).fold(0.0, f64::max);
+                Window::Quadratic {
+                    duration: (Interval::point(psi) / dc_voltage).hi,
+                }
+            }
+            FaultKind::SwitchOpen => {
+                let a_min = self
+                    .failed
+                    .iter()
+                    .map(|&j| sys.gap_min[j])
+                    .fold(f64::INFINITY, f64::min);
+                // μ = 2 λ_ψ = 2 R a_min / (2C), rounded down.
+                let mu = (Interval::point(2.0 * model.magnet.resistance) * a_min
+                    / two_c(model, spread))
+                .lo;
+                Window::Exponential { rate: mu }
+            }
+            _ => unreachable!("only provable kinds are posed"),
+        }
+    }
+}
+
+/// A case either posed for a certificate or already decided (proven lost,
+/// or not provable with its reason).
+pub(crate) enum Posing<'a> {
+    Posed(Box<Posed<'a>>),
+    Decided(Verdict),
+}
+
+/// The part of a proof that does not depend on the box: the moment
+/// argument, the pre-fault enclosure, the post-fault equilibrium.
+pub(crate) fn pose<'a>(
     model: &ModuleModel,
-    gain: &ModuleGain,
+    gain: &'a ModuleGain,
     alpha: f64,
     case: &ProofCase,
-    opts: &ProofOptions,
-) -> Result<ProofReport, ProofError> {
-    let start = Instant::now();
+    spread: &Spread,
+) -> Result<Posing<'a>, ProofError> {
     let working: Vec<usize> = (0..4).filter(|&j| !case.mode.is_failed(j + 1)).collect();
     let failed: Vec<usize> = (0..4).filter(|&j| case.mode.is_failed(j + 1)).collect();
-    let mut report = ProofReport {
-        case: *case,
-        verdict: Verdict::NotProven {
-            reason: String::new(),
-        },
-        equilibrium_mm: None,
-        proof_box: None,
-        check: None,
-        certificate: None,
-        solves: 0,
-        lmis: Vec::new(),
-        seconds: 0.0,
-    };
-    let done = |mut r: ProofReport, v: Verdict| {
-        r.verdict = v;
-        r.seconds = start.elapsed().as_secs_f64();
-        Ok(r)
-    };
+    let not_proven = |reason: String| Ok(Posing::Decided(Verdict::NotProven { reason }));
     let kind = proven_kind(case);
     if !PROVABLE_KINDS.contains(&kind) {
-        return done(
-            report,
-            Verdict::NotProven {
-                reason: format!(
-                    "{}: the proof covers coil break, gate-drive loss and open switch only",
-                    case.kind.name()
-                ),
-            },
-        );
+        return not_proven(format!(
+            "{}: the proof covers coil break, gate-drive loss and open switch only",
+            case.kind.name()
+        ));
     }
     // A coil break or a gate-drive loss leaves no lift on the failed
     // magnets (at once, or by T = ψ0/U_dc): the moment argument needs
     // nothing of the state at the fault, for any positive masses.
     if matches!(kind, FaultKind::MagnetOpen | FaultKind::GateDriveLoss) {
-        if let Some(reason) = moment_argument(model, &working, None, &opts.spread) {
-            return done(report, Verdict::ProvenLost { reason });
+        if let Some(reason) = moment_argument(model, &working, None, spread) {
+            return Ok(Posing::Decided(Verdict::ProvenLost { reason }));
         }
     }
     let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
@@ -248,14 +300,11 @@ pub fn prove(
     // The fault strikes the module at rest at its healthy equilibrium, for
     // whatever parameters it has: Krawczyk's box of that equilibrium.
     let z0 = [pre.x[0], pre.x[1], pre.x[4], pre.x[5], pre.x[6], pre.x[7]];
-    let Some(zpre) = prefault::enclose_prefault(model, &law, z0, &opts.spread) else {
-        return done(
-            report,
-            Verdict::NotProven {
-                reason: "Krawczyk's test found no enclosure of the healthy equilibrium over \
-                         the parameter spread: the state at the fault is not bounded"
-                    .into(),
-            },
+    let Some(zpre) = prefault::enclose_prefault(model, &law, z0, spread) else {
+        return not_proven(
+            "Krawczyk's test found no enclosure of the healthy equilibrium over \
+             the parameter spread: the state at the fault is not bounded"
+                .into(),
         );
     };
     let w = &model.weights;
@@ -264,7 +313,7 @@ pub fn prove(
     // The failed magnets' lift and flux at the fault instant.
     let flux: Vec<(Interval, Interval)> = failed
         .iter()
-        .map(|&j| failed_flux(model, &opts.spread, zpre[2 + j], pre_gaps[j]))
+        .map(|&j| failed_flux(model, spread, zpre[2 + j], pre_gaps[j]))
         .collect();
     let bound: [f64; 4] = std::array::from_fn(|j| {
         failed
@@ -280,40 +329,28 @@ pub fn prove(
         FaultKind::SwitchOpen => Some(&bound),
         _ => unreachable!("only provable kinds get here"),
     };
-    if let Some(reason) = moment_argument(model, &working, lasting, &opts.spread) {
-        return done(report, Verdict::ProvenLost { reason });
+    if let Some(reason) = moment_argument(model, &working, lasting, spread) {
+        return Ok(Posing::Decided(Verdict::ProvenLost { reason }));
     }
     let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage) {
         Ok(e) => e,
         Err(NoEquilibrium::NoConvergence { residual }) => {
-            return done(
-                report,
-                Verdict::NotProven {
-                    reason: format!(
-                        "Newton found no post-fault equilibrium (residual {residual:.1e})"
-                    ),
-                },
-            )
+            return not_proven(format!(
+                "Newton found no post-fault equilibrium (residual {residual:.1e})"
+            ))
         }
         Err(NoEquilibrium::Outside { what }) => {
-            return done(
-                report,
-                Verdict::NotProven {
-                    reason: format!("the law's post-fault equilibrium is not levitated: {what}"),
-                },
-            )
+            return not_proven(format!(
+                "the law's post-fault equilibrium is not levitated: {what}"
+            ))
         }
     };
-    report.equilibrium_mm = Some([post.x[0] * 1e3, post.x[1] * 1e3]);
     let layout = Layout {
         working: working.clone(),
     };
     let reduced = |x: &maglev_model::module::ModuleState| -> Vec<f64> {
         let mut v = vec![0.0; layout.n()];
-        v[0] = x[0];
-        v[1] = x[1];
-        v[2] = x[2];
-        v[3] = x[3];
+        v[..4].copy_from_slice(&[x[0], x[1], x[2], x[3]]);
         for (k, &j) in working.iter().enumerate() {
             v[layout.cur(k)] = x[4 + j];
         }
@@ -335,21 +372,94 @@ pub fn prove(
     for (k, &j) in working.iter().enumerate() {
         x_fault[layout.cur(k)] = zpre[2 + j];
     }
-    let lift: Vec<Interval> = flux.iter().map(|f| f.0).collect();
-    let c2 = two_c(model, &opts.spread);
+    let reach: Vec<f64> = (0..layout.n())
+        .map(|s| (x_fault[s] - Interval::point(centre.x[s])).mag())
+        .collect();
+    Ok(Posing::Posed(Box::new(Posed {
+        kind,
+        failed,
+        equilibrium_mm: [post.x[0] * 1e3, post.x[1] * 1e3],
+        layout,
+        law,
+        centre,
+        x_fault,
+        reach,
+        flux,
+    })))
+}
+
+/// The vectors the LMI's objective fits in the ellipsoid: the fault-instant
+/// state and the residual drift with weight `split`, and, when the window
+/// has a lift (`Φ > 0`), each subset's lift with weight `(1 − split)/Φ`.
+pub(crate) fn targets(
+    e0: &[Interval],
+    sys: &enclosure::UncertainSystem,
+    lift: &[Interval],
+    split: f64,
+    lambda: f64,
+    phi: f64,
+) -> lmi::Targets {
+    let mut vectors = vec![(mid(e0), split), (mid(&sys.residual), split * lambda)];
+    if phi > 0.0 {
+        for subset in 1..1usize << lift.len() {
+            let g: Vec<f64> = (0..sys.layout.n())
+                .map(|i| {
+                    (0..lift.len())
+                        .filter(|k| subset & (1 << k) != 0)
+                        .map(|k| sys.g_w[i][k].mid_rad().0 * lift[k].mid_rad().0)
+                        .sum()
+                })
+                .collect();
+            vectors.push((g, (1.0 - split) / phi));
+        }
+    }
+    lmi::Targets { vectors }
+}
+
+/// Proves one case; see the module documentation.
+pub fn prove(
+    model: &ModuleModel,
+    gain: &ModuleGain,
+    alpha: f64,
+    case: &ProofCase,
+    opts: &ProofOptions,
+) -> Result<ProofReport, ProofError> {
+    let start = Instant::now();
+    let mut report = ProofReport {
+        case: *case,
+        verdict: Verdict::NotProven {
+            reason: String::new(),
+        },
+        equilibrium_mm: None,
+        proof_box: None,
+        check: None,
+        certificate: None,
+        solves: 0,
+        lmis: Vec::new(),
+        seconds: 0.0,
+    };
+    let done = |mut r: ProofReport, v: Verdict| {
+        r.verdict = v;
+        r.seconds = start.elapsed().as_secs_f64();
+        Ok(r)
+    };
+    let posed = match pose(model, gain, alpha, case, &opts.spread)? {
+        Posing::Decided(v) => return done(report, v),
+        Posing::Posed(p) => p,
+    };
+    report.equilibrium_mm = Some(posed.equilibrium_mm);
+    let layout = &posed.layout;
+    let lift = posed.lift();
     let mut best: Option<(f64, String)> = None;
     let note = |best: &mut Option<(f64, String)>, score: f64, why: String| {
         if best.as_ref().is_none_or(|(s, _)| score < *s) {
             *best = Some((score, why));
         }
     };
-    let reach: Vec<f64> = (0..layout.n())
-        .map(|s| (x_fault[s] - Interval::point(centre.x[s])).mag())
-        .collect();
     // Boxes fitted to the fault-instant state first; then, to measure by
     // what factor that state lies outside the best set that can be
     // certified, plain boxes (the fault state need not fit in them).
-    let nonzero_reach = reach.iter().any(|r| *r > 0.0);
+    let nonzero_reach = posed.reach.iter().any(|r| *r > 0.0);
     let attempts: Vec<(f64, bool)> = opts
         .box_scales
         .iter()
@@ -363,12 +473,12 @@ pub fn prove(
         .collect();
     for (scale, fit) in attempts {
         let shape = opts.box_shape.scaled(scale);
-        let bx = layout.boxed(shape, fit.then_some((&reach[..], opts.box_fit)));
+        let bx = layout.boxed(shape, fit.then_some((&posed.reach[..], opts.box_fit)));
         let sys = match enclose(
             model,
-            &law,
-            &layout,
-            &centre,
+            &posed.law,
+            layout,
+            &posed.centre,
             &bx,
             case.dc_voltage,
             &opts.spread,
@@ -379,29 +489,8 @@ pub fn prove(
                 continue;
             }
         };
-        let t = sys.scaling.diagonal();
-        let e0: Vec<Interval> = (0..layout.n())
-            .map(|s| (x_fault[s] - Interval::point(centre.x[s])) * t[s])
-            .collect();
-        let window = match kind {
-            FaultKind::MagnetOpen => Window::None,
-            FaultKind::GateDriveLoss => {
-                let psi = flux.iter().map(|f| f.1.hi).fold(0.0, f64::max);
-                Window::Quadratic {
-                    duration: (Interval::point(psi) / case.dc_voltage).hi,
-                }
-            }
-            FaultKind::SwitchOpen => {
-                let a_min = failed
-                    .iter()
-                    .map(|&j| sys.gap_min[j])
-                    .fold(f64::INFINITY, f64::min);
-                // μ = 2 λ_ψ = 2 R a_min / (2C), rounded down.
-                let mu = (Interval::point(2.0 * model.magnet.resistance) * a_min / c2).lo;
-                Window::Exponential { rate: mu }
-            }
-            _ => unreachable!("only provable kinds get here"),
-        };
+        let e0 = posed.scaled_fault_state(&sys);
+        let window = posed.window(model, &sys, case.dc_voltage, &opts.spread);
         let tr = check::Transient {
             fault_state: e0.clone(),
             lift: lift.clone(),
@@ -411,21 +500,7 @@ pub fn prove(
             let phi = transient::phi_bound(window, lambda);
             let mut split = if phi > 0.0 { 0.5 } else { 1.0 };
             for _round in 0..2 {
-                let mut vectors = vec![(mid(&e0), split), (mid(&sys.residual), split * lambda)];
-                if phi > 0.0 {
-                    for subset in 1..1usize << lift.len() {
-                        let g: Vec<f64> = (0..layout.n())
-                            .map(|i| {
-                                (0..lift.len())
-                                    .filter(|k| subset & (1 << k) != 0)
-                                    .map(|k| sys.g_w[i][k].mid_rad().0 * lift[k].mid_rad().0)
-                                    .sum()
-                            })
-                            .collect();
-                        vectors.push((g, (1.0 - split) / phi));
-                    }
-                }
-                let targets = lmi::Targets { vectors };
+                let targets = targets(&e0, &sys, &lift, split, lambda, phi);
                 report.solves += 1;
                 let data = lmi::LmiData::new(&sys, lambda, &targets);
                 let prop = lmi::solve(&data, opts.solver);
@@ -468,7 +543,7 @@ pub fn prove(
                     let reason = format!(
                         "certified ellipsoid in the box {} (decay {lambda} 1/s); the \
                          transient stays at √V ≤ {:.3} < 1",
-                        describe_box(&layout, &bx),
+                        describe_box(layout, &bx),
                         rep.bound
                     );
                     report.check = Some(rep);
