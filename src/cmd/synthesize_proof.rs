@@ -1,0 +1,241 @@
+//! `maglev synthesize --prove`: the weighted gain that the proof certifies
+//! best under the harshest fault kinds, and the free-gain relaxation that
+//! bounds what any gain can certify.
+
+use super::synthesize::{list, Args};
+use super::CmdResult;
+use crate::output::{num, print, Format, Table};
+use maglev_control::chopper::FaultKind;
+use maglev_control::file::ControllerFile;
+use maglev_control::{seed001, FaultMode};
+use maglev_model::module::ModuleModel;
+use maglev_robust::proof::synthesis::{relax, search, Relaxation, Search};
+use maglev_robust::proof::{ProofCase, ProofOptions, ProofReport};
+use maglev_robust::synthesis::tolerable_modes;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::process::ExitCode;
+
+/// The cases `synthesize --prove` designs for.
+#[derive(Debug, clap::Args)]
+pub struct ProofArgs {
+    /// With --prove: the fault kinds designed for (the `--mode-kind` names
+    /// of `sweep` and `certify`).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "KIND,..",
+        default_value = "magnet-open,gate-drive-loss"
+    )]
+    pub proof_kinds: Vec<String>,
+    /// With --prove: DC-link voltages (V); each gets its relaxation and its
+    /// own search; the gain written is the best at the first.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "V,..",
+        default_value = "330"
+    )]
+    pub proof_udc: Vec<f64>,
+    /// With --prove: most gains the search judges per voltage (each is
+    /// proven on every case).
+    #[arg(long, default_value_t = 24, value_name = "N")]
+    pub evaluations: usize,
+}
+
+/// The outcome at one voltage.
+#[derive(Debug, Serialize)]
+struct AtVoltage {
+    dc_voltage: f64,
+    relaxations: Vec<Relaxation>,
+    /// Starts from K' (`search.start`).
+    search: Search,
+}
+
+pub fn run(args: &Args, model: &ModuleModel) -> CmdResult {
+    let kinds = super::mode_kinds(&args.proof.proof_kinds)?;
+    if let Some(u) = args
+        .proof
+        .proof_udc
+        .iter()
+        .find(|u| !(u.is_finite() && **u > 0.0))
+    {
+        return Err(format!("--proof-udc: {u} V is not a positive DC-link voltage").into());
+    }
+    if args.proof.evaluations == 0 {
+        return Err("--evaluations must be at least 1".into());
+    }
+    let modes = if args.modes.is_empty() {
+        tolerable_modes()
+    } else {
+        args.modes.clone()
+    };
+    let base = seed001::k_prime();
+    let alpha = seed001::ALPHA;
+    let opts = ProofOptions::default();
+    let mut outcomes = Vec::new();
+    for &u in &args.proof.proof_udc {
+        let cases = cases(&modes, &kinds, u);
+        let relaxations: Vec<Relaxation> = cases
+            .par_iter()
+            .map(|c| relax(model, &base, alpha, c, &opts))
+            .collect::<Result<_, _>>()?;
+        let search = search(
+            model,
+            &base,
+            alpha,
+            &cases,
+            &opts,
+            2.0,
+            args.proof.evaluations,
+        )?;
+        outcomes.push(AtVoltage {
+            dc_voltage: u,
+            relaxations,
+            search,
+        });
+    }
+    let first = &outcomes[0];
+    let best = &first.search.best;
+    let gain = best.scales.apply(&base);
+    let file = ControllerFile::weighted(
+        format!(
+            "seed 001's K' scaled for the proof at {} V (gaps x{}, rates x{}, currents x{})",
+            first.dc_voltage,
+            num(best.scales.gap, 4),
+            num(best.scales.rate, 4),
+            num(best.scales.current, 4)
+        ),
+        alpha,
+        &gain,
+        Some(notes(first, &kinds, &modes)),
+    );
+    let mut text = String::new();
+    for o in &outcomes {
+        text.push_str(&format!(
+            "\n## U_dc = {} V\n{}{}\n",
+            o.dc_voltage,
+            table(o).to_text(),
+            summary(o)
+        ));
+    }
+    if args.format == Format::Table {
+        print!("{text}");
+    } else {
+        print(args.format, &outcomes, &table(first))?;
+    }
+    match &args.out {
+        Some(path) => {
+            maglev_sim::atomic::write_atomic(path, file.to_toml().as_bytes())?;
+            eprintln!("wrote {}", path.display());
+        }
+        None => eprint!("{}", file.to_toml()),
+    }
+    if best.proven == best.reports.len() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "warning: the written gain is proven levitated in {} of {} cases",
+            best.proven,
+            best.reports.len()
+        );
+        Ok(ExitCode::from(1))
+    }
+}
+
+fn cases(modes: &[FaultMode], kinds: &[FaultKind], dc_voltage: f64) -> Vec<ProofCase> {
+    kinds
+        .iter()
+        .flat_map(|&kind| {
+            modes.iter().map(move |&mode| ProofCase {
+                mode,
+                kind,
+                dc_voltage,
+            })
+        })
+        .collect()
+}
+
+/// `proven`, `lost` or the factor outside the certified set.
+fn cell(r: &ProofReport) -> String {
+    match &r.verdict {
+        v if v.is_levitated() => "levitated".to_owned(),
+        v if v.is_lost() => "lost".to_owned(),
+        _ => match r.check.as_ref().filter(|c| c.set_certified()) {
+            Some(c) => format!("x{}", num(c.bound, 3)),
+            None => "no set".to_owned(),
+        },
+    }
+}
+
+fn table(o: &AtVoltage) -> Table {
+    let mut t = Table::new(&["mode", "kind", "any gain >=", "K'", "best"]);
+    for ((rx, k), b) in o
+        .relaxations
+        .iter()
+        .zip(&o.search.start.reports)
+        .zip(&o.search.best.reports)
+    {
+        t.push(vec![
+            rx.case.mode.index().to_string(),
+            rx.case.kind.name().to_owned(),
+            relaxed(rx),
+            cell(k),
+            cell(b),
+        ]);
+    }
+    t
+}
+
+/// What the relaxation allows any gain: `-` (decided without one), the
+/// lowest level, `infeasible` (no certificate at all on any box), or
+/// `unsettled` (no box settled below 1).
+fn relaxed(rx: &Relaxation) -> String {
+    if rx.decided.is_some() {
+        return "-".to_owned();
+    }
+    match rx.lowest_level() {
+        Some(l) if l < 1.0 || rx.excludes_every_gain() => num(l, 3),
+        _ if rx.excludes_every_gain() => "infeasible".to_owned(),
+        _ => "unsettled".to_owned(),
+    }
+}
+
+fn summary(o: &AtVoltage) -> String {
+    let open: Vec<&Relaxation> = o
+        .relaxations
+        .iter()
+        .filter(|r| r.decided.is_none())
+        .collect();
+    let excluded = open.iter().filter(|r| r.excludes_every_gain()).count();
+    let possible = open
+        .iter()
+        .filter(|r| r.lowest_level().is_some_and(|l| l < 1.0))
+        .count();
+    let b = &o.search.best;
+    format!(
+        "any gain >=: the free-gain relaxation's lowest certifiable level of the fault transient \
+         (>= 1 or infeasible: no gain of any structure has a certificate on the boxes tried); of \
+         the {} cases that need a certificate, {excluded} are out of every gain's reach and \
+         {possible} within it. K' proves {} levitated; the best weighted gain found (gaps x{}, \
+         rates x{}, currents x{}; {} gains judged) proves {}.",
+        open.len(),
+        o.search.start.proven,
+        num(b.scales.gap, 4),
+        num(b.scales.rate, 4),
+        num(b.scales.current, 4),
+        o.search.history.len(),
+        b.proven
+    )
+}
+
+fn notes(o: &AtVoltage, kinds: &[FaultKind], modes: &[FaultMode]) -> String {
+    let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
+    format!(
+        "Made by `maglev synthesize --prove` for modes {} under {} at {} V: {}",
+        list(modes),
+        names.join(", "),
+        o.dc_voltage,
+        summary(o)
+    )
+}
