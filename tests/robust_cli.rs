@@ -368,3 +368,45 @@ fn certify_prove_gives_the_proofs_per_kind_and_voltage() {
     let out = maglev(&["certify", "--prove", "--mode-kind", "chopper-off"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `synthesize --prove` on a lost end (magnets 1 and 2, mode 3): no
+/// certificate is needed, so the relaxation is decided without an LMI, K'
+/// is proven lost, the exit code 1 says the written gain is not proven
+/// levitated everywhere, and `certify` reads the controller file back.
+/// (The relaxation itself is tested in maglev-robust's proof_synthesis.)
+#[test]
+fn synthesize_prove_writes_the_gain_the_proof_judged() {
+    let dir = Scratch::new("synthesize-prove");
+    let out_path = dir.path("proof.toml");
+    let out = maglev(&[
+        "synthesize",
+        "--prove",
+        "--modes",
+        "3",
+        "--proof-kinds",
+        "magnet-open",
+        "--evaluations",
+        "1",
+        "--format",
+        "json",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("proven levitated in 0 of 1 cases"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let at = &v[0];
+    assert_eq!(at["dc_voltage"], 330.0);
+    let reports = at["search"]["best"]["reports"].as_array().unwrap();
+    assert_eq!(reports.len(), 1);
+    assert_eq!(reports[0]["verdict"]["verdict"], "proven_lost");
+    assert_eq!(at["relaxations"][0]["decided"]["verdict"], "proven_lost");
+    let certify = maglev(&[
+        "certify",
+        "--controller",
+        out_path.to_str().unwrap(),
+        "--modes",
+        "0",
+    ]);
+    assert!(certify.status.success(), "{}", stderr(&certify));
+}
