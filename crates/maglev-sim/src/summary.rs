@@ -4,6 +4,7 @@
 use crate::recorder::MagnetSample;
 use crate::vehicle::Vehicle;
 use serde::Serialize;
+use std::collections::VecDeque;
 use std::fmt;
 
 /// How a suspension point ended the run.
@@ -139,8 +140,16 @@ struct PointStats {
     rail_contacts: usize,
     on_skid: bool,
     diverged: bool,
-    history: Vec<(f64, f64)>,
+    /// The sensor gap every [`HISTORY_STEP`] over the last
+    /// [`SETTLE_WINDOW`] (plus one step): all the settling test and the
+    /// final gap read, so a point holds at most [`HISTORY_LEN`] samples
+    /// however long the run.
+    history: VecDeque<(f64, f64)>,
 }
+
+/// The most samples a point's history holds: one per [`HISTORY_STEP`] over
+/// [`SETTLE_WINDOW`], with two to spare for the window's ends.
+pub const HISTORY_LEN: usize = (SETTLE_WINDOW / HISTORY_STEP) as usize + 3;
 
 /// Builds the [`Summary`] from every step of a run.
 #[derive(Debug, Clone)]
@@ -178,7 +187,7 @@ impl SummaryBuilder {
                     rail_contacts: 0,
                     on_skid: false,
                     diverged: false,
-                    history: Vec::new(),
+                    history: VecDeque::with_capacity(HISTORY_LEN),
                 });
             }
             point_of_magnet.push(of);
@@ -218,7 +227,17 @@ impl SummaryBuilder {
                 p.max_voltage = p.max_voltage.max(m.voltage.abs());
             }
             if keep {
-                p.history.push((t, magnets[p.sensor].gap));
+                // The settling window ends at the run's end, at or after
+                // `t`, and spans at most SETTLE_WINDOW: older samples are
+                // never read.
+                while p
+                    .history
+                    .front()
+                    .is_some_and(|h| h.0 < t - SETTLE_WINDOW - HISTORY_STEP)
+                {
+                    p.history.pop_front();
+                }
+                p.history.push_back((t, magnets[p.sensor].gap));
             }
         }
     }
@@ -250,7 +269,7 @@ impl SummaryBuilder {
             .points
             .iter()
             .map(|p| {
-                let final_gap = p.history.last().map_or(f64::NAN, |h| h.1);
+                let final_gap = p.history.back().map_or(f64::NAN, |h| h.1);
                 let landed = p.on_skid || final_gap >= self.skid_gap - LANDED_MARGIN;
                 let verdict = if p.diverged {
                     Verdict::Diverged
@@ -293,5 +312,48 @@ impl SummaryBuilder {
             outcome,
             points,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::recorder::MagnetHealth;
+    use maglev_model::ModuleParams;
+
+    /// A long run keeps a bounded history per point (the memory of the
+    /// summary does not grow with time), and the settling test still sees
+    /// the whole last window: a gap that moves only in the first second is
+    /// settled at the end, one that moves in the last 0.1 s is not.
+    #[test]
+    fn the_history_is_bounded_and_keeps_the_settling_window() {
+        let vehicle = Vehicle::train(&ModuleParams::cms3());
+        let n = vehicle.magnet_count();
+        let run = |moving: fn(f64) -> bool| {
+            let mut b = SummaryBuilder::new("t", &vehicle, 20.0);
+            let dt = 1e-4;
+            for k in 0..=200_000 {
+                let t = k as f64 * dt;
+                let gap = 8e-3
+                    + if moving(t) {
+                        1e-3 * (t * 100.0).sin()
+                    } else {
+                        0.0
+                    };
+                let m = MagnetSample {
+                    gap,
+                    current: 20.0,
+                    voltage: 0.0,
+                    force: 0.0,
+                    command: 0.0,
+                    health: MagnetHealth::Healthy,
+                };
+                b.observe(t, &vec![m; n]);
+                assert!(b.points.iter().all(|p| p.history.len() <= HISTORY_LEN));
+            }
+            b.finish(20.0, Outcome::Completed)
+        };
+        assert!(run(|t| t < 1.0).points.iter().all(|p| p.settled));
+        assert!(run(|t| t > 19.9).points.iter().all(|p| !p.settled));
     }
 }
