@@ -840,21 +840,49 @@ impl Simulation {
         }
     }
 
+    /// Every state the step integrated, and what the controllers and the
+    /// force law made of it, must be finite: the first that is not stops
+    /// the run, named with its module and magnet (or body) and quantity.
     fn check_finite(&mut self) -> Result<(), Stop> {
-        for (g, (&i, &imp)) in self
-            .magnets
-            .current
-            .iter()
-            .zip(&self.magnets.impulse)
-            .enumerate()
-        {
-            if !(i.is_finite() && imp.is_finite()) {
-                let (c, j) = self.magnets.owner[g];
+        let m = &self.magnets;
+        for g in 0..m.current.len() {
+            let quantities = [
+                ("controller command", m.command[g], "V"),
+                ("current", m.current[g], "A"),
+                ("gap", m.gap[g], "m"),
+                ("gap rate", m.rate[g], "m/s"),
+                ("force", m.force[g], "N"),
+                ("impulse", m.impulse[g], "N·s"),
+            ];
+            if let Some((what, x, unit)) = quantities.into_iter().find(|q| !q.1.is_finite()) {
+                let (c, j) = m.owner[g];
                 self.summary.diverged(self.summary.point_of(c, j));
                 return Err(Stop::Diverged {
                     module: Some(c),
                     magnet: Some(j),
-                    reason: format!("non-finite current {i} A"),
+                    reason: format!("non-finite {what} {x} {unit}"),
+                });
+            }
+        }
+        for (k, b) in self.bodies.iter().enumerate() {
+            let quantities = [
+                ("displacement", b.motion.dx),
+                ("velocity change", b.motion.dv),
+                ("rotation", b.motion.dtheta),
+                ("angular velocity change", b.motion.domega),
+                ("acceleration", b.accel),
+                ("angular acceleration", b.alpha),
+            ];
+            if let Some((what, v)) = quantities.into_iter().find(|q| !q.1.is_finite()) {
+                let (module, body) = if self.car == Some(k) {
+                    (None, "the car body".to_owned())
+                } else {
+                    (Some(k), format!("module {k}'s beam"))
+                };
+                return Err(Stop::Diverged {
+                    module,
+                    magnet: None,
+                    reason: format!("non-finite {what} of {body}: {v:?}"),
                 });
             }
         }

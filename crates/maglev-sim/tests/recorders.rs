@@ -124,6 +124,40 @@ fn diverged_run_reports_where_and_when_and_keeps_its_trace() {
     check_csv(&text, 5);
 }
 
+/// A controller that outputs NaN (a NaN gain that bypassed the scenario's
+/// checks) is caught at the end of the first mechanical step, named by its
+/// quantity and magnet, before rapier sees a non-finite force.
+#[test]
+fn a_non_finite_command_is_caught_within_one_step() {
+    let mut setup = maglev_sim::Setup::point(&PointParams::nudt());
+    setup.law = LawSpec::DoubleLoop(DoubleLoopGains {
+        kp: f64::NAN,
+        kd: 0.0,
+        ki: 0.0,
+        kc: 0.0,
+    });
+    let mechanical_dt = setup.steps.mechanical_dt;
+    let mut sim = Simulation::new(setup).unwrap();
+    let err = sim.run(&mut Tee::new(), RunControl::default()).unwrap_err();
+    let SimError::Diverged {
+        time,
+        module,
+        magnet,
+        ..
+    } = err
+    else {
+        panic!("{err}")
+    };
+    assert_eq!((module, magnet), (Some(0), Some(0)));
+    // The first check is at the end of the first mechanical step.
+    assert!(time <= mechanical_dt * (1.0 + 1e-9), "{time}");
+    assert!(
+        err.to_string()
+            .contains("non-finite controller command NaN V"),
+        "{err}"
+    );
+}
+
 #[test]
 fn every_recorder_gets_its_own_rate() {
     let setup = common::scenario("module-mode9.toml", Some(0.05));
