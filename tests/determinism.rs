@@ -32,16 +32,17 @@ fn ok(args: &[&str]) -> Vec<u8> {
     out.stdout
 }
 
-/// Every scalar series and every text log of a recording, by entity path,
-/// with their sim_time stamps, bit for bit (f64 compared by their bits, so
-/// that a NaN equals itself and -0 differs from +0).
-fn traces(
-    back: &Readback,
-) -> Vec<(
+/// An entity path, its scalar rows (f64 bits) and its text rows.
+type Traces = (
     String,
     Vec<(i64, Vec<u64>)>,
     Vec<(Option<i64>, Vec<String>)>,
-)> {
+);
+
+/// Every scalar series and every text log of a recording, by entity path,
+/// with their sim_time stamps, bit for bit (f64 compared by their bits, so
+/// that a NaN equals itself and -0 differs from +0).
+fn traces(back: &Readback) -> Vec<Traces> {
     back.recording
         .keys()
         .map(|path| {

@@ -159,12 +159,12 @@ impl Default for ConnectTimeouts {
     }
 }
 
+/// An opened sink, with the state of its `.rrd` file when it is one.
+pub(crate) type OpenedSink = (Box<dyn LogSink>, Option<Arc<RrdFileState>>);
+
 /// Open one sink as a boxed Rerun log sink; an `.rrd` file sink also
 /// gives the handle its write errors and footer are reported through.
-pub(crate) fn open_sink(
-    sink: &Sink,
-    options: OpenOptions,
-) -> Result<(Box<dyn LogSink>, Option<Arc<RrdFileState>>), RerunError> {
+pub(crate) fn open_sink(sink: &Sink, options: OpenOptions) -> Result<OpenedSink, RerunError> {
     let timeouts = options.timeouts;
     match sink {
         Sink::Rrd(path) => {
