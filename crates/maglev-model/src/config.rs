@@ -64,40 +64,127 @@ pub trait Validate {
     fn validate(&self) -> Result<(), FieldError>;
 }
 
-/// `value` must be finite and strictly positive.
-pub fn positive(field: &str, value: f64) -> Result<(), FieldError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
+/// The valid range of a numeric field: finite, above `min` (strictly when
+/// `open`) and at most `max` (in `unit`, for the message). Every numeric
+/// check of the configuration files is one of these, so a field's range is
+/// stated once, next to the field, and every refusal reads alike.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    /// `min` itself is outside the range.
+    pub open: bool,
+    pub max: f64,
+    pub unit: &'static str,
+}
+
+impl Range {
+    /// Any finite number.
+    pub const FINITE: Range = Range::closed(f64::NEG_INFINITY, f64::INFINITY, "");
+    /// `0 < x`, finite.
+    pub const POSITIVE: Range = Range::positive(f64::INFINITY, "");
+    /// `0 ≤ x`, finite.
+    pub const NON_NEGATIVE: Range = Range::closed(0.0, f64::INFINITY, "");
+
+    /// `0 < x ≤ max`.
+    pub const fn positive(max: f64, unit: &'static str) -> Self {
+        Self {
+            min: 0.0,
+            open: true,
+            max,
+            unit,
+        }
+    }
+
+    /// `min ≤ x ≤ max`.
+    pub const fn closed(min: f64, max: f64, unit: &'static str) -> Self {
+        Self {
+            min,
+            open: false,
+            max,
+            unit,
+        }
+    }
+
+    /// `min < x ≤ max`.
+    pub const fn above(min: f64, max: f64, unit: &'static str) -> Self {
+        Self {
+            min,
+            open: true,
+            max,
+            unit,
+        }
+    }
+
+    pub fn contains(&self, value: f64) -> bool {
+        value.is_finite()
+            && (value > self.min || (!self.open && value == self.min))
+            && value <= self.max
+    }
+
+    /// `value`, or an error naming `field` and the range.
+    pub fn check(&self, field: &str, value: f64) -> Result<f64, FieldError> {
+        if self.contains(value) {
+            return Ok(value);
+        }
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        let lower = match (self.min, self.open) {
+            (0.0, true) => "a positive finite number".to_owned(),
+            (0.0, false) => "a finite number >= 0".to_owned(),
+            (m, _) if m == f64::NEG_INFINITY => "finite".to_owned(),
+            (m, true) => format!("a finite number > {m}{unit}"),
+            (m, false) => format!("a finite number >= {m}{unit}"),
+        };
+        let upper = if self.max < f64::INFINITY {
+            format!(" and at most {}{unit}", self.max)
+        } else {
+            String::new()
+        };
         Err(FieldError::new(
             field,
-            format!("must be a positive finite number, got {value}"),
+            format!("must be {lower}{upper}, got {value}"),
         ))
     }
+
+    /// A count (`components`, `bogies`) in `min..=max`.
+    pub fn count(&self, field: &str, value: usize) -> Result<usize, FieldError> {
+        let x = value as f64;
+        if x >= self.min && x <= self.max {
+            Ok(value)
+        } else {
+            Err(FieldError::new(
+                field,
+                format!(
+                    "must be from {} to {}{}, got {value}",
+                    self.min,
+                    self.max,
+                    if self.unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" {}", self.unit)
+                    }
+                ),
+            ))
+        }
+    }
+}
+
+/// `value` must be finite and strictly positive.
+pub fn positive(field: &str, value: f64) -> Result<(), FieldError> {
+    Range::POSITIVE.check(field, value).map(drop)
 }
 
 /// `value` must be finite and not negative.
 pub fn non_negative(field: &str, value: f64) -> Result<(), FieldError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(FieldError::new(
-            field,
-            format!("must be a finite number >= 0, got {value}"),
-        ))
-    }
+    Range::NON_NEGATIVE.check(field, value).map(drop)
 }
 
 /// `value` must be finite.
 pub fn finite(field: &str, value: f64) -> Result<(), FieldError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(FieldError::new(
-            field,
-            format!("must be finite, got {value}"),
-        ))
-    }
+    Range::FINITE.check(field, value).map(drop)
 }
 
 /// Parses `text` (from `origin`) into `T` and validates it.
@@ -226,6 +313,27 @@ mod tests {
             err.to_string(),
             "p.toml:4: field `magnet.turns`: must be a positive finite number, got -3"
         );
+    }
+
+    #[test]
+    fn ranges_state_their_bounds_and_refuse_nan() {
+        let r = Range::positive(10.0, "s");
+        assert_eq!(r.check("dt", 2.0), Ok(2.0));
+        assert!(r.check("dt", f64::NAN).is_err());
+        assert!(r.check("dt", 0.0).is_err());
+        assert_eq!(
+            r.check("duration", 1e15).unwrap_err().reason,
+            "must be a positive finite number and at most 10 s, got 1000000000000000"
+        );
+        assert_eq!(
+            Range::closed(-0.1, 0.1, "m")
+                .check("amplitude", 3.0)
+                .unwrap_err()
+                .reason,
+            "must be a finite number >= -0.1 m and at most 0.1 m, got 3"
+        );
+        assert!(Range::closed(1.0, 4.0, "").count("bogies", 0).is_err());
+        assert_eq!(Range::closed(1.0, 4.0, "").count("bogies", 4), Ok(4));
     }
 
     #[test]

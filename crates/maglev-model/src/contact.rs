@@ -12,6 +12,19 @@ use crate::units::Gap;
 /// rail contact at 0 mm plus the penetration the penalty contact allows.
 pub const FORCE_FLOOR: f64 = 0.5e-3;
 
+/// A gap beyond which no body can be (m): the skids stop every carrier at
+/// the skid gap, so a larger gap is a runaway, and a skid gap must be below it.
+pub const RUNAWAY_GAP: f64 = 0.1;
+
+/// The valid nominal gap (m): above the force floor (below it the force law
+/// is clamped, so no equilibrium exists) and below the runaway gap.
+pub const NOMINAL_GAP: crate::config::Range =
+    crate::config::Range::above(FORCE_FLOOR, RUNAWAY_GAP, "m");
+/// The valid skid gap (m): a carrier on its skids must be inside the range
+/// the simulation treats as bounded (checked above the nominal gap too).
+pub const SKID_GAP: crate::config::Range =
+    crate::config::Range::above(FORCE_FLOOR, RUNAWAY_GAP, "m");
+
 /// What a reduced model is touching.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]

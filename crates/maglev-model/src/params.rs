@@ -5,7 +5,8 @@
 //! seed 001), the NUDT single point ([`PointParams`], seed 000, mostly
 //! inferred) and the laboratory ball rig ([`BallRigParams`], seed 002).
 
-use crate::config::{self, non_negative, positive, ConfigError, FieldError, Validate};
+use crate::config::{self, non_negative, positive, ConfigError, FieldError, Range, Validate};
+use crate::contact::{NOMINAL_GAP, SKID_GAP};
 use crate::magnet::{saturation_force, Magnet, ELECTRICAL_STEEL_SATURATION, G, MU0};
 use crate::units::Gap;
 use serde::{Deserialize, Serialize};
@@ -226,28 +227,30 @@ impl Validate for SecondaryParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModuleBody {
-    /// Module (bogie beam) mass `M_B` (kg).
+    /// Module (bogie beam) mass `M_B` (kg), positive.
     pub beam_mass: f64,
-    /// Car-body share carried by the module `M_C` (kg).
+    /// Car-body share carried by the module `M_C` (kg), positive: rapier
+    /// takes a massless body for a fixed one.
     pub car_mass: f64,
     /// Distance between neighbouring magnets (m); the beam is 4 spacings long.
     pub magnet_spacing: f64,
-    /// Nominal gap `a0` (m).
+    /// Nominal gap `a0` (m), in [`NOMINAL_GAP`]: above the force floor.
     pub nominal_gap: f64,
     /// Nominal current `i0` (A) of seed 001 (26 A).
     pub nominal_current: f64,
-    /// Gap when the module rests on its landing skids (m).
+    /// Gap when the module rests on its landing skids (m), above the
+    /// nominal gap and below the runaway gap ([`SKID_GAP`]).
     pub skid_gap: f64,
 }
 
 impl Validate for ModuleBody {
     fn validate(&self) -> Result<(), FieldError> {
         positive("beam_mass", self.beam_mass)?;
-        non_negative("car_mass", self.car_mass)?;
+        positive("car_mass", self.car_mass)?;
         positive("magnet_spacing", self.magnet_spacing)?;
-        positive("nominal_gap", self.nominal_gap)?;
+        NOMINAL_GAP.check("nominal_gap", self.nominal_gap)?;
         positive("nominal_current", self.nominal_current)?;
-        positive("skid_gap", self.skid_gap)?;
+        SKID_GAP.check("skid_gap", self.skid_gap)?;
         if self.skid_gap <= self.nominal_gap {
             return Err(FieldError::new(
                 "skid_gap",
@@ -261,12 +264,16 @@ impl Validate for ModuleBody {
     }
 }
 
+/// The valid number of bogies: a train of 64 bogies is 128 modules, 512
+/// magnets, about 80 m of car; more is no longer one vehicle.
+pub const BOGIES: Range = Range::closed(1.0, 64.0, "");
+
 /// The 20-point vehicle: 5 bogies of a left and a right module under one
 /// car body. Not given by the seeds: every default is an assumption.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleParams {
-    /// Number of bogies (each a left and a right module).
+    /// Number of bogies (each a left and a right module), in [`BOGIES`].
     pub bogies: usize,
     /// Longitudinal distance between neighbouring bogie centres (m).
     pub bogie_pitch: f64,
@@ -280,9 +287,7 @@ pub struct VehicleParams {
 
 impl Validate for VehicleParams {
     fn validate(&self) -> Result<(), FieldError> {
-        if self.bogies == 0 {
-            return Err(FieldError::new("bogies", "must be at least 1"));
-        }
+        BOGIES.count("bogies", self.bogies)?;
         positive("bogie_pitch", self.bogie_pitch)?;
         positive("track_gauge", self.track_gauge)?;
         positive("car_pitch_inertia", self.car_pitch_inertia)?;
@@ -388,14 +393,15 @@ pub const BALL_RIG_TOML: &str = include_str!("../../../assets/params/ball-rig.to
 #[serde(deny_unknown_fields)]
 pub struct PointParams {
     pub name: String,
-    /// Suspended mass `m` (kg).
+    /// Suspended mass `m` (kg), positive.
     pub mass: f64,
     pub magnet: MagnetSpec,
-    /// Equilibrium gap `z_e` (m).
+    /// Equilibrium gap `z_e` (m), in [`NOMINAL_GAP`]: above the force floor.
     pub nominal_gap: f64,
     /// Equilibrium current `i_e` (A); `None` means the force balance `m g = C i²/z²`.
     pub nominal_current: Option<f64>,
-    /// Gap on the landing skids (m): the gap can never exceed it.
+    /// Gap on the landing skids (m): the gap can never exceed it. Above the
+    /// nominal gap and below the runaway gap ([`SKID_GAP`]).
     pub skid_gap: f64,
     /// Output saturation of the chopper (V).
     pub dc_voltage: f64,
@@ -414,11 +420,11 @@ impl Validate for PointParams {
     fn validate(&self) -> Result<(), FieldError> {
         positive("mass", self.mass)?;
         self.magnet.validate().map_err(|e| e.within("magnet"))?;
-        positive("nominal_gap", self.nominal_gap)?;
+        NOMINAL_GAP.check("nominal_gap", self.nominal_gap)?;
         if let Some(i) = self.nominal_current {
             positive("nominal_current", i)?;
         }
-        positive("skid_gap", self.skid_gap)?;
+        SKID_GAP.check("skid_gap", self.skid_gap)?;
         positive("dc_voltage", self.dc_voltage)?;
         validate_protection(self.trip_current, self.trip_delay, self.current_limit)?;
         if self.skid_gap <= self.nominal_gap {
@@ -544,6 +550,57 @@ mod tests {
         assert!(err
             .to_string()
             .starts_with(&format!("bad.toml:{line}: field `module.beam_mass`")));
+    }
+
+    /// The CMS-3 file with `from` replaced by `to` is refused at the line
+    /// of `to`, naming `field` and the reason.
+    fn refused(from: &str, to: &str, field: &str, reason: &str) {
+        let text = CMS3_TOML.replace(from, to);
+        assert_ne!(text, CMS3_TOML, "{from}");
+        let err = ModuleParams::from_toml(&text, "bad.toml").unwrap_err();
+        let line = text.lines().position(|l| l.starts_with(to)).unwrap() + 1;
+        assert_eq!((err.field.as_str(), err.line), (field, Some(line)), "{err}");
+        assert!(err.reason.contains(reason), "{err}");
+    }
+
+    #[test]
+    fn physical_ranges_of_the_module_file() {
+        refused(
+            "car_mass = 2000.0",
+            "car_mass = 0.0",
+            "module.car_mass",
+            "must be a positive finite number",
+        );
+        refused(
+            "nominal_gap = 0.008",
+            "nominal_gap = 0.0004",
+            "module.nominal_gap",
+            "must be a finite number > 0.0005 m and at most 0.1 m",
+        );
+        refused(
+            "skid_gap = 0.016",
+            "skid_gap = 0.5",
+            "module.skid_gap",
+            "at most 0.1 m, got 0.5",
+        );
+        refused(
+            "skid_gap = 0.016",
+            "skid_gap = nan",
+            "module.skid_gap",
+            "got NaN",
+        );
+        refused(
+            "bogies = 5",
+            "bogies = 0",
+            "vehicle.bogies",
+            "must be from 1 to 64",
+        );
+        refused(
+            "bogies = 5",
+            "bogies = 100000",
+            "vehicle.bogies",
+            "must be from 1 to 64, got 100000",
+        );
     }
 
     #[test]
