@@ -22,6 +22,7 @@ fn scenario(name: &str, duration: f64) -> Setup {
     let overrides = Overrides {
         duration: Some(duration),
         dt: None,
+        ..Overrides::default()
     };
     file.resolve(&dir, &overrides, &mut |p| std::fs::read_to_string(p))
         .expect("resolvable scenario")

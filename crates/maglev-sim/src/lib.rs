@@ -42,6 +42,7 @@ extern crate rapier3d_f64 as rapier3d;
 pub mod atomic;
 pub mod coil;
 pub mod control;
+pub mod cost;
 pub mod csv;
 pub mod fault;
 mod feed;

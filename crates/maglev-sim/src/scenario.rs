@@ -33,7 +33,7 @@
 //!                           # switch_open | switch_short | bridge_short |
 //!                           # chopper_gain_loss (fraction) | sensor_stuck |
 //!                           # sensor_noise (std_dev, m; seed)
-//! # bogie = 0, side = "left" (vehicle only)
+//! # bogie = 0, side = "left" (vehicle only, and there required)
 //!
 //! [output]
 //! # csv = "run.csv"         # relative to the current directory
@@ -41,12 +41,15 @@
 //! ```
 //!
 //! Parsing checks the shape and the values that need nothing else
-//! ([`Validate`]); [`ScenarioFile::resolve`] then loads the parameter and
-//! controller files and checks what depends on them (bogie indices, the
-//! step against the current loop). Every error names the file, the line,
-//! the field and the reason.
+//! ([`Validate`]: every number against its documented [`Range`]);
+//! [`ScenarioFile::resolve`] then loads the parameter and controller files,
+//! checks what depends on them (bogie indices, the step against the current
+//! loop) and the run's [`RunCost`] against the [`Limits`], all before it
+//! allocates anything that grows with the input. Every error names the
+//! file, the line, the field and the reason.
 
 use crate::control::LawSpec;
+use crate::cost::{Exceeded, Limits, RunCost};
 use crate::fault::ScheduledFault;
 use crate::recorder::Side;
 use crate::setup::{ChopperModel, Initial, Setup, Steps};
@@ -56,7 +59,8 @@ use maglev_control::chopper::FaultKind;
 use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::file::{ControllerFile, LawKind};
 use maglev_control::{seed001, FaultMode};
-use maglev_model::config::{self, non_negative, positive, ConfigError, FieldError, Validate};
+use maglev_model::config::{self, ConfigError, FieldError, Range, Validate};
+use maglev_model::contact::{NOMINAL_GAP, RUNAWAY_GAP};
 use maglev_model::{ModuleParams, PointParams};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -72,6 +76,47 @@ pub const MIN_STEPS_PER_FEATURE: f64 = 5.0;
 /// Longest rapier step (s): the air springs and contacts are integrated at it.
 pub const MAX_MECHANICAL_DT: f64 = 5e-3;
 
+/// `duration` (s): at most a day; what it costs is checked separately.
+pub const DURATION: Range = Range::positive(86_400.0, "s");
+/// `dt` and `mechanical_dt` (s): from 0.1 µs (finer resolves nothing a
+/// chopper does) to [`MAX_MECHANICAL_DT`].
+pub const STEP: Range = Range::closed(1e-7, MAX_MECHANICAL_DT, "s");
+/// `controller.rate` (Hz); a whole number of steps `dt` per sample too.
+pub const CONTROL_RATE: Range = Range::positive(1e7, "Hz");
+/// `controller.reference_ramp` (s).
+pub const RAMP: Range = Range::closed(0.0, 86_400.0, "s");
+/// `vehicle.initial_current` (A): far above any magnet's rating (CMS-3: 26 A).
+pub const CURRENT: Range = Range::closed(0.0, 1e4, "A");
+/// `chopper.carrier_frequency` (Hz): the switching of a power chopper;
+/// every electrical step walks the carrier's edges, so it is bounded above.
+pub const CARRIER_FREQUENCY: Range = Range::closed(100.0, 1e6, "Hz");
+/// `chopper.dc_voltage` (V): positive; no upper bound (an ideal source,
+/// as the seeds' models have, is a legitimate experiment).
+pub const DC_VOLTAGE: Range = Range::POSITIVE;
+/// `track.speed` (m/s): at most 200 m/s (the maglev record is 168 m/s).
+pub const SPEED: Range = Range::closed(0.0, 200.0, "m/s");
+/// Rail heights (`track.height`, `track.amplitude`, m): a guideway's
+/// irregularity and deflection are millimetres; past the runaway gap the
+/// vehicle could not follow the rail in any case.
+pub const TRACK_HEIGHT: Range = Range::closed(-RUNAWAY_GAP, RUNAWAY_GAP, "m");
+/// Positions along the track (`track.at`, `track.start`, `track.taper`, m):
+/// within the longest stretch a run can cover ([`SPEED`] × [`DURATION`]).
+pub const TRACK_POSITION: Range = Range::closed(-2e7, 2e7, "m");
+/// Lengths of track features (`track.length`, `track.wavelength`,
+/// `track.wavelength_max`, m): from a millimetre to 10 km.
+pub const FEATURE_LENGTH: Range = Range::closed(1e-3, 1e4, "m");
+/// `track.wavelength_min` (m): the table has 40 points per shortest wave.
+pub const SHORTEST_WAVELENGTH: Range = Range::closed(0.01, 1e4, "m");
+/// PSD coefficients `a_v` (m·rad), `omega_c` and `omega_r` (rad/m);
+/// the profile they give is checked against [`TRACK_HEIGHT`] as well.
+pub const PSD_COEFFICIENT: Range = Range::positive(1e3, "");
+/// `track.components`: sinusoids of a random profile.
+pub const COMPONENTS_RANGE: Range = Range::closed(1.0, 10_000.0, "");
+/// `faults[].fraction`: the share of the voltage a gain loss still delivers.
+pub const FRACTION: Range = Range::closed(0.0, 1.0, "");
+/// `faults[].std_dev` (m): noise beyond the runaway gap means nothing.
+pub const NOISE: Range = Range::closed(0.0, RUNAWAY_GAP, "m");
+
 /// The scenario file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -79,12 +124,14 @@ pub struct Scenario {
     pub name: String,
     #[serde(default)]
     pub description: Option<String>,
-    /// Simulated time (s).
+    /// Simulated time (s), in [`DURATION`].
     pub duration: f64,
-    /// Electrical step (s).
+    /// Electrical step (s), in [`STEP`] (and small enough for the current
+    /// loop: see [`MAX_STEP_POLE`]).
     #[serde(default = "default_dt")]
     pub dt: f64,
-    /// Rapier's step (s); default 1 ms (or `dt` when that is longer).
+    /// Rapier's step (s); default 1 ms (or `dt` when that is longer). In
+    /// [`STEP`] and a whole multiple of `dt`.
     #[serde(default)]
     pub mechanical_dt: Option<f64>,
     pub vehicle: VehicleSection,
@@ -133,7 +180,7 @@ pub struct VehicleSection {
     pub car: Option<CarModel>,
     #[serde(default)]
     pub initial: Option<InitialKind>,
-    /// Coil current when starting on the skids (A).
+    /// Coil current when starting on the skids (A), in [`CURRENT`].
     #[serde(default)]
     pub initial_current: Option<f64>,
 }
@@ -158,13 +205,13 @@ pub struct ControllerSection {
     /// A controller file, relative to the scenario file.
     #[serde(default)]
     pub file: Option<PathBuf>,
-    /// Sample rate (Hz).
+    /// Sample rate (Hz), in [`CONTROL_RATE`], a whole number of `dt` per sample.
     #[serde(default)]
     pub rate: Option<f64>,
-    /// Gap reference (m).
+    /// Gap reference (m): above the force floor and below the skid gap.
     #[serde(default)]
     pub gap_reference: Option<f64>,
-    /// Ramp of the reference from the starting gap (s).
+    /// Ramp of the reference from the starting gap (s), in [`RAMP`].
     #[serde(default)]
     pub reference_ramp: Option<f64>,
 }
@@ -182,10 +229,10 @@ pub enum ChopperKind {
 pub struct ChopperSection {
     #[serde(default)]
     pub model: ChopperKind,
-    /// PWM carrier (Hz); default 10 kHz.
+    /// PWM carrier (Hz), in [`CARRIER_FREQUENCY`]; default 10 kHz.
     #[serde(default)]
     pub carrier_frequency: Option<f64>,
-    /// DC-link voltage (V), overriding the parameter file's.
+    /// DC-link voltage (V), overriding the parameter file's; [`DC_VOLTAGE`].
     #[serde(default)]
     pub dc_voltage: Option<f64>,
 }
@@ -206,22 +253,29 @@ pub enum ProfileKind {
 pub struct TrackSection {
     #[serde(default)]
     pub profile: ProfileKind,
-    /// Vehicle speed (m/s).
+    /// Vehicle speed (m/s), in [`SPEED`].
     #[serde(default)]
     pub speed: f64,
-    /// step: where it starts (m of track, 0 under the vehicle centre at t = 0).
+    /// step: where it starts (m of track, 0 under the vehicle centre at
+    /// t = 0), in [`TRACK_POSITION`].
     pub at: Option<f64>,
-    /// step: rise of the rail (m).
+    /// step: rise of the rail (m), in [`TRACK_HEIGHT`].
     pub height: Option<f64>,
-    /// step: length of the rise (m), default 0.1.
+    /// step: length of the rise (m), default 0.1, in [`FEATURE_LENGTH`].
     pub length: Option<f64>,
-    /// sine: amplitude (m) and wavelength (m).
+    /// sine: amplitude (m, in [`TRACK_HEIGHT`]) and wavelength (m, in
+    /// [`FEATURE_LENGTH`]).
     pub amplitude: Option<f64>,
     pub wavelength: Option<f64>,
-    /// sine and random: where the profile begins (m); default just ahead of
-    /// the vehicle.
+    /// sine and random: where the profile begins (m), in
+    /// [`TRACK_POSITION`]; default just ahead of the vehicle.
     pub start: Option<f64>,
-    /// random: PSD coefficients (see [`Psd`]) and the synthesis.
+    /// random: PSD coefficients (see [`Psd`], each in [`PSD_COEFFICIENT`],
+    /// 3 σ of the profile within [`TRACK_HEIGHT`]) and the synthesis:
+    /// `wavelength_min` in [`SHORTEST_WAVELENGTH`], `wavelength_max` above
+    /// it in [`FEATURE_LENGTH`], `components` in [`COMPONENTS_RANGE`],
+    /// `taper` in [`TRACK_POSITION`] and not negative. The table grows with
+    /// speed × duration / wavelength_min: see [`RunCost`].
     pub a_v: Option<f64>,
     pub omega_c: Option<f64>,
     pub omega_r: Option<f64>,
@@ -272,9 +326,10 @@ impl FaultKindName {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FaultEntry {
-    /// When the fault strikes (s).
+    /// When the fault strikes (s): from 0 to the end of the run.
     pub time: f64,
-    /// Vehicle only: bogie (0-based) and side of the module.
+    /// Vehicle only, and there required: bogie (0-based) and side of the
+    /// module (no module is a better guess than another).
     #[serde(default)]
     pub bogie: Option<usize>,
     #[serde(default)]
@@ -288,10 +343,11 @@ pub struct FaultEntry {
     /// Default for presets: switch_open (the seed's `l = 0`).
     #[serde(default)]
     pub kind: Option<FaultKindName>,
-    /// chopper_gain_loss: the fraction of the voltage still delivered.
+    /// chopper_gain_loss: the fraction of the voltage still delivered, in
+    /// [`FRACTION`].
     #[serde(default)]
     pub fraction: Option<f64>,
-    /// sensor_noise: standard deviation (m).
+    /// sensor_noise: standard deviation (m), in [`NOISE`].
     #[serde(default)]
     pub std_dev: Option<f64>,
     /// sensor_noise: seed of the noise.
@@ -305,7 +361,8 @@ pub struct OutputSection {
     /// CSV of the samples, relative to the current directory.
     #[serde(default)]
     pub csv: Option<PathBuf>,
-    /// Trace rate (Hz) of the CSV and the other recorders.
+    /// Trace rate (Hz) of the CSV and the other recorders: positive, at
+    /// most one sample per electrical step (`1/dt`).
     #[serde(default)]
     pub trace_rate: Option<f64>,
 }
@@ -332,10 +389,10 @@ fn multiple_of(a: f64, b: f64) -> bool {
 
 impl Validate for Scenario {
     fn validate(&self) -> Result<(), FieldError> {
-        positive("duration", self.duration)?;
-        positive("dt", self.dt)?;
+        DURATION.check("duration", self.duration)?;
+        STEP.check("dt", self.dt)?;
         let mech = self.mechanical_dt();
-        positive("mechanical_dt", mech)?;
+        STEP.check("mechanical_dt", mech)?;
         if !multiple_of(mech, self.dt) {
             return Err(FieldError::new(
                 "mechanical_dt",
@@ -343,12 +400,6 @@ impl Validate for Scenario {
                     "must be a whole multiple of dt ({} s), got {mech} s",
                     self.dt
                 ),
-            ));
-        }
-        if mech > MAX_MECHANICAL_DT {
-            return Err(FieldError::new(
-                "mechanical_dt",
-                format!("must be at most {MAX_MECHANICAL_DT} s (air springs and contacts), got {mech} s"),
             ));
         }
         self.validate_vehicle().map_err(|e| e.within("vehicle"))?;
@@ -361,7 +412,10 @@ impl Validate for Scenario {
                 .map_err(|e| e.within(&format!("faults[{k}]")))?;
         }
         if let Some(r) = self.output.trace_rate {
-            positive("trace_rate", r).map_err(|e| e.within("output"))?;
+            // Beyond a sample per step the decimation finds no next time.
+            Range::positive(1.0 / self.dt, "Hz (one sample per step dt)")
+                .check("trace_rate", r)
+                .map_err(|e| e.within("output"))?;
         }
         Ok(())
     }
@@ -374,7 +428,7 @@ impl Scenario {
             return Err(FieldError::new("car", "only a lone module has a car model"));
         }
         if let Some(i) = v.initial_current {
-            non_negative("initial_current", i)?;
+            CURRENT.check("initial_current", i)?;
             if v.initial != Some(InitialKind::Skids) {
                 return Err(FieldError::new(
                     "initial_current",
@@ -394,7 +448,7 @@ impl Scenario {
             ));
         }
         if let Some(rate) = c.rate {
-            positive("rate", rate)?;
+            CONTROL_RATE.check("rate", rate)?;
             if !multiple_of(1.0 / rate, self.dt) {
                 return Err(FieldError::new(
                     "rate",
@@ -414,10 +468,10 @@ impl Scenario {
             ));
         }
         if let Some(g) = c.gap_reference {
-            positive("gap_reference", g)?;
+            NOMINAL_GAP.check("gap_reference", g)?;
         }
         if let Some(r) = c.reference_ramp {
-            non_negative("reference_ramp", r)?;
+            RAMP.check("reference_ramp", r)?;
         }
         Ok(())
     }
@@ -431,16 +485,16 @@ impl Scenario {
                     "only for model = \"pwm\"",
                 ));
             }
-            positive("carrier_frequency", f)?;
+            CARRIER_FREQUENCY.check("carrier_frequency", f)?;
         }
         if let Some(u) = c.dc_voltage {
-            positive("dc_voltage", u)?;
+            DC_VOLTAGE.check("dc_voltage", u)?;
         }
         Ok(())
     }
 
     fn validate_fault(&self, f: &FaultEntry) -> Result<(), FieldError> {
-        non_negative("time", f.time)?;
+        Range::NON_NEGATIVE.check("time", f.time)?;
         if f.time > self.duration {
             return Err(FieldError::new(
                 "time",
@@ -450,7 +504,20 @@ impl Scenario {
                 ),
             ));
         }
-        if (f.bogie.is_some() || f.side.is_some()) && self.vehicle.kind != VehicleKind::Vehicle {
+        if self.vehicle.kind == VehicleKind::Vehicle {
+            if f.bogie.is_none() {
+                return Err(FieldError::new(
+                    "bogie",
+                    "missing: a vehicle fault names its module, bogie = 0.. and side = \"left\" | \"right\"",
+                ));
+            }
+            if f.side.is_none() {
+                return Err(FieldError::new(
+                    "side",
+                    "missing: a vehicle fault names its module's side, \"left\" | \"right\"",
+                ));
+            }
+        } else if f.bogie.is_some() || f.side.is_some() {
             let field = if f.bogie.is_some() { "bogie" } else { "side" };
             return Err(FieldError::new(
                 field,
@@ -550,15 +617,10 @@ fn fault_parameters(f: &FaultEntry, kind: FaultKindName) -> Result<(), FieldErro
     )?;
     needs("std_dev", f.std_dev, kind == FaultKindName::SensorNoise)?;
     if let Some(x) = f.fraction {
-        if !(0.0..=1.0).contains(&x) {
-            return Err(FieldError::new(
-                "fraction",
-                format!("must be in 0..=1, got {x}"),
-            ));
-        }
+        FRACTION.check("fraction", x)?;
     }
     if let Some(s) = f.std_dev {
-        non_negative("std_dev", s)?;
+        NOISE.check("std_dev", s)?;
     }
     Ok(())
 }
@@ -625,29 +687,52 @@ impl TrackSection {
     }
 
     fn validate_random(&self) -> Result<(), FieldError> {
-        let psd = Psd::default();
-        positive("a_v", self.a_v.unwrap_or(psd.a_v))?;
-        positive("omega_c", self.omega_c.unwrap_or(psd.omega_c))?;
-        positive("omega_r", self.omega_r.unwrap_or(psd.omega_r))?;
-        let lo = self.wavelength_min.unwrap_or(WAVELENGTH_MIN);
-        let hi = self.wavelength_max.unwrap_or(WAVELENGTH_MAX);
-        positive("wavelength_min", lo)?;
-        if !hi.is_finite() || hi <= lo {
+        let d = Psd::default();
+        let psd = Psd {
+            a_v: PSD_COEFFICIENT.check("a_v", self.a_v.unwrap_or(d.a_v))?,
+            omega_c: PSD_COEFFICIENT.check("omega_c", self.omega_c.unwrap_or(d.omega_c))?,
+            omega_r: PSD_COEFFICIENT.check("omega_r", self.omega_r.unwrap_or(d.omega_r))?,
+        };
+        let lo = SHORTEST_WAVELENGTH.check(
+            "wavelength_min",
+            self.wavelength_min.unwrap_or(WAVELENGTH_MIN),
+        )?;
+        let hi = FEATURE_LENGTH.check(
+            "wavelength_max",
+            self.wavelength_max.unwrap_or(WAVELENGTH_MAX),
+        )?;
+        if hi <= lo {
             return Err(FieldError::new(
                 "wavelength_max",
                 format!("must exceed wavelength_min ({lo} m), got {hi} m"),
             ));
         }
-        if self.components == Some(0) {
-            return Err(FieldError::new("components", "must be at least 1"));
+        COMPONENTS_RANGE.count("components", self.components.unwrap_or(COMPONENTS))?;
+        Range::closed(0.0, TRACK_POSITION.max, "m").check("taper", self.taper.unwrap_or(TAPER))?;
+        if let Some(x) = self.start {
+            TRACK_POSITION.check("start", x)?;
         }
-        non_negative("taper", self.taper.unwrap_or(TAPER))
+        // 3 σ of the profile within the rail heights (NaN when ω_c = ω_r).
+        let rms = psd
+            .variance(std::f64::consts::TAU / hi, std::f64::consts::TAU / lo)
+            .sqrt();
+        if rms.is_nan() || 3.0 * rms > TRACK_HEIGHT.max {
+            let field = if self.a_v.is_some() { "a_v" } else { "omega_c" };
+            return Err(FieldError::new(
+                field,
+                format!(
+                    "the PSD gives a profile of {rms:.3e} m rms: 3 σ must be at most {} m (the rail heights)",
+                    TRACK_HEIGHT.max
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
 impl Validate for TrackSection {
     fn validate(&self) -> Result<(), FieldError> {
-        non_negative("speed", self.speed)?;
+        SPEED.check("speed", self.speed)?;
         let allowed = self.allowed();
         if let Some((name, _)) = self
             .given()
@@ -662,26 +747,34 @@ impl Validate for TrackSection {
         match self.profile {
             ProfileKind::Flat => Ok(()),
             ProfileKind::Step => {
-                config::finite("at", self.at.unwrap_or(0.0))?;
-                config::finite("height", required("height", self.height)?)?;
-                positive("length", self.length.unwrap_or(STEP_LENGTH))
+                TRACK_POSITION.check("at", self.at.unwrap_or(0.0))?;
+                TRACK_HEIGHT.check("height", required("height", self.height)?)?;
+                FEATURE_LENGTH
+                    .check("length", self.length.unwrap_or(STEP_LENGTH))
+                    .map(drop)
             }
             ProfileKind::Sine => {
-                config::finite("amplitude", required("amplitude", self.amplitude)?)?;
-                positive("wavelength", required("wavelength", self.wavelength)?)
+                TRACK_HEIGHT.check("amplitude", required("amplitude", self.amplitude)?)?;
+                FEATURE_LENGTH.check("wavelength", required("wavelength", self.wavelength)?)?;
+                if let Some(x) = self.start {
+                    TRACK_POSITION.check("start", x)?;
+                }
+                Ok(())
             }
             ProfileKind::Random => self.validate_random(),
         }
     }
 }
 
-/// Command-line overrides of a scenario's steps. A shorter duration drops
-/// the faults after it; a new step is checked like the file's.
+/// Command-line overrides of a scenario's steps, and the limits its cost is
+/// checked against. A shorter duration drops the faults after it; a new
+/// step is checked like the file's.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Overrides {
     pub duration: Option<f64>,
     /// A new electrical step; the mechanical step keeps its multiple of it.
     pub dt: Option<f64>,
+    pub limits: Limits,
 }
 
 /// A parsed scenario with its text and where it came from.
@@ -735,6 +828,13 @@ impl ScenarioFile {
     ) -> Result<Setup, ConfigError> {
         let mut s = self.scenario.clone();
         if let Some(d) = overrides.duration {
+            // Checked here: the check below validates the longer of the two.
+            DURATION.check("duration", d).map_err(|e| {
+                self.locate(FieldError::new(
+                    "duration",
+                    format!("--duration {d}: {}", e.reason),
+                ))
+            })?;
             s.duration = d;
         }
         if let Some(dt) = overrides.dt {
@@ -758,11 +858,66 @@ impl ScenarioFile {
         };
         self.apply_controller(&s, &mut setup, base, read)?;
         self.apply_chopper(&s, &mut setup);
-        setup.track = track(&s, &setup.vehicle);
         setup.faults = self.faults(&s, &setup.vehicle)?;
         check_step(&setup).map_err(|e| self.locate(e))?;
         check_track(&s).map_err(|e| self.locate(e.within("track")))?;
+        let random = random_spec(&s, &setup.vehicle);
+        let cost = match &random {
+            Some((spec, lo, hi)) => RunCost::estimate(
+                &setup,
+                s.output.trace_rate.map(|r| 1.0 / r),
+                Table::samples(spec, *lo, *hi),
+                spec.components as u64,
+            ),
+            None => RunCost::estimate(&setup, s.output.trace_rate.map(|r| 1.0 / r), 0, 0),
+        };
+        self.check_cost(&cost, &overrides.limits)?;
+        setup.track = Track {
+            profile: match random {
+                Some((spec, lo, hi)) => Profile::Random(Table::synthesize(&spec, lo, hi)),
+                None => analytic_profile(&s, &setup.vehicle),
+            },
+            speed: s.track.speed,
+        };
         Ok(setup)
+    }
+
+    /// A cost of this scenario's runs against `limits`, blaming the field
+    /// that drives the exceeded part: the duration for the steps, the track
+    /// for its table (when it has one).
+    pub fn check_cost(&self, cost: &RunCost, limits: &Limits) -> Result<(), ConfigError> {
+        let s = &self.scenario;
+        let Some(what) = cost.exceeds(limits) else {
+            return Ok(());
+        };
+        let track_driven = match what {
+            Exceeded::Steps => cost.synthesis_terms / crate::cost::TERMS_PER_STEP > cost.steps,
+            Exceeded::Bytes => cost.track_samples.saturating_mul(16) > cost.bytes / 2,
+        };
+        let field = if !track_driven {
+            "duration"
+        } else if s.track.wavelength_min.is_some() {
+            "track.wavelength_min"
+        } else {
+            "track.speed"
+        };
+        let mut reason = cost.refusal(limits, what);
+        if track_driven {
+            reason.push_str(
+                " (the random track's table grows with speed × duration / wavelength_min)",
+            );
+        }
+        Err(self.locate(FieldError::new(field, reason)))
+    }
+
+    /// The cost of the resolved run of this scenario: `setup` from
+    /// [`ScenarioFile::resolve`] (its track already synthesized).
+    pub fn cost(&self, setup: &Setup) -> RunCost {
+        let track_samples = match &setup.track.profile {
+            Profile::Random(t) => t.len() as u64,
+            _ => 0,
+        };
+        RunCost::estimate(setup, self.trace_interval(), track_samples, 0)
     }
 
     fn locate(&self, e: FieldError) -> ConfigError {
@@ -952,7 +1107,8 @@ impl ScenarioFile {
             return Ok(0);
         }
         let bogies = v.carriers.len() / 2;
-        let bogie = f.bogie.unwrap_or(0);
+        let missing = |field| FieldError::new(field, "missing");
+        let bogie = f.bogie.ok_or_else(|| missing("bogie"))?;
         if bogie >= bogies {
             return Err(FieldError::new(
                 "bogie",
@@ -962,7 +1118,7 @@ impl ScenarioFile {
                 ),
             ));
         }
-        let side = f.side.unwrap_or(Side::Left);
+        let side = f.side.ok_or_else(|| missing("side"))?;
         v.carriers
             .iter()
             .position(|c| c.info.bogie == bogie && c.info.side == side)
@@ -990,10 +1146,8 @@ fn fault_kind(f: &FaultEntry) -> FaultKind {
     }
 }
 
-/// The track of a scenario; a random profile is synthesized over the stretch
-/// the vehicle covers.
-fn track(s: &Scenario, v: &Vehicle) -> Track {
-    let t = &s.track;
+/// The stretch of track `[rear, front]` the vehicle covers at t = 0 (m).
+fn vehicle_extent(v: &Vehicle) -> (f64, f64) {
     let front = v
         .carriers
         .iter()
@@ -1004,9 +1158,21 @@ fn track(s: &Scenario, v: &Vehicle) -> Track {
         .iter()
         .map(|c| c.centre[0] - c.half_extents[0])
         .fold(f64::MAX, f64::min);
-    let start = t.start.unwrap_or(front + 0.5);
-    let profile = match t.profile {
+    (rear, front)
+}
+
+/// Where a sine or random profile begins: given, or just ahead of the vehicle.
+fn profile_start(t: &TrackSection, v: &Vehicle) -> f64 {
+    t.start.unwrap_or(vehicle_extent(v).1 + 0.5)
+}
+
+/// A flat, step or sine profile (a random one is [`random_spec`]'s).
+fn analytic_profile(s: &Scenario, v: &Vehicle) -> Profile {
+    let t = &s.track;
+    let start = profile_start(t, v);
+    match t.profile {
         ProfileKind::Flat => Profile::Flat,
+        ProfileKind::Random => unreachable!("a random profile is synthesized from random_spec"),
         ProfileKind::Step => Profile::Step {
             at: t.at.unwrap_or(0.0),
             height: t.height.unwrap_or(0.0),
@@ -1017,29 +1183,33 @@ fn track(s: &Scenario, v: &Vehicle) -> Track {
             wavelength: t.wavelength.unwrap_or(1.0),
             start,
         },
-        ProfileKind::Random => {
-            let d = Psd::default();
-            let spec = RandomSpec {
-                psd: Psd {
-                    a_v: t.a_v.unwrap_or(d.a_v),
-                    omega_c: t.omega_c.unwrap_or(d.omega_c),
-                    omega_r: t.omega_r.unwrap_or(d.omega_r),
-                },
-                wavelength_min: t.wavelength_min.unwrap_or(WAVELENGTH_MIN),
-                wavelength_max: t.wavelength_max.unwrap_or(WAVELENGTH_MAX),
-                components: t.components.unwrap_or(COMPONENTS),
-                seed: t.seed.unwrap_or(1),
-                start,
-                taper: t.taper.unwrap_or(TAPER),
-            };
-            let end = front + t.speed * s.duration + 1.0;
-            Profile::Random(Table::synthesize(&spec, rear - 1.0, end))
-        }
-    };
-    Track {
-        profile,
-        speed: t.speed,
     }
+}
+
+/// A random profile's synthesis and the stretch `[lo, hi]` it covers (all
+/// the vehicle passes over), or `None` for the other profiles.
+fn random_spec(s: &Scenario, v: &Vehicle) -> Option<(RandomSpec, f64, f64)> {
+    let t = &s.track;
+    if t.profile != ProfileKind::Random {
+        return None;
+    }
+    let (rear, front) = vehicle_extent(v);
+    let start = profile_start(t, v);
+    let d = Psd::default();
+    let spec = RandomSpec {
+        psd: Psd {
+            a_v: t.a_v.unwrap_or(d.a_v),
+            omega_c: t.omega_c.unwrap_or(d.omega_c),
+            omega_r: t.omega_r.unwrap_or(d.omega_r),
+        },
+        wavelength_min: t.wavelength_min.unwrap_or(WAVELENGTH_MIN),
+        wavelength_max: t.wavelength_max.unwrap_or(WAVELENGTH_MAX),
+        components: t.components.unwrap_or(COMPONENTS),
+        seed: t.seed.unwrap_or(1),
+        start,
+        taper: t.taper.unwrap_or(TAPER),
+    };
+    Some((spec, rear - 1.0, front + t.speed * s.duration + 1.0))
 }
 
 /// The electrical step against the current loop: `dt ≤ (L/R)/10` and
@@ -1191,6 +1361,76 @@ mod tests {
             ("faults[0].time", Some(8)),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_vehicle_fault_names_its_module() {
+        let vehicle = MINIMAL.replace("\"module\"", "\"vehicle\"");
+        let text = format!(
+            "{vehicle}\n[[faults]]\ntime = 0.1\nbogie = 1\nmagnet = 2\nkind = \"magnet_open\"\n"
+        );
+        let e = err(&text);
+        assert_eq!(
+            (e.field.as_str(), e.line),
+            ("faults[0].side", Some(7)),
+            "{e}"
+        );
+        let f = ScenarioFile::parse(
+            &text.replace("bogie = 1", "bogie = 1\nside = \"right\""),
+            "s.toml",
+        )
+        .unwrap();
+        let setup = f
+            .resolve(
+                Path::new("."),
+                &Overrides::default(),
+                &mut |_| unreachable!(),
+            )
+            .unwrap();
+        let module = &setup.vehicle.carriers[setup.faults[0].module].info;
+        assert_eq!((module.bogie, module.side), (1, Side::Right));
+    }
+
+    #[test]
+    fn the_cost_is_checked_before_the_track_is_synthesized() {
+        // 2e6 points of 10⁴ sinusoids: 2e10 terms, minutes of synthesis.
+        let text = MINIMAL.replace("duration = 0.5", "duration = 1000.0")
+            + "[track]\nprofile = \"random\"\nspeed = 0.5\nwavelength_min = 0.01\ncomponents = 10000\n";
+        let f = ScenarioFile::parse(&text, "s.toml").unwrap();
+        let start = std::time::Instant::now();
+        let e = f
+            .resolve(
+                Path::new("."),
+                &Overrides::default(),
+                &mut |_| unreachable!(),
+            )
+            .unwrap_err();
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+        assert_eq!(
+            (e.field.as_str(), e.line),
+            ("track.wavelength_min", Some(9)),
+            "{e}"
+        );
+        assert!(e.reason.contains("--max-steps"), "{e}");
+        // With the steps unlimited, the table's memory is refused instead.
+        let cost = {
+            let limits = Limits {
+                max_steps: u64::MAX,
+                max_bytes: 0,
+            };
+            let e = f
+                .resolve(
+                    Path::new("."),
+                    &Overrides {
+                        limits,
+                        ..Overrides::default()
+                    },
+                    &mut |_| unreachable!(),
+                )
+                .unwrap_err();
+            e.reason
+        };
+        assert!(cost.contains("--max-memory"), "{cost}");
     }
 
     #[test]

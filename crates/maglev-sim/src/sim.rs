@@ -31,13 +31,11 @@ use crate::vehicle::{Vehicle, MAGNET_HALF_HEIGHT};
 use crate::world::{BodyState, ContactPoint, Mobility, Motion, SimWorld, WorldBuilder};
 use maglev_control::chopper::AveragedChopper;
 use maglev_control::pwm::PwmChopper;
+use maglev_model::contact::RUNAWAY_GAP;
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::RigidBodyHandle;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// A gap beyond which no body can be: the skids stop every carrier at the
-/// skid gap, so this is a runaway (m).
-const RUNAWAY_GAP: f64 = 0.1;
 /// Penetration of the rail beyond which its contact has failed (m).
 const RAIL_PENETRATION: f64 = 5e-3;
 /// A contact counts as lost after this long without force (s): bounces
@@ -378,6 +376,12 @@ impl Simulation {
         &self.setup
     }
 
+    /// Electrical steps taken so far; never more than
+    /// [`crate::setup::Steps::electrical_steps`], the estimate's count.
+    pub fn steps_done(&self) -> u64 {
+        self.step
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.step as f64 * self.setup.steps.dt
@@ -448,10 +452,8 @@ impl Simulation {
         control: &mut RunControl<'_>,
     ) -> Result<Outcome, Stop> {
         feed.begin(&self.layout).map_err(Stop::Recorder)?;
-        let steps = &self.setup.steps;
-        let n_mech = (steps.duration / steps.mechanical_dt - 1e-9)
-            .ceil()
-            .max(0.0) as u64;
+        // The count the cost estimate charges (`crate::cost`).
+        let n_mech = self.setup.steps.mechanical_steps();
         let report_every = (n_mech / 200).max(1);
         for k in 0..n_mech {
             if control.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {

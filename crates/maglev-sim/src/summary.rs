@@ -119,7 +119,7 @@ pub const SETTLE_BAND: f64 = 1e-4;
 /// Final window for the settling test: the last 20 % of the run, at most 0.2 s.
 const SETTLE_WINDOW: f64 = 0.2;
 /// History resolution of the sensor gaps for the settling test (s).
-const HISTORY_STEP: f64 = 1e-3;
+pub(crate) const HISTORY_STEP: f64 = 1e-3;
 /// A point whose sensor gap is this close to the skid gap at the end rests on
 /// its skid (m): the skids give by the contact slop only.
 const LANDED_MARGIN: f64 = 2e-4;

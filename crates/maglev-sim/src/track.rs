@@ -170,14 +170,33 @@ pub struct Table {
     slope: Vec<f64>,
 }
 
+/// Grid points per shortest wavelength of a random profile.
+const POINTS_PER_WAVELENGTH: f64 = 40.0;
+
 impl Table {
+    /// Points of the table [`Table::synthesize`] builds over `[s_min, s_max]`
+    /// (what the cost estimate charges; saturating).
+    pub fn samples(spec: &RandomSpec, s_min: f64, s_max: f64) -> u64 {
+        let ds = spec.wavelength_min / POINTS_PER_WAVELENGTH;
+        (((s_max - s_min) / ds).ceil() as u64).saturating_add(2)
+    }
+
+    /// Points of the table.
+    pub fn len(&self) -> usize {
+        self.z.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.z.is_empty()
+    }
+
     /// Synthesizes `spec` over `[s_min, s_max]` by a seeded sum of sinusoids:
     /// one per log-spaced bin, at a random frequency inside it, amplitude
     /// `√(2 S(Ω) ΔΩ)`, random phase.
     pub fn synthesize(spec: &RandomSpec, s_min: f64, s_max: f64) -> Self {
         let components = components(spec);
-        let ds = spec.wavelength_min / 40.0;
-        let n = ((s_max - s_min) / ds).ceil() as usize + 2;
+        let ds = spec.wavelength_min / POINTS_PER_WAVELENGTH;
+        let n = Self::samples(spec, s_min, s_max) as usize;
         let mut z = Vec::with_capacity(n);
         let mut slope = Vec::with_capacity(n);
         for k in 0..n {

@@ -150,6 +150,7 @@ fn overrides_shorten_the_run_and_are_checked() {
     let short = Overrides {
         duration: Some(0.2),
         dt: None,
+        ..Overrides::default()
     };
     let setup = file.resolve(&dir(), &short, read).unwrap();
     assert_eq!(setup.steps.duration, 0.2);
@@ -157,16 +158,70 @@ fn overrides_shorten_the_run_and_are_checked() {
     let odd = Overrides {
         duration: None,
         dt: Some(3e-5),
+        ..Overrides::default()
     };
     let err = file.resolve(&dir(), &odd, read).unwrap_err();
     assert_eq!(err.field, "controller.rate", "{err}");
     let fine = Overrides {
         duration: None,
         dt: Some(2.5e-5),
+        ..Overrides::default()
     };
     let setup = file.resolve(&dir(), &fine, read).unwrap();
     // The rapier step keeps its multiple of the electrical one.
     assert!((setup.steps.mechanical_dt - 2.5e-4).abs() < 1e-15);
+}
+
+/// No run does more than its cost estimate says: the steps the simulation
+/// counts, the samples a recorder gets and the track table's points stay
+/// within it (and equal it for a completed run), for the analytic and the
+/// random track, the averaged and the PWM chopper, and a duration that is
+/// no whole number of steps.
+#[test]
+fn runs_stay_within_their_cost_estimate() {
+    let cases = [
+        (format!("{MODULE}\n[output]\ntrace_rate = 1000.0\n"), 0.05),
+        (
+            MODULE.replace("duration = 0.5", "duration = 0.0337\ndt = 5e-5")
+                + "\n[chopper]\nmodel = \"pwm\"\n[output]\ntrace_rate = 3000.0\n",
+            0.0337,
+        ),
+        (
+            std::fs::read_to_string(dir().join("vehicle-cruise.toml")).unwrap(),
+            0.02,
+        ),
+    ];
+    for (text, duration) in cases {
+        let file = ScenarioFile::parse(&text, "s.toml").unwrap();
+        let overrides = Overrides {
+            duration: Some(duration),
+            ..Overrides::default()
+        };
+        let setup = file
+            .resolve(&dir(), &overrides, &mut |p| std::fs::read_to_string(p))
+            .unwrap();
+        let cost = file.cost(&setup);
+        if let maglev_sim::track::Profile::Random(table) = &setup.track.profile {
+            assert_eq!(table.len() as u64, cost.track_samples);
+            assert!(cost.track_samples > 0);
+        }
+        let mut memory = maglev_sim::memory::MemoryRecorder::every(file.trace_interval().unwrap());
+        let mut sim = maglev_sim::Simulation::new(setup).unwrap();
+        let mut tee = maglev_sim::recorder::Tee::new();
+        tee.push(&mut memory);
+        let summary = sim
+            .run(&mut tee, maglev_sim::RunControl::default())
+            .unwrap();
+        drop(tee);
+        assert_eq!(summary.outcome, maglev_sim::summary::Outcome::Completed);
+        assert_eq!(sim.steps_done(), cost.steps, "{cost}");
+        let samples = memory.samples.len() as u64;
+        assert!(samples <= cost.trace_samples, "{samples} samples, {cost}");
+        assert!(
+            samples + 3 >= cost.trace_samples,
+            "{samples} samples, {cost}"
+        );
+    }
 }
 
 /// Seed 000's lift-off 16 -> 8 mm on the inferred NUDT plant. What the

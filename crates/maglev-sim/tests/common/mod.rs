@@ -93,7 +93,10 @@ pub fn scenario(name: &str, duration: Option<f64>) -> Setup {
     let path = dir.join(name);
     let text = std::fs::read_to_string(&path).unwrap();
     let file = maglev_sim::ScenarioFile::parse(&text, &path.display().to_string()).unwrap();
-    let overrides = maglev_sim::scenario::Overrides { duration, dt: None };
+    let overrides = maglev_sim::scenario::Overrides {
+        duration,
+        ..Default::default()
+    };
     file.resolve(&dir, &overrides, &mut |p| std::fs::read_to_string(p))
         .unwrap()
 }
