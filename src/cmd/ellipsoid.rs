@@ -5,6 +5,8 @@
 use super::{load_or, CmdResult};
 use crate::output::{num, print, Format, Table};
 use maglev_control::double_loop::DoubleLoopGains;
+use maglev_model::config::Range;
+use maglev_model::contact::RUNAWAY_GAP;
 use maglev_model::point::PointModel;
 use maglev_model::PointParams;
 use maglev_robust::ellipsoid::{report, Case, Grid, Report, SaturatedPlant};
@@ -80,7 +82,13 @@ pub fn run(args: Args) -> CmdResult {
     if grid.n == 0 || grid.n > 2000 {
         return Err(format!("--n must be in 1..=2000, got {}", grid.n).into());
     }
-    let gap_bound = args.gap_bound.map_or(params.nominal_gap, |mm| mm * 1e-3);
+    super::flag_value("--kc", grid.kc, Range::FINITE)?;
+    let gap_bound = match args.gap_bound {
+        Some(mm) => {
+            super::flag_value("--gap-bound", mm, Range::positive(1e3 * RUNAWAY_GAP, "mm"))? * 1e-3
+        }
+        None => params.nominal_gap,
+    };
     // |Δz| up to the rail/skids, the current cannot reverse (Δi >= -i_e).
     let bounds = [Some(gap_bound), None, Some(model.nominal_current)];
     let plant = SaturatedPlant::point(&model, u_max);

@@ -76,7 +76,13 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
             let params = load_or(p, ModuleParams::cms3, ModuleParams::from_toml)?;
             let m = ModuleModel::new(&params);
             let op = match args.gaps.as_deref() {
-                Some([c1, c2]) => m.balanced_point(Gap::from_mm(*c1), Gap::from_mm(*c2)),
+                Some([c1, c2]) => {
+                    let gap = maglev_model::contact::NOMINAL_GAP;
+                    let mm = maglev_model::config::Range::above(gap.min * 1e3, gap.max * 1e3, "mm");
+                    let c1 = super::flag_value("--gaps", *c1, mm)?;
+                    let c2 = super::flag_value("--gaps", *c2, mm)?;
+                    m.balanced_point(Gap::from_mm(c1), Gap::from_mm(c2))
+                }
                 _ => m.nominal_point(),
             };
             let (a, b) = m.linearize(&op);

@@ -138,6 +138,50 @@ pub fn module_gain(
     })
 }
 
+/// A flag's number in its valid `range`, or `--flag: must be ..., got x`:
+/// nothing non-finite reaches the analyses.
+pub fn flag_value(
+    flag: &str,
+    value: f64,
+    range: maglev_model::config::Range,
+) -> Result<f64, String> {
+    range
+        .check(flag, value)
+        .map_err(|e| format!("{flag}: {}", e.reason))
+}
+
+/// `--max-steps` and `--max-memory`: what the runs of a command may cost,
+/// checked against their estimate before anything is allocated.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LimitArgs {
+    /// Refuse runs estimated at more steps than this (electrical steps, and
+    /// the random track's synthesis at 100 sinusoid terms a step; a sweep
+    /// counts all its cases).
+    #[arg(long, value_name = "N", default_value_t = maglev_sim::cost::Limits::DEFAULT.max_steps)]
+    pub max_steps: u64,
+    /// Refuse runs estimated to hold more memory than this (bytes): the
+    /// track table, the summary, a recording's traces.
+    #[arg(long, value_name = "BYTES", default_value_t = maglev_sim::cost::Limits::DEFAULT.max_bytes)]
+    pub max_memory: u64,
+}
+
+impl LimitArgs {
+    pub fn limits(&self) -> maglev_sim::cost::Limits {
+        maglev_sim::cost::Limits {
+            max_steps: self.max_steps,
+            max_bytes: self.max_memory,
+        }
+    }
+}
+
+/// Bytes a recording keeps of every trace sample until it is written: each
+/// magnet's five quantities, each spring force and each body's pose.
+pub fn recorded_bytes_per_sample(setup: &maglev_sim::Setup) -> u64 {
+    let layout = setup.layout();
+    let magnets = setup.vehicle.magnet_count();
+    (8 * (1 + 5 * magnets + layout.springs + 7 * layout.bodies.len())) as u64
+}
+
 /// A scenario file, its [`maglev_sim::Setup`] and every file it read (the
 /// scenario first), which no output may overwrite.
 pub struct Scenario {

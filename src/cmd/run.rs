@@ -22,7 +22,8 @@ use std::process::ExitCode;
 /// Exit code 0 when the run completes, whatever the verdict; 130 when
 /// interrupted (Ctrl-C; the outputs are complete up to there); 3 when the
 /// simulation diverges; 2 on bad input or an output that cannot be
-/// written. The CSV appears only once complete (it is written to a
+/// written, or a run estimated over `--max-steps` or `--max-memory` (before
+/// it starts). The CSV appears only once complete (it is written to a
 /// temporary file and renamed); an output naming an input is refused.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -41,6 +42,8 @@ pub struct Args {
     /// How to print the summary.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    #[command(flatten)]
+    pub limits: super::LimitArgs,
     #[command(flatten)]
     pub viewer: ViewerArgs,
 }
@@ -76,6 +79,7 @@ pub fn run(args: Args) -> CmdResult {
     let overrides = Overrides {
         duration: args.duration,
         dt: args.dt,
+        limits: args.limits.limits(),
     };
     let scenario = load_scenario(&args.scenario, &overrides)?;
     let csv_path = args.csv.as_deref().or(scenario.file.csv_path());
@@ -93,6 +97,12 @@ pub fn run(args: Args) -> CmdResult {
     outputs.extend(args.viewer.outputs());
     super::check_outputs(&scenario.inputs(), &outputs)?;
     let super::Scenario { file, setup, .. } = scenario;
+    if args.viewer.recording() {
+        let cost = file
+            .cost(&setup)
+            .holding(super::recorded_bytes_per_sample(&setup));
+        file.check_cost(&cost, &overrides.limits)?;
+    }
     let duration = setup.steps.duration;
     let mut sim = Simulation::new(setup)?;
 

@@ -8,6 +8,7 @@ use super::{load_scenario, CmdResult, FaultArgs};
 use crate::output::{num, progress_bar, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
+use maglev_model::config::Range;
 use maglev_rerun::MultiRunRecording;
 use maglev_robust::certify::Loop;
 use maglev_sim::atomic::write_atomic;
@@ -101,12 +102,15 @@ pub struct Args {
     /// its own subtree (`mode09/vehicle/...`), with the verdict table.
     #[command(flatten)]
     pub viewer: ViewerArgs,
+    #[command(flatten)]
+    pub limits: super::LimitArgs,
 }
 
 pub fn run(args: Args) -> CmdResult {
     let overrides = Overrides {
         duration: args.duration,
         dt: None,
+        limits: args.limits.limits(),
     };
     let scenario = load_scenario(&args.scenario, &overrides)?;
     let mut outputs: Vec<(&'static str, &std::path::Path)> = Vec::new();
@@ -137,6 +141,18 @@ pub fn run(args: Args) -> CmdResult {
         .filter(|c| args.shard.is_none_or(|s| s.owns(c.index)))
         .copied()
         .collect();
+    let jobs = args.jobs.unwrap_or_else(rayon::current_num_threads) as u64;
+    let n = mine.len() as u64;
+    let cost = if args.viewer.recording() {
+        // A multi-run recording keeps every case's traces until it closes.
+        file.cost(&base)
+            .holding(super::recorded_bytes_per_sample(&base))
+            .times(n, n)
+    } else {
+        file.cost(&base).times(n, jobs)
+    };
+    file.check_cost(&cost, &overrides.limits)
+        .map_err(|e| format!("{} cases: {e}", mine.len()))?;
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
@@ -273,6 +289,9 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
         }
     }
     let any_explicit = args.module.is_some() || args.single_magnet || args.single_chopper;
+    // A relative spread of half the value would already make masses negative.
+    let spread = Range::closed(0.0, 0.5, "");
+    let fault_time = super::flag_value("--fault-time", args.fault_time, Range::NON_NEGATIVE)?;
     Ok(SweepSpec {
         modes_of: args.module.or(lone_module.then_some(0)),
         modes: args
@@ -283,13 +302,13 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
         single_chopper: args.single_chopper || (vehicle && !any_explicit),
         mode_kinds: args.faults.kinds()?,
         dc_voltages: args.faults.voltages()?.unwrap_or_default(),
-        fault_time: args.fault_time,
+        fault_time,
         monte_carlo: args.monte_carlo,
         seed: args.seed,
         spread: Spread {
-            magnet: args.spread_magnet,
-            beam_mass: args.spread_beam_mass,
-            car_mass: args.spread_car_mass,
+            magnet: super::flag_value("--spread-magnet", args.spread_magnet, spread)?,
+            beam_mass: super::flag_value("--spread-beam-mass", args.spread_beam_mass, spread)?,
+            car_mass: super::flag_value("--spread-car-mass", args.spread_car_mass, spread)?,
         },
     })
 }

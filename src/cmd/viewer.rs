@@ -30,6 +30,11 @@ pub struct ViewerArgs {
 }
 
 impl ViewerArgs {
+    /// Whether a recording is asked for (it holds the traces in memory).
+    pub fn recording(&self) -> bool {
+        !self.sinks().is_empty()
+    }
+
     /// The sinks asked for, `.rrd` first.
     pub fn sinks(&self) -> Vec<Sink> {
         let mut sinks: Vec<Sink> = self.rrd.iter().map(Sink::rrd).collect();
