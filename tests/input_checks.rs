@@ -205,6 +205,19 @@ fn carrier_frequency_outside_its_range_is_refused() {
             "must be a finite number >= 100 Hz and at most 1000000 Hz",
         );
     }
+    // In range, but 500 periods of the carrier in each step.
+    let text = MODULE.replace(
+        "duration = 0.5",
+        "duration = 0.5\ndt = 5e-4\nmechanical_dt = 1e-3",
+    )
+        + "\n[controller]\nrate = 2000.0\n[chopper]\nmodel = \"pwm\"\ncarrier_frequency = 1e6\n";
+    run_refused(
+        "carrier-periods",
+        &text,
+        "carrier_frequency",
+        "chopper.carrier_frequency",
+        "500 carrier periods per step dt = 0.0005 s, at most 100",
+    );
 }
 
 /// A module scenario on the CMS-3 file with `from` replaced by `to` is
@@ -330,4 +343,28 @@ fn non_finite_flags_are_refused_before_the_analyses() {
     flag_refused(&maglev(&["ellipsoid", "--kc", "NaN"]), "--kc");
     flag_refused(&maglev(&["ellipsoid", "--gap-bound", "NaN"]), "--gap-bound");
     flag_refused(&maglev(&["linearize", "--gaps", "NaN", "8"]), "--gaps");
+}
+
+#[test]
+fn a_recording_counts_against_the_memory_limit() {
+    let dir = Scratch::new("rrd-memory");
+    let rrd = dir.path("run.rrd");
+    let text = std::fs::read_to_string("scenarios/default.toml").unwrap();
+    // The summary alone takes 32 kB; the recording's 1002 samples 577 kB.
+    let out = maglev(&[
+        "run",
+        "scenarios/default.toml",
+        "--rrd",
+        &rrd.display().to_string(),
+        "--max-memory",
+        "100000",
+    ]);
+    refused(
+        &out,
+        "scenarios/default.toml",
+        line_of(&text, "duration"),
+        "duration",
+        "over the limit of 100000: shorten it, or raise the limit with --max-memory",
+    );
+    assert!(!rrd.exists(), "nothing is recorded before the check");
 }

@@ -174,12 +174,16 @@ impl LimitArgs {
     }
 }
 
-/// Bytes a recording keeps of every trace sample until it is written: each
-/// magnet's five quantities, each spring force and each body's pose.
-pub fn recorded_bytes_per_sample(setup: &maglev_sim::Setup) -> u64 {
+/// Bytes a recording at `cfg` keeps of a run of `setup` until the run
+/// ends, at most: every sample at its trace rate, each magnet's five
+/// quantities, each spring force and each body's pose.
+pub fn recorded_bytes(setup: &maglev_sim::Setup, cfg: &maglev_rerun::RerunConfig) -> u64 {
     let layout = setup.layout();
     let magnets = setup.vehicle.magnet_count();
-    (8 * (1 + 5 * magnets + layout.springs + 7 * layout.bodies.len())) as u64
+    let per_sample = (8 * (1 + 5 * magnets + layout.springs + 7 * layout.bodies.len())) as u64;
+    let samples =
+        maglev_sim::cost::RunCost::estimate(setup, cfg.sample_interval(), 0, 0).trace_samples;
+    samples.saturating_mul(per_sample)
 }
 
 /// A scenario file, its [`maglev_sim::Setup`] and every file it read (the

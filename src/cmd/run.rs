@@ -98,10 +98,8 @@ pub fn run(args: Args) -> CmdResult {
     super::check_outputs(&scenario.inputs(), &outputs)?;
     let super::Scenario { file, setup, .. } = scenario;
     if args.viewer.recording() {
-        let cost = file
-            .cost(&setup)
-            .holding(super::recorded_bytes_per_sample(&setup));
-        file.check_cost(&cost, &overrides.limits)?;
+        let held = super::recorded_bytes(&setup, &rerun_config(&file));
+        file.check_cost(&file.cost(&setup).holding(held), &overrides.limits)?;
     }
     let duration = setup.steps.duration;
     let mut sim = Simulation::new(setup)?;

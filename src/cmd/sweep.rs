@@ -143,14 +143,12 @@ pub fn run(args: Args) -> CmdResult {
         .collect();
     let jobs = args.jobs.unwrap_or_else(rayon::current_num_threads) as u64;
     let n = mine.len() as u64;
-    let cost = if args.viewer.recording() {
-        // A multi-run recording keeps every case's traces until it closes.
-        file.cost(&base)
-            .holding(super::recorded_bytes_per_sample(&base))
-            .times(n, n)
-    } else {
-        file.cost(&base).times(n, jobs)
-    };
+    let mut cost = file.cost(&base);
+    if args.viewer.recording() {
+        // Each case's traces until the case ends.
+        cost = cost.holding(super::recorded_bytes(&base, &rerun_config(&file)));
+    }
+    let cost = cost.times(n, jobs);
     file.check_cost(&cost, &overrides.limits)
         .map_err(|e| format!("{} cases: {e}", mine.len()))?;
 

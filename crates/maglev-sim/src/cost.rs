@@ -4,6 +4,9 @@
 //! when the estimate exceeds the [`Limits`]; the time loop and the track
 //! synthesis use the same counts ([`Steps::electrical_steps`],
 //! [`crate::track::Table::samples`]), so no run does more than its estimate.
+//! What one step costs is bounded by the scenario's ranges: at most 64
+//! bogies of magnets, at most 100 PWM carrier periods a step, at most one
+//! trace sample a step.
 
 use crate::setup::{Setup, Steps};
 use std::fmt;
@@ -110,12 +113,11 @@ impl RunCost {
         }
     }
 
-    /// The same run with a recorder that keeps `bytes_per_sample` of every
-    /// trace sample in memory (a recording written at the end).
-    pub fn holding(mut self, bytes_per_sample: u64) -> Self {
-        self.bytes = self
-            .bytes
-            .saturating_add(self.trace_samples.saturating_mul(bytes_per_sample));
+    /// The same run with a recorder that keeps `bytes` in memory until the
+    /// run ends (a recording's traces: [`RunCost::trace_samples`] at its
+    /// own interval times what it keeps of each).
+    pub fn holding(mut self, bytes: u64) -> Self {
+        self.bytes = self.bytes.saturating_add(bytes);
         self
     }
 

@@ -90,6 +90,9 @@ pub const CURRENT: Range = Range::closed(0.0, 1e4, "A");
 /// `chopper.carrier_frequency` (Hz): the switching of a power chopper;
 /// every electrical step walks the carrier's edges, so it is bounded above.
 pub const CARRIER_FREQUENCY: Range = Range::closed(100.0, 1e6, "Hz");
+/// Carrier periods a PWM chopper may walk in one electrical step: what
+/// bounds the cost of a step, with the number of magnets ([`RunCost`]).
+pub const MAX_CARRIER_PERIODS_PER_STEP: f64 = 100.0;
 /// `chopper.dc_voltage` (V): positive; no upper bound (an ideal source,
 /// as the seeds' models have, is a legitimate experiment).
 pub const DC_VOLTAGE: Range = Range::POSITIVE;
@@ -229,7 +232,8 @@ pub enum ChopperKind {
 pub struct ChopperSection {
     #[serde(default)]
     pub model: ChopperKind,
-    /// PWM carrier (Hz), in [`CARRIER_FREQUENCY`]; default 10 kHz.
+    /// PWM carrier (Hz), in [`CARRIER_FREQUENCY`] and at most
+    /// [`MAX_CARRIER_PERIODS_PER_STEP`] periods per `dt`; default 10 kHz.
     #[serde(default)]
     pub carrier_frequency: Option<f64>,
     /// DC-link voltage (V), overriding the parameter file's; [`DC_VOLTAGE`].
@@ -486,6 +490,16 @@ impl Scenario {
                 ));
             }
             CARRIER_FREQUENCY.check("carrier_frequency", f)?;
+            if f * self.dt > MAX_CARRIER_PERIODS_PER_STEP {
+                return Err(FieldError::new(
+                    "carrier_frequency",
+                    format!(
+                        "{f} Hz is {} carrier periods per step dt = {} s, at most {MAX_CARRIER_PERIODS_PER_STEP} (each is walked edge by edge): lower it or dt",
+                        f * self.dt,
+                        self.dt
+                    ),
+                ));
+            }
         }
         if let Some(u) = c.dc_voltage {
             DC_VOLTAGE.check("dc_voltage", u)?;
