@@ -1,0 +1,125 @@
+//! The fuzzer's findings under `cargo test`: every input of the minimized
+//! corpus (`fuzz/corpus/TARGET`) and every crash it found
+//! (`fuzz/regressions/TARGET`) goes through the body of its fuzz target
+//! (`fuzz/src/lib.rs`, included here so the code path is the same) and must
+//! not panic. Errors are fine. Inputs of a defect not fixed yet live in
+//! `fuzz/regressions/open/` and have an ignored test of their own below.
+
+#[allow(dead_code)]
+#[path = "../fuzz/src/lib.rs"]
+mod harness;
+
+use std::path::{Path, PathBuf};
+
+type Target = fn(&[u8]);
+
+/// The files of `fuzz/DIR` (none when it does not exist).
+fn inputs(dir: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz").join(dir);
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .map(|e| e.expect("a readable directory entry").path())
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    files
+}
+
+/// Runs `target` on `files`, and names every input that panicked.
+fn check(target: Target, name: &str, files: &[PathBuf]) {
+    let failed: Vec<String> = files
+        .iter()
+        .filter(|path| {
+            let data = std::fs::read(path).expect("a readable input");
+            std::panic::catch_unwind(|| target(&data)).is_err()
+        })
+        .map(|p| p.display().to_string())
+        .collect();
+    assert!(failed.is_empty(), "{name} panicked on {failed:#?}");
+}
+
+fn corpus_and_regressions(target: Target, name: &str) {
+    let mut files = inputs(&format!("corpus/{name}"));
+    files.extend(inputs(&format!("regressions/{name}")));
+    check(target, name, &files);
+}
+
+#[test]
+fn scenario_parse() {
+    corpus_and_regressions(harness::scenario_parse, "scenario_parse");
+}
+
+#[test]
+fn params_parse() {
+    corpus_and_regressions(harness::params_parse, "params_parse");
+}
+
+#[test]
+fn controller_parse() {
+    corpus_and_regressions(harness::controller_parse, "controller_parse");
+}
+
+#[test]
+fn scenario_resolve() {
+    corpus_and_regressions(harness::scenario_resolve, "scenario_resolve");
+}
+
+/// A short run of every regression of `short_run`, and of the shipped
+/// scenarios (each a few ms of simulation).
+#[test]
+fn short_run() {
+    let mut files = inputs("regressions/short_run");
+    files.extend(inputs("seeds/short_run"));
+    files.extend(inputs("../scenarios"));
+    check(harness::short_run, "short_run", &files);
+}
+
+/// The short run's corpus resolves (the simulation of each is the fuzzer's).
+#[test]
+fn short_run_corpus_resolves() {
+    check(
+        harness::scenario_resolve,
+        "short_run",
+        &inputs("corpus/short_run"),
+    );
+}
+
+/// Runs `target` on `fuzz/regressions/open/NAME` in a thread and fails if it
+/// panics or has not returned after `secs` (a hang).
+fn open_defect(target: Target, name: &str, secs: u64) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/regressions/open")
+        .join(name);
+    let data = std::fs::read(&path).expect("a readable input");
+    let (done, finished) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        target(&data);
+        let _ = done.send(());
+    });
+    match finished.recv_timeout(std::time::Duration::from_secs(secs)) {
+        Ok(()) => {}
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+            panic!("{name}: no answer after {secs} s (a hang)")
+        }
+        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => panic!("{name}: panicked"),
+    }
+}
+
+/// Open defect (maglev-sim `Setup::fastest_pole`, called by `resolve`'s
+/// step check): a module whose magnets cannot carry their load share below
+/// the iron's saturation (here `pole_area = 0.001` m²: 4 × 2.0 kN against
+/// the 29.4 kN of beam and car) gets an infinite levitation current from
+/// `Magnet::current_for`, hence a non-finite closed-loop matrix, on which
+/// nalgebra's `complex_eigenvalues` never returns: `maglev run` hangs in
+/// resolve instead of refusing the parameter file.
+#[test]
+#[ignore = "open defect: resolve hangs on a non-finite closed loop"]
+fn open_resolve_saturated_magnet_hang() {
+    open_defect(
+        harness::scenario_resolve,
+        "resolve-saturated-magnet-hang.toml",
+        30,
+    );
+}
