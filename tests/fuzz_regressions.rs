@@ -109,17 +109,20 @@ fn open_defect(target: Target, name: &str, secs: u64) {
 
 /// Open defect (maglev-sim `Setup::fastest_pole`, called by `resolve`'s
 /// step check): a module whose magnets cannot carry their load share below
-/// the iron's saturation (here `pole_area = 0.001` m²: 4 × 2.0 kN against
-/// the 29.4 kN of beam and car) gets an infinite levitation current from
+/// the iron's saturation gets an infinite levitation current from
 /// `Magnet::current_for`, hence a non-finite closed-loop matrix, on which
 /// nalgebra's `complex_eigenvalues` never returns: `maglev run` hangs in
-/// resolve instead of refusing the parameter file.
+/// resolve instead of refusing the parameter file. The inputs: a module with
+/// `pole_area = 0.001` m² (4 × 2.0 kN at 1.6 T against the 29.4 kN of beam
+/// and car), and a 2-bogie vehicle with `saturation_flux_density = 0.6` T
+/// (6.0 kN per magnet against a 7.4 kN quarter load).
 #[test]
 #[ignore = "open defect: resolve hangs on a non-finite closed loop"]
 fn open_resolve_saturated_magnet_hang() {
-    open_defect(
-        harness::scenario_resolve,
+    for name in [
         "resolve-saturated-magnet-hang.toml",
-        30,
-    );
+        "resolve-saturated-magnet-hang-2.toml",
+    ] {
+        open_defect(harness::scenario_resolve, name, 30);
+    }
 }

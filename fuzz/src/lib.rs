@@ -29,9 +29,18 @@ pub const SHORT_RUN_MAX_STEPS: f64 = 20_000.0;
 
 /// The files under `assets/` a scenario may name, by file name.
 const ASSETS: &[(&str, &str)] = &[
-    ("cms3-module.toml", include_str!("../../assets/params/cms3-module.toml")),
-    ("nudt-point.toml", include_str!("../../assets/params/nudt-point.toml")),
-    ("ball-rig.toml", include_str!("../../assets/params/ball-rig.toml")),
+    (
+        "cms3-module.toml",
+        include_str!("../../assets/params/cms3-module.toml"),
+    ),
+    (
+        "nudt-point.toml",
+        include_str!("../../assets/params/nudt-point.toml"),
+    ),
+    (
+        "ball-rig.toml",
+        include_str!("../../assets/params/ball-rig.toml"),
+    ),
     (
         "ft-free-common-p.toml",
         include_str!("../../assets/controllers/ft-free-common-p.toml"),
@@ -162,7 +171,9 @@ pub fn short_run(data: &[u8]) {
     };
     let steps = setup.steps;
     // The loop runs whole mechanical steps of `substeps` electrical steps.
-    let n_mech = (steps.duration / steps.mechanical_dt - 1e-9).ceil().max(0.0);
+    let n_mech = (steps.duration / steps.mechanical_dt - 1e-9)
+        .ceil()
+        .max(0.0);
     if n_mech * steps.substeps() as f64 > SHORT_RUN_MAX_STEPS {
         return;
     }
