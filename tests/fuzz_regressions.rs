@@ -66,24 +66,15 @@ fn scenario_resolve() {
     corpus_and_regressions(harness::scenario_resolve, "scenario_resolve");
 }
 
-/// A short run of every regression of `short_run`, and of the shipped
-/// scenarios (each a few ms of simulation).
+/// A short run (2 ms of simulation) of every regression and corpus input of
+/// `short_run`, of its seeds and of the shipped scenarios.
 #[test]
 fn short_run() {
     let mut files = inputs("regressions/short_run");
     files.extend(inputs("seeds/short_run"));
     files.extend(inputs("../scenarios"));
+    files.extend(inputs("corpus/short_run"));
     check(harness::short_run, "short_run", &files);
-}
-
-/// The short run's corpus resolves (the simulation of each is the fuzzer's).
-#[test]
-fn short_run_corpus_resolves() {
-    check(
-        harness::scenario_resolve,
-        "short_run",
-        &inputs("corpus/short_run"),
-    );
 }
 
 /// Runs `target` on `fuzz/regressions/open/NAME` in a thread and fails if it
