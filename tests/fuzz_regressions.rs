@@ -2,8 +2,7 @@
 //! corpus (`fuzz/corpus/TARGET`) and every crash it found
 //! (`fuzz/regressions/TARGET`) goes through the body of its fuzz target
 //! (`fuzz/src/lib.rs`, included here so the code path is the same) and must
-//! not panic. Errors are fine. Inputs of a defect not fixed yet live in
-//! `fuzz/regressions/open/` and have an ignored test of their own below.
+//! not panic (nor hang). Errors are fine.
 
 #[allow(dead_code)]
 #[path = "../fuzz/src/lib.rs"]
@@ -75,45 +74,4 @@ fn short_run() {
     files.extend(inputs("../scenarios"));
     files.extend(inputs("corpus/short_run"));
     check(harness::short_run, "short_run", &files);
-}
-
-/// Runs `target` on `fuzz/regressions/open/NAME` in a thread and fails if it
-/// panics or has not returned after `secs` (a hang).
-fn open_defect(target: Target, name: &str, secs: u64) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fuzz/regressions/open")
-        .join(name);
-    let data = std::fs::read(&path).expect("a readable input");
-    let (done, finished) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        target(&data);
-        let _ = done.send(());
-    });
-    match finished.recv_timeout(std::time::Duration::from_secs(secs)) {
-        Ok(()) => {}
-        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-            panic!("{name}: no answer after {secs} s (a hang)")
-        }
-        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => panic!("{name}: panicked"),
-    }
-}
-
-/// Open defect (maglev-sim `Setup::fastest_pole`, called by `resolve`'s
-/// step check): a module whose magnets cannot carry their load share below
-/// the iron's saturation gets an infinite levitation current from
-/// `Magnet::current_for`, hence a non-finite closed-loop matrix, on which
-/// nalgebra's `complex_eigenvalues` never returns: `maglev run` hangs in
-/// resolve instead of refusing the parameter file. The inputs: a module with
-/// `pole_area = 0.001` m² (4 × 2.0 kN at 1.6 T against the 29.4 kN of beam
-/// and car), and a 2-bogie vehicle with `saturation_flux_density = 0.6` T
-/// (6.0 kN per magnet against a 7.4 kN quarter load).
-#[test]
-#[ignore = "open defect: resolve hangs on a non-finite closed loop"]
-fn open_resolve_saturated_magnet_hang() {
-    for name in [
-        "resolve-saturated-magnet-hang.toml",
-        "resolve-saturated-magnet-hang-2.toml",
-    ] {
-        open_defect(harness::scenario_resolve, name, 30);
-    }
 }

@@ -368,3 +368,27 @@ fn a_recording_counts_against_the_memory_limit() {
     );
     assert!(!rrd.exists(), "nothing is recorded before the check");
 }
+
+/// Magnets that cannot carry their load share below the iron's saturation
+/// (the fuzzer's hang: pole_area = 0.001 m² gives 2.0 kN a magnet against
+/// 7.35 kN of beam and car) are refused with the load and the limit.
+#[test]
+fn magnets_that_cannot_carry_their_load_are_refused() {
+    let dir = Scratch::new("saturated");
+    let params = std::fs::read_to_string("assets/params/cms3-module.toml").unwrap();
+    let params = params.replacen("pole_area = ", "pole_area = 0.001 #", 1);
+    dir.write("p.toml", &params);
+    let text = MODULE.replace(
+        "kind = \"module\"\n",
+        "kind = \"module\"\nparams = \"p.toml\"\n",
+    );
+    let path = dir.write("s.toml", &text);
+    let out = maglev(&["run", &path]);
+    refused(
+        &out,
+        &path,
+        line_of(&text, "params"),
+        "vehicle.params",
+        "saturation limits a magnet to",
+    );
+}

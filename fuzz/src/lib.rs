@@ -8,6 +8,7 @@
 
 use maglev_control::file::ControllerFile;
 use maglev_model::{BallRigParams, ModuleParams, PointParams};
+use maglev_sim::cost::Limits;
 use maglev_sim::memory::MemoryRecorder;
 use maglev_sim::recorder::Tee;
 use maglev_sim::scenario::Overrides;
@@ -25,7 +26,7 @@ pub const SHORT_RUN_DURATION: f64 = 2e-3;
 
 /// Electrical steps a short run may take; a scenario needing more (a tiny
 /// `dt`, or a mechanical step of many electrical steps) only resolves.
-pub const SHORT_RUN_MAX_STEPS: f64 = 20_000.0;
+pub const SHORT_RUN_MAX_STEPS: u64 = 20_000;
 
 /// The files under `assets/` a scenario may name, by file name.
 const ASSETS: &[(&str, &str)] = &[
@@ -163,20 +164,17 @@ pub fn scenario_resolve(data: &[u8]) {
 /// `short_run`: resolve with the duration clamped to
 /// [`SHORT_RUN_DURATION`] and simulate that.
 pub fn short_run(data: &[u8]) {
+    // The cost estimate refuses the inputs over the step budget.
     let Some(setup) = resolve(data, |file| Overrides {
         duration: Some(file.scenario.duration.min(SHORT_RUN_DURATION)),
         dt: None,
+        limits: Limits {
+            max_steps: SHORT_RUN_MAX_STEPS,
+            ..Limits::DEFAULT
+        },
     }) else {
         return;
     };
-    let steps = setup.steps;
-    // The loop runs whole mechanical steps of `substeps` electrical steps.
-    let n_mech = (steps.duration / steps.mechanical_dt - 1e-9)
-        .ceil()
-        .max(0.0);
-    if n_mech * steps.substeps() as f64 > SHORT_RUN_MAX_STEPS {
-        return;
-    }
     let mut sim = match Simulation::new(setup) {
         Ok(sim) => sim,
         Err(e) => {

@@ -873,6 +873,7 @@ impl ScenarioFile {
         self.apply_controller(&s, &mut setup, base, read)?;
         self.apply_chopper(&s, &mut setup);
         setup.faults = self.faults(&s, &setup.vehicle)?;
+        check_lift(&setup.vehicle).map_err(|e| self.locate(e.within("vehicle")))?;
         check_step(&setup).map_err(|e| self.locate(e))?;
         check_track(&s).map_err(|e| self.locate(e.within("track")))?;
         let random = random_spec(&s, &setup.vehicle);
@@ -1224,6 +1225,29 @@ fn random_spec(s: &Scenario, v: &Vehicle) -> Option<(RandomSpec, f64, f64)> {
         taper: t.taper.unwrap_or(TAPER),
     };
     Some((spec, rear - 1.0, front + t.speed * s.duration + 1.0))
+}
+
+/// Every magnet can carry its share of its carrier's load at the nominal
+/// gap below saturation: otherwise there is no levitation current (and no
+/// equilibrium to linearize, which the step check needs).
+fn check_lift(v: &crate::vehicle::Vehicle) -> Result<(), FieldError> {
+    let gap = maglev_model::Gap::from_m(v.nominal_gap);
+    let magnet = &v.coil.magnet;
+    for (c, carrier) in v.carriers.iter().enumerate() {
+        let share = v.carrier_load(c) / carrier.magnet_x.len() as f64;
+        if !magnet.current_for(share, gap).is_finite() {
+            return Err(FieldError::new(
+                "params",
+                format!(
+                    "carrier {c}: each magnet must carry {share:.0} N, but saturation limits \
+                     a magnet to {:.0} N: enlarge pole_area or saturation_flux_density, or \
+                     lighten the masses",
+                    magnet.saturation_force
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The electrical step against the current loop: `dt ≤ (L/R)/10` and

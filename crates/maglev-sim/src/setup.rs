@@ -218,7 +218,8 @@ impl Setup {
 
     /// The magnitude of the fastest pole (rad/s) of the healthy closed loop
     /// linearized at the nominal gap (continuous controller), or `None` when
-    /// the law does not fit the vehicle.
+    /// the law does not fit the vehicle or the loop is not finite (a magnet
+    /// that cannot carry its load; `resolve` refuses that first).
     pub fn fastest_pole(&self) -> Option<f64> {
         let cl = match (&self.law, &self.module_model) {
             (LawSpec::Weighted { gain, alpha }, Some(model)) => {
@@ -231,6 +232,10 @@ impl Setup {
             (LawSpec::DoubleLoop(g), None) => point_double_loop(&self.vehicle, g),
             (LawSpec::Weighted { .. }, None) => return None,
         };
+        // nalgebra's eigenvalue iteration need not end on a non-finite matrix.
+        if !cl.iter().all(|x| x.is_finite()) {
+            return None;
+        }
         cl.complex_eigenvalues()
             .iter()
             .map(|l| l.norm())
