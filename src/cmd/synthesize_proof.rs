@@ -9,7 +9,7 @@ use maglev_control::chopper::FaultKind;
 use maglev_control::file::ControllerFile;
 use maglev_control::{seed001, FaultMode};
 use maglev_model::module::ModuleModel;
-use maglev_robust::proof::synthesis::{relax, search, Relaxation, Search};
+use maglev_robust::proof::synthesis::{relax, search, Bound, Relaxation, Search};
 use maglev_robust::proof::{ProofCase, ProofOptions, ProofReport};
 use maglev_robust::synthesis::tolerable_modes;
 use rayon::prelude::*;
@@ -188,16 +188,23 @@ fn table(o: &AtVoltage) -> Table {
 }
 
 /// What the relaxation allows any gain: `-` (decided without one), the
-/// lowest level, `infeasible` (no certificate at all on any box), or
-/// `unsettled` (no box settled below 1).
+/// lowest level over the attempts the solver settled with how many of all
+/// settled (`26.3 (3/8)`), `infeasible` (every attempt infeasible), or
+/// `unsettled (0/8)`.
 fn relaxed(rx: &Relaxation) -> String {
     if rx.decided.is_some() {
         return "-".to_owned();
     }
+    let settled = rx
+        .attempts
+        .iter()
+        .filter(|a| !matches!(a.bound, Bound::Unsettled(_)))
+        .count();
+    let of = format!("({settled}/{})", rx.attempts.len());
     match rx.lowest_level() {
-        Some(l) if l < 1.0 || rx.excludes_every_gain() => num(l, 3),
-        _ if rx.excludes_every_gain() => "infeasible".to_owned(),
-        _ => "unsettled".to_owned(),
+        Some(l) => format!("{} {of}", num(l, 3)),
+        None if rx.excludes_every_gain() => "infeasible".to_owned(),
+        None => format!("unsettled {of}"),
     }
 }
 
@@ -215,7 +222,8 @@ fn summary(o: &AtVoltage) -> String {
     let b = &o.search.best;
     format!(
         "any gain >=: the free-gain relaxation's lowest certifiable level of the fault transient \
-         (>= 1 or infeasible: no gain of any structure has a certificate on the boxes tried); of \
+         over the boxes and decay rates the solver settled (settled/tried; >= 1 or infeasible on \
+         every box: no gain of any structure has a certificate there); of \
          the {} cases that need a certificate, {excluded} are out of every gain's reach and \
          {possible} within it. K' proves {} levitated; the best weighted gain found (gaps x{}, \
          rates x{}, currents x{}; {} gains judged) proves {}.",
