@@ -2,9 +2,9 @@
 //! must not grow with simulated time or with the number of cases beyond
 //! what they report.
 //!
-//! `cargo bench -p maglev-sweep --bench memory [-- SECONDS CASES]`
+//! `cargo bench --workspace --profile dev --bench memory [-- SECONDS CASES]`
 //! (defaults: a 3600 s vehicle run and a 100 000-case sweep; `--profile
-//! dev` reuses the test build). Each measurement is the process's peak
+//! dev` reuses the test build, `--workspace` its feature set). Each measurement is the process's peak
 //! resident set (`VmHWM`), reset before it (`/proc/self/clear_refs`), so it
 //! is compared with a short run's, not with the process's history:
 //!
