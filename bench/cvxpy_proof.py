@@ -92,10 +92,16 @@ def main():
     for d in data:
         start = time.perf_counter()
         prob, t = pose(d)
-        prob.solve(solver=cp.CLARABEL)
+        try:
+            prob.solve(solver=cp.CLARABEL)
+            status = prob.status
+            solver_times.append(prob.solver_stats.solve_time or 0.0)
+        except cp.error.SolverError:
+            # clarabel stopped without a solution (as the Rust side reports
+            # a solver error); the time spent still counts.
+            status = "solver_error"
         times.append(time.perf_counter() - start)
-        solver_times.append(prob.solver_stats.solve_time or 0.0)
-        statuses[prob.status] = statuses.get(prob.status, 0) + 1
+        statuses[status] = statuses.get(status, 0) + 1
     out = {
         "solves": len(times),
         "total_s": sum(times),
