@@ -141,16 +141,15 @@ pub fn propose(
 /// Poses the LMIs of `data` (see the module documentation) for the law's
 /// feedback and solves them.
 pub fn solve(data: &LmiData, options: SolveOptions) -> Result<Proposal, LmiError> {
-    pose(data, options, Feedback::Law).map(|(p, _)| p)
+    pose(data, options, Feedback::Law)
 }
 
-/// [`solve`] for either feedback; with [`Feedback::Free`] also returns the
-/// gain `K = Y Q⁻¹` (scaled coordinates).
+/// [`solve`] for either feedback.
 pub fn pose(
     data: &LmiData,
     options: SolveOptions,
     feedback: Feedback,
-) -> Result<(Proposal, Option<DMatrix<f64>>), LmiError> {
+) -> Result<Proposal, LmiError> {
     let n = data.a.len();
     let nw = data.u_room.len();
     let nd = data.deltas.len();
@@ -286,20 +285,9 @@ pub fn pose(
             .collect(),
         decay_rate: lambda,
     };
-    let gain = y.map(|y| {
-        let qv = DMatrix::from_fn(n, n, |i, j| cert.q[i][j]);
-        // K = Y Q⁻¹ (Q ≻ 0 by the strict constraint).
-        let qinv = qv
-            .cholesky()
-            .map_or_else(|| DMatrix::zeros(n, n), |c| c.inverse());
-        sol.mat(&y) * qinv
-    });
-    Ok((
-        Proposal {
-            cert,
-            t: sol.scalar(t),
-            status: sol.status.clone(),
-        },
-        gain,
-    ))
+    Ok(Proposal {
+        cert,
+        t: sol.scalar(t),
+        status: sol.status.clone(),
+    })
 }

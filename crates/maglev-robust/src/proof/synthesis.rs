@@ -205,11 +205,9 @@ fn bound_of(
     let max_command = COMMAND_BOUND * sys.u_room.iter().fold(0.0, |a: f64, &u| a.max(u));
     let data = LmiData::new(sys, lambda, targets);
     match pose_lmi(&data, opts.solver, Feedback::Free { max_command }) {
-        Ok((p, _)) if p.status == "Solved" && p.t.is_finite() && p.t >= 0.0 => {
-            Bound::Level(p.t.sqrt())
-        }
-        Ok((p, _)) if p.status.contains("PrimalInfeasible") => Bound::Infeasible,
-        Ok((p, _)) => Bound::Unsettled(p.status),
+        Ok(p) if p.status == "Solved" && p.t.is_finite() && p.t >= 0.0 => Bound::Level(p.t.sqrt()),
+        Ok(p) if p.status.contains("PrimalInfeasible") => Bound::Infeasible,
+        Ok(p) => Bound::Unsettled(p.status),
         Err(e) => Bound::Unsettled(e.to_string()),
     }
 }
