@@ -467,6 +467,17 @@ pub struct LawData<'a> {
     pub reference: [f64; 8],
 }
 
+/// The chopper voltages an enclosure covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Voltages {
+    /// What the law commands on the box, within `±U_dc`: an enclosure of
+    /// that law's loop.
+    Commanded,
+    /// Anywhere in `±U_dc`: an enclosure that holds for every saturating
+    /// gain (the law's `K` and `u*` are still those of the law).
+    AnyGain,
+}
+
 /// Encloses the loop on the box `bx` around `centre`.
 pub fn enclose(
     model: &ModuleModel,
@@ -477,26 +488,21 @@ pub fn enclose(
     dc_voltage: f64,
     spread: &Spread,
 ) -> Result<UncertainSystem, BoxOutside> {
-    enclose_for(model, law, layout, centre, bx, dc_voltage, spread, false)
+    enclose_covering(
+        model,
+        law,
+        layout,
+        centre,
+        bx,
+        dc_voltage,
+        spread,
+        Voltages::Commanded,
+    )
 }
 
-/// [`enclose`] with the chopper's voltage anywhere in `±U_dc` rather than
-/// in the range the law commands on the box: an enclosure that holds for
-/// every gain (the law's `K` and `u*` are still those of `law`).
-pub fn enclose_any_gain(
-    model: &ModuleModel,
-    law: &LawData<'_>,
-    layout: &Layout,
-    centre: &Centre,
-    bx: &ProofBox,
-    dc_voltage: f64,
-    spread: &Spread,
-) -> Result<UncertainSystem, BoxOutside> {
-    enclose_for(model, law, layout, centre, bx, dc_voltage, spread, true)
-}
-
+/// [`enclose`] over the chopper voltages `voltages`.
 #[allow(clippy::too_many_arguments)]
-fn enclose_for(
+pub(crate) fn enclose_covering(
     model: &ModuleModel,
     law: &LawData<'_>,
     layout: &Layout,
@@ -504,7 +510,7 @@ fn enclose_for(
     bx: &ProofBox,
     dc_voltage: f64,
     spread: &Spread,
-    any_gain: bool,
+    voltages: Voltages,
 ) -> Result<UncertainSystem, BoxOutside> {
     let n = layout.n();
     let nw = layout.nw();
@@ -573,12 +579,11 @@ fn enclose_for(
             )));
         }
         let all = Interval::new(-dc_voltage, dc_voltage);
-        let v_range = if any_gain {
-            all
-        } else {
-            Interval::new(u.lo - kappa, u.hi + kappa)
+        let v_range = match voltages {
+            Voltages::AnyGain => all,
+            Voltages::Commanded => Interval::new(u.lo - kappa, u.hi + kappa)
                 .intersect(all)
-                .expect("u* lies within ±U_dc")
+                .expect("u* lies within ±U_dc"),
         };
         u_room[kk] = (Interval::point(dc_voltage) - Interval::point(u.mag())).lo;
         let a_j = gaps[j];

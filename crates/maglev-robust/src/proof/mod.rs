@@ -54,7 +54,10 @@ pub use enclosure::{BoxShape, ProofBox};
 pub use verdict::Verdict;
 
 use crate::lmi::{LmiError, SolveOptions};
-use enclosure::{enclose, failed_flux, two_c, Centre, LawData, Layout};
+use enclosure::{
+    enclose_covering, failed_flux, two_c, BoxOutside, Centre, LawData, Layout, UncertainSystem,
+    Voltages,
+};
 use equilibrium::{closed_loop_equilibrium, moment_argument, NoEquilibrium};
 use interval::Interval;
 use maglev_control::chopper::FaultKind;
@@ -205,7 +208,48 @@ pub(crate) struct Posed<'a> {
     pub(crate) flux: Vec<(Interval, Interval)>,
 }
 
+/// One box of a posed case: the loop enclosed on it, and the fault state
+/// and the failed lift's window in its coordinates.
+pub(crate) struct Enclosed {
+    pub(crate) bx: ProofBox,
+    pub(crate) sys: UncertainSystem,
+    pub(crate) fault_state: Vec<Interval>,
+    pub(crate) window: Window,
+}
+
 impl Posed<'_> {
+    /// The box `opts.box_shape` × `scale` (fitted to the fault state when
+    /// `fit`) with the loop enclosed on it over `voltages`.
+    pub(crate) fn enclosed(
+        &self,
+        model: &ModuleModel,
+        opts: &ProofOptions,
+        dc_voltage: f64,
+        (scale, fit): (f64, bool),
+        voltages: Voltages,
+    ) -> Result<Enclosed, BoxOutside> {
+        let bx = self.layout.boxed(
+            opts.box_shape.scaled(scale),
+            fit.then_some((&self.reach[..], opts.box_fit)),
+        );
+        let sys = enclose_covering(
+            model,
+            &self.law,
+            &self.layout,
+            &self.centre,
+            &bx,
+            dc_voltage,
+            &opts.spread,
+            voltages,
+        )?;
+        Ok(Enclosed {
+            fault_state: self.scaled_fault_state(&sys),
+            window: self.window(model, &sys, dc_voltage, &opts.spread),
+            bx,
+            sys,
+        })
+    }
+
     pub(crate) fn lift(&self) -> Vec<Interval> {
         self.flux.iter().map(|f| f.0).collect()
     }
@@ -472,25 +516,24 @@ pub fn prove(
         )
         .collect();
     for (scale, fit) in attempts {
-        let shape = opts.box_shape.scaled(scale);
-        let bx = layout.boxed(shape, fit.then_some((&posed.reach[..], opts.box_fit)));
-        let sys = match enclose(
+        let Enclosed {
+            bx,
+            sys,
+            fault_state: e0,
+            window,
+        } = match posed.enclosed(
             model,
-            &posed.law,
-            layout,
-            &posed.centre,
-            &bx,
+            opts,
             case.dc_voltage,
-            &opts.spread,
+            (scale, fit),
+            Voltages::Commanded,
         ) {
-            Ok(s) => s,
+            Ok(e) => e,
             Err(e) => {
                 note(&mut best, f64::INFINITY, format!("box ×{scale}: {}", e.0));
                 continue;
             }
         };
-        let e0 = posed.scaled_fault_state(&sys);
-        let window = posed.window(model, &sys, case.dc_voltage, &opts.spread);
         let tr = check::Transient {
             fault_state: e0.clone(),
             lift: lift.clone(),

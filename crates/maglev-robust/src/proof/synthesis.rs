@@ -6,7 +6,7 @@
 //! `(Q, Z, μ)` for a fixed gain `K`; with `Y = K Q` free it is an LMI in
 //! `(Q, Y, Z, μ)` — Hu–Lin's synthesis condition — posed here on an
 //! enclosure whose chopper voltage may be anything in `±U_dc`
-//! ([`super::enclosure::enclose_any_gain`]), so it holds for every gain
+//! ([`super::enclosure::Voltages::AnyGain`]), so it holds for every gain
 //! whose post-fault equilibrium is the same (for the weighted laws of the
 //! seed's bias, the equilibrium moves by micrometres with the gain). Its
 //! optimum `t` bounds, from below, the level `√V` at which the fault
@@ -28,9 +28,11 @@
 //! certified sets. Every candidate is judged by the proof itself, so
 //! whatever the search returns is proven where it says so.
 
-use super::enclosure::enclose_any_gain;
+use super::enclosure::Voltages;
 use super::lmi::{pose as pose_lmi, Feedback, LmiData};
-use super::{pose, prove, targets, transient, Posing, ProofCase, ProofError, ProofOptions};
+use super::{
+    pose, prove, targets, transient, Enclosed, Posing, ProofCase, ProofError, ProofOptions,
+};
 use super::{ProofReport, Verdict};
 use maglev_control::ModuleGain;
 use maglev_model::module::ModuleModel;
@@ -146,23 +148,21 @@ pub fn relax(
     };
     let lift = posed.lift();
     for &scale in &opts.box_scales {
-        let bx = posed.layout.boxed(
-            opts.box_shape.scaled(scale),
-            Some((&posed.reach[..], opts.box_fit)),
-        );
-        let Ok(sys) = enclose_any_gain(
+        let Ok(Enclosed {
+            sys,
+            fault_state: e0,
+            window,
+            ..
+        }) = posed.enclosed(
             model,
-            &posed.law,
-            &posed.layout,
-            &posed.centre,
-            &bx,
+            opts,
             case.dc_voltage,
-            &opts.spread,
-        ) else {
+            (scale, true),
+            Voltages::AnyGain,
+        )
+        else {
             continue;
         };
-        let e0 = posed.scaled_fault_state(&sys);
-        let window = posed.window(model, &sys, case.dc_voltage, &opts.spread);
         for &lambda in &opts.decay_rates {
             let phi = transient::phi_bound(window, lambda);
             let bound = if phi > 0.0 {
