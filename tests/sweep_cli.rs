@@ -47,8 +47,22 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
+        // Not a terminal: progress comes as log lines, the last one complete.
+        let cases = [6, 5, 5][k];
+        let last = format!("progress shard={k}/3 done={cases}/{cases} ");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(&last),
+            "{last}"
+        );
         shards.push(path);
     }
+    // The fingerprint a batch script names the shard directory by is the
+    // one in the reports.
+    let out = maglev(&[&base[..], &["--print-fingerprint"]].concat());
+    let printed = String::from_utf8(out.stdout).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&shards[1]).unwrap()).unwrap();
+    assert_eq!(Some(printed.trim()), report["fingerprint"].as_str());
     let merged = dir.path("merged.json");
     // Shards in a scrambled order: merge sorts by case.
     let out = maglev(&[
@@ -72,10 +86,25 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
         std::fs::read_to_string(&merged).unwrap()
     );
 
-    // A missing shard is refused, by name of the missing cases.
+    // What each shard brought, on standard error (stdout is the CSV).
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let rows: Vec<&str> = stderr.lines().filter(|l| l.contains("shard")).collect();
+    assert_eq!(rows.len(), 4, "a header and one row per shard: {stderr}");
+    assert!(rows[1].starts_with("0/3") && rows[3].starts_with("2/3"));
+    // Shard files carry where and how long they ran; the merge does not.
+    let shard_text = std::fs::read_to_string(&shards[0]).unwrap();
+    assert!(shard_text.contains("\"elapsed_s\""));
+    assert!(!std::fs::read_to_string(&merged)
+        .unwrap()
+        .contains("\"run\""));
+
+    // A missing shard is refused, by name of the shard to rerun.
     let out = maglev(&["merge", s(&shards[0]), s(&shards[1])]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("cases missing"));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "error: incomplete: shard(s) 2 of 3 missing (5 cases); rerun them (--shard 2/3)"
+    );
     // A whole sweep is not a shard.
     let out = maglev(&["merge", s(&whole)]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a shard"));

@@ -1,13 +1,16 @@
 //! `maglev merge`: joins the shards of a sweep into the unsharded report.
 
 use super::{read_text, CmdResult};
-use crate::output::Format;
+use crate::output::{num, Format, Table};
+use maglev_sweep::merge::Contribution;
 use maglev_sweep::{self as sweep, SweepReport};
 use std::path::PathBuf;
 
 /// Join the `--out` files of `maglev sweep --shard K/N` runs into the report
 /// the unsharded sweep gives (same cases, same order, same figures). Refuses
-/// shards of different sweeps, duplicated cases and missing shards.
+/// shards of different sweeps, duplicated cases and missing shards (naming
+/// the shards to rerun). What each shard contributed (cases, outcomes,
+/// host, wall time, cases per core-second) is printed on standard error.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The shard reports (JSON), in any order.
@@ -38,11 +41,48 @@ pub fn run(args: Args) -> CmdResult {
             .map_err(|e| format!("{name}: not a sweep report: {e}"))?;
         shards.push((name, report));
     }
-    let merged = sweep::merge(shards)?;
+    let sweep::merge::Merged {
+        report,
+        contributions,
+    } = sweep::merge(shards)?;
     if let Some(path) = &args.out {
-        let json = serde_json::to_string_pretty(&merged)? + "\n";
+        let json = serde_json::to_string_pretty(&report)? + "\n";
         maglev_sim::atomic::write_atomic(path, json.as_bytes())?;
     }
-    super::sweep::print_report(args.format, &merged)?;
-    Ok(super::sweep::exit_code(&merged))
+    // On standard error, so that stdout stays the report in its format.
+    eprint!("{}", contribution_table(&contributions).to_text());
+    super::sweep::print_report(args.format, &report)?;
+    Ok(super::sweep::exit_code(&report))
+}
+
+/// One row per shard: what it brought, where and how fast it ran.
+fn contribution_table(contributions: &[Contribution]) -> Table {
+    let mut table = Table::new(&[
+        "shard",
+        "file",
+        "cases",
+        "levitated",
+        "down",
+        "disagree",
+        "host",
+        "threads",
+        "wall s",
+        "cases/core-s",
+    ]);
+    for c in contributions {
+        let run = c.run.as_ref();
+        table.push(vec![
+            c.shard.to_string(),
+            c.name.clone(),
+            c.cases.to_string(),
+            c.levitated.to_string(),
+            (c.cases - c.levitated).to_string(),
+            c.disagree.to_string(),
+            run.map_or("-".into(), |r| r.host.clone()),
+            run.map_or("-".into(), |r| r.threads.to_string()),
+            run.map_or("-".into(), |r| num(r.elapsed_s, 3)),
+            c.cases_per_core_second().map_or("-".into(), |r| num(r, 3)),
+        ]);
+    }
+    table
 }

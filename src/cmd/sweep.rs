@@ -16,11 +16,16 @@ use maglev_sim::control::LawSpec;
 use maglev_sim::recorder::Recorder;
 use maglev_sim::scenario::Overrides;
 use maglev_sim::Setup;
+use maglev_sweep::progress::Progress;
+use maglev_sweep::ShardRun;
 use maglev_sweep::{
     self as sweep, Analyses, CaseResult, Hooks, Shard, Spread, SweepReport, SweepSpec,
 };
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 /// Run a base scenario under every fault mode it names and compare the
 /// simulated outcome with the eigenvalue verdict and the conic certificate.
@@ -92,6 +97,20 @@ pub struct Args {
     /// Worker threads [default: one per core].
     #[arg(long, short = 'j')]
     pub jobs: Option<usize>,
+    /// How progress is shown on standard error: a bar on a terminal, log
+    /// lines (`progress shard=1/4 done=12/60 ... rate=2.31/s eta=21s`) for
+    /// a batch scheduler's output file, or nothing [default: bar on a
+    /// terminal, else log].
+    #[arg(long, value_enum, value_name = "HOW")]
+    pub progress: Option<ProgressStyle>,
+    /// Seconds between progress log lines.
+    #[arg(long, default_value_t = 10.0, value_name = "S")]
+    pub progress_every: f64,
+    /// Print the sweep's fingerprint (what its shard reports carry) and
+    /// exit without running: a batch script names the shards' directory
+    /// by it, so shards of different sweeps never mix.
+    #[arg(long)]
+    pub print_fingerprint: bool,
     /// Write the full report as JSON to this file (what `maglev merge` reads).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -104,6 +123,14 @@ pub struct Args {
     pub viewer: ViewerArgs,
     #[command(flatten)]
     pub limits: super::LimitArgs,
+}
+
+/// How `maglev sweep` shows its progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProgressStyle {
+    Bar,
+    Log,
+    None,
 }
 
 pub fn run(args: Args) -> CmdResult {
@@ -152,9 +179,32 @@ pub fn run(args: Args) -> CmdResult {
     file.check_cost(&cost, &overrides.limits)
         .map_err(|e| format!("{} cases: {e}", mine.len()))?;
 
+    let fingerprint = sweep::sweep_fingerprint(&file.text, &spec, &base, args.prove, args.robust);
+    if args.print_fingerprint {
+        println!("{fingerprint}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let style = args.progress.unwrap_or(if std::io::stderr().is_terminal() {
+        ProgressStyle::Bar
+    } else {
+        ProgressStyle::Log
+    });
+    let every = super::flag_value("--progress-every", args.progress_every, Range::POSITIVE)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
         .build()?;
+    let threads = pool.current_num_threads();
+    let started = Instant::now();
+    if style == ProgressStyle::Log {
+        eprintln!(
+            "sweep {} fingerprint={fingerprint} cases={}/{}{} threads={threads} host={}",
+            file.origin,
+            mine.len(),
+            all.len(),
+            args.shard.map_or(String::new(), |s| format!(" shard={s}")),
+            sweep::merge::host_name(),
+        );
+    }
     if args.prove {
         let Some(analyses) = analyses.as_mut() else {
             return Err("--prove needs a module under seed 001's weighted law".into());
@@ -165,24 +215,39 @@ pub fn run(args: Args) -> CmdResult {
         }
         pool.install(|| analyses.prove(&base, &mine, &opts))
             .map_err(|e| format!("proving the mode cases: {e}"))?;
+        if style == ProgressStyle::Log {
+            eprintln!("proofs done in {:.0} s", started.elapsed().as_secs_f64());
+        }
     }
     let recording = args
         .viewer
         .open(rerun_config(&file), MultiRunRecording::from_stream)?;
-    let bar = progress_bar(mine.len() as u64, "cases");
+    let bar = (style == ProgressStyle::Bar).then(|| progress_bar(mine.len() as u64, "cases"));
+    let log = (style == ProgressStyle::Log)
+        .then(|| ProgressLog::new(Progress::new(mine.len(), args.shard), every));
     let recorder = |_: &sweep::Case, slug: &str| -> Box<dyn Recorder> {
         Box::new(recording.as_ref().expect("only with a recording").run(slug))
     };
     let stop = super::ctrl_c_flag()?;
+    let done = |case: &CaseResult| {
+        if let Some(bar) = &bar {
+            bar.inc(1);
+        }
+        if let Some(log) = &log {
+            log.record(case);
+        }
+    };
     let hooks = Hooks {
-        done: Some(&|_| bar.inc(1)),
+        done: Some(&done),
         recorder: recording
             .is_some()
             .then_some(&recorder as &sweep::RecorderFor),
         stop: Some(&stop),
     };
     let results = pool.install(|| sweep::run_cases(&base, &mine, &spec, analyses.as_ref(), &hooks));
-    bar.finish_and_clear();
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     if let Err(sweep::SweepError::Interrupted { finished, total }) = &results {
         let recorded = recording.is_some();
         if let Some(recording) = recording {
@@ -201,14 +266,12 @@ pub fn run(args: Args) -> CmdResult {
     }
     let report = SweepReport {
         scenario: file.origin.clone(),
-        fingerprint: sweep::fingerprint(&[
-            &file.text,
-            &format!("{spec:?}"),
-            &format!("{:?}", base.steps),
-            &format!("prove: {}, robust: {}", args.prove, args.robust),
-        ]),
+        fingerprint,
         total_cases: all.len(),
         shard: args.shard,
+        run: args
+            .shard
+            .map(|_| ShardRun::here(threads, started.elapsed())),
         cases: results?,
     };
     if let Some(path) = &args.out {
@@ -231,6 +294,38 @@ pub fn run(args: Args) -> CmdResult {
     }
     print_report(args.format, &report)?;
     Ok(exit_code(&report))
+}
+
+/// Progress log lines on standard error from the first case on (the rate
+/// leaves the proofs out), at most one per `every` and one when the last
+/// case finishes, from whichever worker finished a case.
+struct ProgressLog {
+    state: Mutex<(Progress, Instant)>,
+    started: Instant,
+    every: Duration,
+}
+
+impl ProgressLog {
+    fn new(progress: Progress, every: f64) -> Self {
+        eprintln!("{}", progress.line(Duration::ZERO));
+        Self {
+            state: Mutex::new((progress, Instant::now())),
+            started: Instant::now(),
+            every: Duration::from_secs_f64(every),
+        }
+    }
+
+    fn record(&self, case: &CaseResult) {
+        let Ok(mut state) = self.state.lock() else {
+            return;
+        };
+        let (progress, last) = &mut *state;
+        progress.record_case(case);
+        if progress.finished() || last.elapsed() >= self.every {
+            eprintln!("{}", progress.line(self.started.elapsed()));
+            *last = Instant::now();
+        }
+    }
 }
 
 /// The eigenvalues and certificates of the swept modes, each under the

@@ -3,7 +3,9 @@
 //! It owns which cases a sweep expands to ([`cases`]: the 16 modes of a
 //! module, every single magnet and chopper fault of a vehicle, Monte Carlo
 //! samples of the plant), how they are split into shards ([`Shard`]) and
-//! joined again ([`merge`]), how each case is run on the rapier simulation
+//! joined again ([`merge()`], which names the shards a resubmission must
+//! rerun), how a shard's progress is logged on a scheduler ([`progress`]),
+//! how each case is run on the rapier simulation
 //! ([`run_case`], in parallel by [`run_cases`], with [`Hooks`] for progress
 //! and per-case trace recorders), and how the three analyses
 //! (eigenvalues, conic certificate, simulation) are compared ([`agreement`]).
@@ -39,6 +41,11 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+pub mod merge;
+pub mod progress;
+
+pub use merge::{merge, MergeError, ShardRun};
 
 /// One shard of a sweep: cases whose index `% count == index`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -901,6 +908,10 @@ pub struct SweepReport {
     pub total_cases: usize,
     /// `None` for a whole sweep.
     pub shard: Option<Shard>,
+    /// Where and how long a shard ran; absent from whole and merged
+    /// reports (which therefore equal each other byte for byte).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<ShardRun>,
     pub cases: Vec<CaseResult>,
 }
 
@@ -910,66 +921,22 @@ impl SweepReport {
     }
 }
 
-/// Why shards cannot be merged.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MergeError {
-    #[error("no shard files given")]
-    Empty,
-    #[error("{0} is a whole sweep, not a shard")]
-    NotAShard(String),
-    #[error("{a} and {b} are shards of different sweeps (fingerprints {fa} and {fb})")]
-    Mismatch {
-        a: String,
-        b: String,
-        fa: String,
-        fb: String,
-    },
-    #[error("case {0} appears in more than one shard")]
-    Duplicate(usize),
-    #[error("cases missing (shards not given?): {0:?}")]
-    Missing(Vec<usize>),
-}
-
-/// Joins the shards of one sweep into the report the unsharded sweep gives.
-pub fn merge(shards: Vec<(String, SweepReport)>) -> Result<SweepReport, MergeError> {
-    let (first_name, first) = shards.first().ok_or(MergeError::Empty)?.clone();
-    let mut cases: Vec<Option<CaseResult>> = vec![None; first.total_cases];
-    for (name, report) in shards {
-        if report.shard.is_none() {
-            return Err(MergeError::NotAShard(name));
-        }
-        if report.fingerprint != first.fingerprint || report.total_cases != first.total_cases {
-            return Err(MergeError::Mismatch {
-                a: first_name.clone(),
-                b: name,
-                fa: first.fingerprint.clone(),
-                fb: report.fingerprint,
-            });
-        }
-        for c in report.cases {
-            let i = c.case.index;
-            if i >= cases.len() || cases[i].is_some() {
-                return Err(MergeError::Duplicate(i));
-            }
-            cases[i] = Some(c);
-        }
-    }
-    let missing: Vec<usize> = cases
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.is_none())
-        .map(|(i, _)| i)
-        .collect();
-    if !missing.is_empty() {
-        return Err(MergeError::Missing(missing));
-    }
-    Ok(SweepReport {
-        scenario: first.scenario,
-        fingerprint: first.fingerprint,
-        total_cases: first.total_cases,
-        shard: None,
-        cases: cases.into_iter().flatten().collect(),
-    })
+/// The fingerprint of a sweep: the scenario's text, the sweep options, the
+/// time steps and whether it proves. Shards of one sweep share it (a batch
+/// script may name their directory by it); merge refuses to join others.
+pub fn sweep_fingerprint(
+    scenario_text: &str,
+    spec: &SweepSpec,
+    base: &Setup,
+    prove: bool,
+    robust: bool,
+) -> String {
+    fingerprint(&[
+        scenario_text,
+        &format!("{spec:?}"),
+        &format!("{:?}", base.steps),
+        &format!("prove: {prove}, robust: {robust}"),
+    ])
 }
 
 /// FNV-1a, 64 bit: a stable fingerprint (std's hasher is not stable across
@@ -1102,75 +1069,6 @@ mod tests {
         assert!(agreement(Some(true), Some(true), Some(&up), RailStrike).is_some());
         assert!(agreement(Some(false), Some(false), Some(&down), Levitated).is_some());
         assert!(agreement(Some(false), Some(false), Some(&down), LandedOnSkids).is_none());
-    }
-
-    #[test]
-    fn merge_rejects_gaps_and_overlaps() {
-        let report = |shard, idx: &[usize]| SweepReport {
-            scenario: "s".into(),
-            fingerprint: "f".into(),
-            total_cases: 3,
-            shard: Some(shard),
-            cases: idx
-                .iter()
-                .map(|&i| CaseResult {
-                    case: Case {
-                        index: i,
-                        fault: Fault::Mode {
-                            module: 0,
-                            mode: FaultMode::HEALTHY,
-                            kind: FaultKind::SwitchOpen,
-                        },
-                        dc_voltage: None,
-                        sample: 0,
-                    },
-                    label: String::new(),
-                    dc_voltage: 330.0,
-                    linear_stable: None,
-                    max_re: None,
-                    certified: None,
-                    certificate_margin: None,
-                    decay_rate: None,
-                    proof: None,
-                    proof_reason: None,
-                    outcome: SimOutcome::Levitated,
-                    max_gap_deviation_mm: 0.0,
-                    max_current: 0.0,
-                    max_voltage: 0.0,
-                    settle_time: None,
-                    contact_time: None,
-                    agree: true,
-                    disagreement: None,
-                })
-                .collect(),
-        };
-        let a = Shard { index: 0, count: 2 };
-        let b = Shard { index: 1, count: 2 };
-        let merged = merge(vec![
-            ("a".into(), report(a, &[0, 2])),
-            ("b".into(), report(b, &[1])),
-        ])
-        .unwrap();
-        assert_eq!(
-            merged
-                .cases
-                .iter()
-                .map(|c| c.case.index)
-                .collect::<Vec<_>>(),
-            vec![0, 1, 2]
-        );
-        assert_eq!(merged.shard, None);
-        assert_eq!(
-            merge(vec![("a".into(), report(a, &[0, 2]))]),
-            Err(MergeError::Missing(vec![1]))
-        );
-        assert_eq!(
-            merge(vec![
-                ("a".into(), report(a, &[0, 2])),
-                ("b".into(), report(b, &[1, 2]))
-            ]),
-            Err(MergeError::Duplicate(2))
-        );
     }
 
     #[test]
