@@ -210,6 +210,13 @@ impl Setup {
         }
     }
 
+    /// Electrical steps per controller sample (the law holds its output
+    /// in between).
+    pub fn control_steps(&self) -> u64 {
+        let steps = 1.0 / (self.control_rate * self.steps.dt);
+        steps.round().max(1.0) as u64
+    }
+
     /// The coil time constant `L/R` at the nominal gap (s).
     pub fn coil_time_constant(&self) -> f64 {
         let m = &self.vehicle.coil.magnet;

@@ -283,7 +283,7 @@ impl Magnets {
 
 /// One controller per carrier; the weighted law regulates to the module's
 /// balanced operating point at the nominal gap.
-fn controllers(setup: &Setup) -> Result<Vec<Controller>, SimError> {
+pub(crate) fn controllers(setup: &Setup) -> Result<Vec<Controller>, SimError> {
     let model = setup
         .module_model
         .as_ref()
@@ -538,8 +538,7 @@ impl Simulation {
     }
 
     fn control_period(&self) -> u64 {
-        let steps = 1.0 / (self.setup.control_rate * self.setup.steps.dt);
-        steps.round().max(1.0) as u64
+        self.setup.control_steps()
     }
 
     /// Reads the bodies and computes the held forces for a new step.
@@ -820,7 +819,7 @@ impl Simulation {
             let compression = sp.compression + sp.rate * tau + bc.motion.displacement(r_c).z
                 - bcar.motion.displacement(r_car).z;
             let rate = sp.rate + bc.motion.velocity(r_c).z - bcar.motion.velocity(r_car).z;
-            let f = spec.preload + spec.stiffness * compression + spec.damping * rate;
+            let f = spec.force(compression, rate);
             self.spring_forces[k] = f;
             // The mean over the step: the spring at its middle, the rate
             // moved on by last step's accelerations.

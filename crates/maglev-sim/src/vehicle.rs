@@ -103,6 +103,15 @@ pub struct AirSpring {
     pub damping: f64,
 }
 
+impl AirSpring {
+    /// The force (N, pushing the carrier down and the car up) at
+    /// `compression` (m, the carrier point risen relative to the car point
+    /// since the start) and its rate (m/s): linear about the preload.
+    pub fn force(&self, compression: f64, rate: f64) -> f64 {
+        self.preload + self.stiffness * compression + self.damping * rate
+    }
+}
+
 /// A constant downward force on a carrier (the car share as a load).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EndLoad {
