@@ -114,6 +114,24 @@ impl Magnet {
         self.inductance(a) * root8(s) / s
     }
 
+    /// `(∂L/∂i, ∂L/∂a)` of the incremental inductance (H/A, H/m): what
+    /// the circuit's `di/dt = (v − R i + L i ȧ/a)/L` needs for its slope away
+    /// from an equilibrium, where the bracket is not zero. With
+    /// `s = 1 + q⁴`: `∂L/∂i = −9 L q⁴/(i s)`, `∂L/∂a = (L/a)(9 q⁴/s − 1)`.
+    pub fn incremental_inductance_slopes(&self, i: f64, a: Gap) -> (f64, f64) {
+        let a = a.m();
+        let q = self.saturation_ratio(i, a);
+        let q3 = q * q * q;
+        let s = 1.0 + q3 * q;
+        let l = self.incremental_inductance(i, Gap::from_m(a));
+        // q⁴/i written as q³ (q/i): finite at i = 0.
+        let q_per_i = self.force_constant * i / (a * a * self.saturation_force);
+        (
+            -9.0 * l * q3 * q_per_i / s,
+            l / a * (9.0 * q3 * q / s - 1.0),
+        )
+    }
+
     /// Motional back-EMF coefficient `−∂ψ/∂a = (2C i/a²) (1 + q⁴)^(−9/8)`
     /// (V·s/m): the voltage a gap opening at 1 m/s induces.
     pub fn back_emf(&self, i: f64, a: Gap) -> f64 {
@@ -258,6 +276,17 @@ mod tests {
             assert!(close(m.incremental_inductance(i, a), l, psi / i));
             let e = -diff(|x| m.flux_linkage(i, Gap::from_m(x)), am, 1e-5 * am);
             assert!(close(m.back_emf(i, a), e, psi / am));
+            // The inductance's slopes, on its own scales L/i and L/a.
+            let l = m.incremental_inductance(i, a);
+            let (dl_di, dl_da) = m.incremental_inductance_slopes(i, a);
+            let li = diff(|i| m.incremental_inductance(i, a), i, 1e-5 * i);
+            assert!(close(dl_di, li, l / i), "dL/di at {i} A {mm} mm");
+            let la = diff(
+                |x| m.incremental_inductance(i, Gap::from_m(x)),
+                am,
+                1e-5 * am,
+            );
+            assert!(close(dl_da, la, l / am), "dL/da at {i} A {mm} mm");
             // The force is the flux's, ψ²/(4C), and the inverses invert.
             let f = psi * psi / (4.0 * m.force_constant);
             assert!((f / m.force(i, a) - 1.0).abs() < 1e-13);
