@@ -9,6 +9,7 @@ use maglev_control::double_loop::{DoubleLoop, DoubleLoopGains};
 use maglev_control::law::WeightedLaw;
 use maglev_control::{FaultMode, ModuleGain};
 use maglev_model::module::{ModuleModel, ModuleState, OperatingPoint};
+use nalgebra::DMatrix;
 
 /// Which law every carrier runs, with its gains.
 // Built once per run and read at construction: the 4×8 gain inline costs
@@ -38,6 +39,19 @@ pub struct Reading {
     pub gap: f64,
     /// Gap rate (m/s).
     pub rate: f64,
+}
+
+/// How a carrier's commands change with what its law reads. Both laws are
+/// affine in the point readings and the currents, so these are constants
+/// (the double loop's integrators aside).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensitivity {
+    /// `∂u_j/∂gap_p` (V/m): magnets × points.
+    pub gap: DMatrix<f64>,
+    /// `∂u_j/∂rate_p` (V·s/m): magnets × points.
+    pub rate: DMatrix<f64>,
+    /// `∂u_j/∂i_l` (V/A): magnets × magnets.
+    pub current: DMatrix<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -84,6 +98,25 @@ impl Controller {
             (LawSpec::DoubleLoop(g), _) => Law::DoubleLoop(vec![DoubleLoop::new(*g, None); n]),
         };
         Ok(Self { law, point_of })
+    }
+
+    /// The law's [`Sensitivity`]: the weighted law's `−αK'` split by what
+    /// it reads; an error for the double loop, whose integrators are states
+    /// of their own.
+    pub fn sensitivity(&self) -> Result<Sensitivity, String> {
+        let Law::Weighted(law) = &self.law else {
+            return Err("the double loop's integrators are states the vehicle's \
+                        linearisation does not model: use the weighted state feedback"
+                .into());
+        };
+        // `update` reads [end1 gap, end2 gap, end1 rate, end2 rate, i1..i4].
+        let k = |j: usize, col: usize| -law.alpha * law.gain[(j, col)];
+        let n = self.point_of.len();
+        Ok(Sensitivity {
+            gap: DMatrix::from_fn(n, 2, k),
+            rate: DMatrix::from_fn(n, 2, |j, p| k(j, 2 + p)),
+            current: DMatrix::from_fn(n, n, |j, l| k(j, 4 + l)),
+        })
     }
 
     /// The voltages the law asks for, one per magnet, from the sensor
