@@ -46,6 +46,7 @@ pub mod cost;
 pub mod csv;
 pub mod fault;
 mod feed;
+pub mod linearize;
 pub mod memory;
 pub mod recorder;
 pub mod rng;
