@@ -152,3 +152,31 @@ fn controller_file_with_the_wrong_law_is_rejected() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("field `law`"), "{err}");
 }
+
+/// The vehicle's cases through the command line: the healthy vehicle and
+/// the 40 coil breaks, each with an equilibrium and stable; one case in
+/// detail carries its Jacobian; an unknown case is one line, exit 2.
+#[test]
+fn linearize_vehicle_lists_every_single_coil_break() {
+    let text = stdout(&maglev(&["linearize", "vehicle", "--format", "json"]));
+    let cases: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let cases = cases.as_array().unwrap();
+    assert_eq!(cases.len(), 41);
+    assert_eq!(cases[0]["case"], "healthy");
+    assert_eq!(cases[40]["case"], "b4_right:4");
+    assert!(cases.iter().all(|c| c["verdict"] == "stable"), "{text}");
+    let text = stdout(&maglev(&[
+        "linearize",
+        "vehicle",
+        "--case",
+        "b2_left:1",
+        "--format",
+        "json",
+    ]));
+    let one: serde_json::Value = serde_json::from_str(&text).unwrap();
+    // 23 degrees of freedom, their rates and the 39 coils still intact.
+    assert_eq!(one[0]["a"].as_array().unwrap().len(), 2 * 23 + 39);
+    let out = maglev(&["linearize", "vehicle", "--case", "b9_left:1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--case b9_left:1: no such case"));
+}

@@ -1,6 +1,10 @@
-//! `maglev linearize`: the linearized matrices of a parameter set.
+//! `maglev linearize`: the linearized matrices of a parameter set, or the
+//! coupled vehicle's eigenvalues per fault case ([`vehicle`]).
+
+mod vehicle;
 
 use super::{load_or, CmdResult};
+use crate::output::{num, Format, Table};
 use maglev_model::ball_rig::BallRigModel;
 use maglev_model::module::ModuleModel;
 use maglev_model::point::PointModel;
@@ -10,7 +14,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Print A and B of `ẋ = A Δx + B Δu` at an operating point, with the
-/// open-loop eigenvalues.
+/// open-loop eigenvalues; for the vehicle, its closed loop at each fault
+/// case's equilibrium, with eigenvalues and mode shapes.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Which model to linearize.
@@ -23,8 +28,25 @@ pub struct Args {
     /// carrying a quarter of the load [default: the seed's a0 = 8 mm, i0 = 26 A].
     #[arg(long, value_name = "C1,C2", value_delimiter = ',', num_args = 2)]
     pub gaps: Option<Vec<f64>>,
-    /// Print JSON instead of text.
-    #[arg(long)]
+    /// Vehicle only: the scenario whose vehicle, law and gap reference are
+    /// linearised [default: the 20-point vehicle of --params under seed
+    /// 001's law].
+    #[arg(long, value_name = "FILE", conflicts_with = "params")]
+    pub scenario: Option<PathBuf>,
+    /// Vehicle only: one case in detail, `healthy` or a coil break
+    /// `MODULE:MAGNET` such as `b2_left:3` [default: the healthy vehicle
+    /// and every single coil break, one line each].
+    #[arg(long, value_name = "CASE")]
+    pub case: Option<String>,
+    /// Vehicle only: modes listed per case, slowest first.
+    #[arg(long, value_name = "N", default_value_t = 6)]
+    pub modes: usize,
+    /// Output format (the module, point and ball rig print their matrices
+    /// as text, JSON, or their eigenvalues as CSV).
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Print JSON instead of text (`--format json`).
+    #[arg(long, conflicts_with = "format")]
     pub json: bool,
 }
 
@@ -37,6 +59,9 @@ pub enum Model {
     Point,
     /// The ball rig, state [Δx, Δẋ, Δẍ] (seed 002, corrected mass).
     BallRig,
+    /// The coupled vehicle (car body, modules, coils, controllers) closed
+    /// loop, healthy and after each single coil break.
+    Vehicle,
 }
 
 #[derive(Debug, serde::Serialize)]
@@ -51,11 +76,31 @@ struct Linearization {
 }
 
 pub fn run(args: Args) -> CmdResult {
-    let lin = linearize(&args)?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&lin)?);
-        return Ok(ExitCode::SUCCESS);
+    let format = if args.json { Format::Json } else { args.format };
+    if args.model == Model::Vehicle {
+        return vehicle::run(&args, format);
     }
+    if args.scenario.is_some() || args.case.is_some() {
+        return Err("--scenario and --case are for `linearize vehicle`".into());
+    }
+    let lin = linearize(&args)?;
+    match format {
+        Format::Json => println!("{}", serde_json::to_string_pretty(&lin)?),
+        Format::Csv => print!("{}", eigenvalue_table(&lin).to_csv()),
+        Format::Table => print_text(&lin),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn eigenvalue_table(lin: &Linearization) -> Table {
+    let mut t = Table::new(&["re", "im"]);
+    for [re, im] in &lin.eigenvalues {
+        t.push(vec![num(*re, 6), num(*im, 6)]);
+    }
+    t
+}
+
+fn print_text(lin: &Linearization) {
     println!("{}", lin.model);
     println!("states: [{}]", lin.states.join(", "));
     println!("A ={:.6e}", matrix(&lin.a));
@@ -66,7 +111,6 @@ pub fn run(args: Args) -> CmdResult {
         .map(|[re, im]| format!("{re:.4}{im:+.4}j"))
         .collect();
     println!("open-loop eigenvalues (1/s): {}", ev.join(", "));
-    Ok(ExitCode::SUCCESS)
 }
 
 fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
@@ -101,6 +145,7 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
             let (a, b) = PointModel::new(&params).linearize();
             (params.name, vec!["z", "z'", "i"], dyn_of(&a), dyn_of(&b))
         }
+        Model::Vehicle => return Err("the vehicle has its own analysis, `vehicle::run`".into()),
         Model::BallRig => {
             let params = load_or(p, BallRigParams::seed002, BallRigParams::from_toml)?;
             let m = BallRigModel::corrected(&params);
