@@ -214,6 +214,8 @@ pub struct Extras<'a> {
     pub modes: &'a [ModeAnalysis],
     /// Figures across the modes, as bar charts.
     pub charts: &'a [ModeChart],
+    /// Whether a verdict matrix of pairs was logged ([`crate::matrix`]).
+    pub matrix: bool,
 }
 
 /// The blueprint of several runs logged into one recording: an overview
@@ -235,7 +237,26 @@ pub fn multi_run<'a>(
             .into()
     };
     let mut tabs: Vec<ContainerLike> = Vec::new();
-    if !overview_plots.is_empty() {
+    if extras.matrix {
+        // Hundreds of runs: the matrix and its index stand for the grid.
+        let mut side: Vec<ContainerLike> = vec![TextDocumentView::new("pairs: index")
+            .with_origin(crate::matrix::INDEX)
+            .into()];
+        if extras.report.is_some() {
+            side.push(report());
+        }
+        tabs.push(
+            Horizontal::new([
+                Spatial2DView::new("pairs: verdicts")
+                    .with_origin(crate::matrix::MATRIX)
+                    .into(),
+                Vertical::new(side).into(),
+            ])
+            .with_name("overview")
+            .with_column_shares([3.0f32, 2.0])
+            .into(),
+        );
+    } else if !overview_plots.is_empty() {
         let columns = (overview_plots.len() as f64).sqrt().ceil().max(1.0) as u32;
         let events = TextLogView::new("events of all runs").with_contents(
             runs.clone()

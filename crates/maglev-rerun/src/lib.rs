@@ -23,7 +23,8 @@
 //! - [`MultiRunRecording`]: several runs (e.g. the 16 fault modes) in one
 //!   recording, each under its own entity prefix, shown side by side, with a
 //!   report document and the modes' eigenvalues and certificates
-//!   ([`analysis`]).
+//!   ([`analysis`]), and for a double-failure sweep a matrix of the pairs'
+//!   verdicts with links to each case ([`matrix`]).
 //!
 //! The entity path scheme is documented in [`paths`]: magnets are
 //! `vehicle/bogie{b}/{left,right}/magnet{m}/{gap,current,voltage,force,command}`
@@ -80,6 +81,7 @@
 pub mod analysis;
 pub mod blueprint;
 mod error;
+pub mod matrix;
 pub mod paths;
 pub mod pose;
 pub mod readback;

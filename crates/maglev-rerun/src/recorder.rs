@@ -242,7 +242,17 @@ struct RunRegistry {
     /// The mode analyses logged (see [`MultiRunRecording::log_analyses`]).
     modes: Vec<ModeAnalysis>,
     charts: Vec<ModeChart>,
+    /// Whether a verdict matrix was logged (see [`MultiRunRecording::log_matrix`]).
+    matrix: bool,
+    /// Runs registered since the blueprint was last sent.
+    unsent: bool,
 }
+
+/// Up to this many runs, a multi-run recording re-sends its blueprint as
+/// each run begins, so a live viewer shows runs as they come; beyond it,
+/// at the end only. (The blueprint grows with the runs, so re-sending it
+/// per run is quadratic: a 780-pair sweep wrote gigabytes of blueprints.)
+pub const LIVE_BLUEPRINT_RUNS: usize = 32;
 
 impl RunRegistry {
     /// Adds or replaces a run, keeping the runs in prefix order (so the
@@ -253,11 +263,13 @@ impl RunRegistry {
         self.runs.sort_by(|a, b| a.0.prefix().cmp(b.0.prefix()));
     }
 
-    fn blueprint(&self, series: SeriesLayout) -> rerun::blueprint::Blueprint {
+    fn blueprint(&mut self, series: SeriesLayout) -> rerun::blueprint::Blueprint {
+        self.unsent = false;
         let extras = blueprint::Extras {
             report: self.report.then_some(REPORT),
             modes: &self.modes,
             charts: &self.charts,
+            matrix: self.matrix,
         };
         blueprint::multi_run(self.runs.iter().map(|(p, l)| (p, l)), &extras, series)
     }
@@ -366,12 +378,33 @@ impl MultiRunRecording {
         })
     }
 
+    /// Logs the verdicts of a double-failure sweep as one image and an
+    /// index of links to each case (see [`crate::matrix`]); the overview
+    /// tab then shows them instead of a plot per run.
+    pub fn log_matrix(&self, matrix: &crate::matrix::VerdictMatrix) -> Result<(), RerunError> {
+        crate::matrix::log(&self.rec, matrix)?;
+        self.update(|reg| reg.matrix = true)
+    }
+
     /// Changes the registry and re-sends the blueprint.
     fn update(&self, change: impl FnOnce(&mut RunRegistry)) -> Result<(), RerunError> {
         let mut reg = self.registry.lock().unwrap_or_else(|e| e.into_inner());
         change(&mut reg);
         if self.cfg.blueprint {
             send_blueprint(&self.rec, reg.blueprint(self.cfg.series_layout))?;
+        }
+        Ok(())
+    }
+
+    /// Sends the blueprint if runs were registered since it was last sent.
+    fn send_pending_blueprint(&self) -> Result<(), RerunError> {
+        let pending = self
+            .registry
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .unsent;
+        if pending {
+            self.update(|_| {})?;
         }
         Ok(())
     }
@@ -387,6 +420,7 @@ impl MultiRunRecording {
     /// file and the reason. Without `close` the files are finished when
     /// the last handle is dropped, and an error there goes unreported.
     pub fn close(self) -> Result<(), RerunError> {
+        self.send_pending_blueprint()?;
         self.stream.close(self.cfg.finish_timeout)
     }
 }
@@ -489,11 +523,19 @@ impl RerunRecorder {
                 Some(reg) => {
                     let mut reg = reg.lock().unwrap_or_else(|e| e.into_inner());
                     reg.register(&self.paths, layout);
-                    reg.blueprint(self.cfg.series_layout)
+                    reg.unsent = true;
+                    (reg.runs.len() <= LIVE_BLUEPRINT_RUNS)
+                        .then(|| reg.blueprint(self.cfg.series_layout))
                 }
-                None => blueprint::single_run(&self.paths, layout, self.cfg.series_layout),
+                None => Some(blueprint::single_run(
+                    &self.paths,
+                    layout,
+                    self.cfg.series_layout,
+                )),
             };
-            send_blueprint(&self.rec, bp)?;
+            if let Some(bp) = bp {
+                send_blueprint(&self.rec, bp)?;
+            }
         }
         self.run = Some(run);
         Ok(())
