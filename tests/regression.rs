@@ -289,3 +289,74 @@ fn proofs_hold_in_the_simulation() {
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PairExpectations {
+    scenario: String,
+    kind: String,
+    shard: String,
+    cases: usize,
+    max_deviation_mm: f64,
+    rules: Vec<PairRule>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PairRule {
+    place: String,
+    /// Within one module: the failed magnets this rule is for.
+    #[serde(default)]
+    magnets: Vec<[u64; 2]>,
+    outcome: String,
+    agree: bool,
+}
+
+/// Double magnet failures of the vehicle, a reviewed subset: where the two
+/// failed coils sit decides the outcome (a module end without lift lands,
+/// a module that loses one side's pair strikes the rail, two modules with
+/// one failure each are held).
+#[test]
+fn double_magnet_failures_of_the_vehicle_by_place() {
+    let exp: PairExpectations = expectations("vehicle-pairs.toml");
+    let report = sweep(&[&exp.scenario, "--pairs", &exp.kind, "--shard", &exp.shard]);
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), exp.cases);
+    let mut failures = Vec::new();
+    let mut used = vec![0; exp.rules.len()];
+    for c in cases {
+        let place = c["place"].as_str().unwrap_or("none");
+        let magnets = [
+            c["magnet"].as_u64().unwrap(),
+            c["other_magnet"].as_u64().unwrap(),
+        ];
+        let rule = exp.rules.iter().position(|r| {
+            r.place == place && (r.magnets.is_empty() || r.magnets.contains(&magnets))
+        });
+        let Some(k) = rule else {
+            failures.push(format!("{}: no rule for {place} {magnets:?}", c["label"]));
+            continue;
+        };
+        used[k] += 1;
+        let r = &exp.rules[k];
+        let outcome = c["outcome"].as_str().unwrap();
+        let agree = c["agree"].as_bool().unwrap();
+        let dev = c["max_gap_deviation_mm"].as_f64().unwrap();
+        let band = outcome != "levitated" || dev <= exp.max_deviation_mm;
+        if outcome != r.outcome || agree != r.agree || !band {
+            failures.push(format!(
+                "{}: expected {} (agree {}), measured {outcome} (agree {agree}), {dev:.3} mm",
+                c["label"], r.outcome, r.agree
+            ));
+        }
+    }
+    for (rule, n) in exp.rules.iter().zip(&used) {
+        if *n < 2 {
+            failures.push(format!(
+                "rule {} {:?} checked {n} times, not >= 2",
+                rule.place, rule.magnets
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}

@@ -414,3 +414,57 @@ fn robust_proofs_stand_for_every_sample() {
     let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--robust"]);
     assert_eq!(out.status.code(), Some(2), "--robust needs --prove");
 }
+
+/// A double-failure sweep's recording has the verdict matrix (one pixel
+/// per pair of the 40 channels) and an index whose links name each case's
+/// subtree, and the summary groups the pairs by where they sit.
+#[test]
+fn pair_sweep_logs_a_verdict_matrix_with_links() {
+    use maglev_rerun::matrix::{INDEX, MATRIX};
+    use maglev_rerun::readback::read_rrd;
+    use maglev_rerun::rerun::{Image, TextDocument};
+
+    let dir = Scratch::new("pairs-rrd");
+    let rrd = dir.path("pairs.rrd");
+    // Every 60th of the 780 pairs, 0.15 s each: 13 cases.
+    let out = maglev(&[
+        "sweep",
+        "scenarios/vehicle-fault-sweep.toml",
+        "--pairs",
+        "magnet-open",
+        "--shard",
+        "0/60",
+        "--duration",
+        "0.15",
+        "--rrd",
+        s(&rrd),
+    ]);
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("Double failures by where the two channels sit"));
+    assert!(stdout.contains("bogies far apart"));
+
+    let back = read_rrd(&rrd).unwrap();
+    assert_eq!(
+        back.count_static(MATRIX, Image::descriptor_buffer().component),
+        1
+    );
+    let index = back.string_rows(INDEX, TextDocument::descriptor_text().component);
+    let text = &index[0].1[0];
+    let links: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split("](recording://").nth(1))
+        .map(|l| l.trim_end_matches(')'))
+        .collect();
+    assert_eq!(links.len(), 13, "{text}");
+    for prefix in links {
+        assert!(
+            back.has(&format!("{prefix}/summary")),
+            "the link {prefix} names a case's subtree"
+        );
+    }
+}

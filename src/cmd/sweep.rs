@@ -9,6 +9,7 @@ use crate::output::{num, progress_bar, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
 use maglev_model::config::Range;
+use maglev_rerun::matrix::{Cell, CellVerdict, VerdictMatrix};
 use maglev_rerun::MultiRunRecording;
 use maglev_robust::certify::Loop;
 use maglev_sim::atomic::write_atomic;
@@ -56,6 +57,11 @@ pub struct Args {
     /// Every single chopper fault kind on every channel [default: on for a vehicle].
     #[arg(long)]
     pub single_chopper: bool,
+    /// Every pair of magnet channels failing together (780 on the 20-point
+    /// vehicle), under each of these kinds (the names of --mode-kind, e.g.
+    /// `magnet-open`); the summary groups them by where the two sit.
+    #[arg(long, value_delimiter = ',', value_name = "KIND,..")]
+    pub pairs: Option<Vec<String>>,
     #[command(flatten)]
     pub faults: FaultArgs,
     /// Prove each mode case about the nonlinear, voltage-limited module
@@ -159,7 +165,8 @@ pub fn run(args: Args) -> CmdResult {
     let all = sweep::cases(&spec, base.vehicle.carriers.len(), magnets);
     if all.is_empty() {
         return Err(
-            "the sweep has no cases: name --module, --single-magnet or --single-chopper".into(),
+            "the sweep has no cases: name --module, --single-magnet, --single-chopper or --pairs"
+                .into(),
         );
     }
     let mut analyses = Analyses::of(&base).map_err(|e| format!("certifying the base gain: {e}"))?;
@@ -284,6 +291,9 @@ pub fn run(args: Args) -> CmdResult {
         if let Some(analyses) = &analyses {
             log_mode_analyses(&recording, &base, &mine, analyses)?;
         }
+        if let Some(matrix) = pair_matrix(&base, &report.cases) {
+            recording.log_matrix(&matrix)?;
+        }
         let table = report_table(&report).to_markdown();
         recording.log_report(&format!(
             "# {}\n\n{table}\n{}\n",
@@ -326,6 +336,47 @@ impl ProgressLog {
             *last = Instant::now();
         }
     }
+}
+
+/// The double failures' verdicts as a channels × channels matrix for the
+/// recording's overview; `None` when the sweep has no pairs.
+fn pair_matrix(base: &Setup, results: &[CaseResult]) -> Option<VerdictMatrix> {
+    let modules = base.vehicle.carriers.len();
+    let magnets = base.vehicle.carriers[0].magnet_x.len();
+    let grid = sweep::pairs::grid(magnets, modules, results);
+    let first = grid.iter().flatten().next().map(|&i| &results[i])?;
+    let cells = grid
+        .iter()
+        .map(|cell| {
+            cell.map(|i| {
+                let r = &results[i];
+                Cell {
+                    verdict: match (r.agree, r.outcome) {
+                        (false, _) => CellVerdict::Disagree,
+                        (true, sweep::SimOutcome::Levitated) => CellVerdict::Levitated,
+                        (true, _) => CellVerdict::CameDown,
+                    },
+                    label: r.label.clone(),
+                    prefix: sweep::case_slug(base, &r.case),
+                }
+            })
+        })
+        .collect();
+    let channels = (0..modules)
+        .flat_map(|m| {
+            let info = &base.vehicle.carriers[m].info;
+            (1..=magnets).map(move |k| format!("bogie{} {} magnet {k}", info.bogie, info.side))
+        })
+        .collect();
+    Some(VerdictMatrix {
+        title: format!(
+            "double failures: {} at {} V",
+            first.case.fault.kind().name(),
+            num(first.dc_voltage, 3)
+        ),
+        channels,
+        cells,
+    })
 }
 
 /// The eigenvalues and certificates of the swept modes, each under the
@@ -381,7 +432,8 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
             ));
         }
     }
-    let any_explicit = args.module.is_some() || args.single_magnet || args.single_chopper;
+    let any_explicit =
+        args.module.is_some() || args.single_magnet || args.single_chopper || args.pairs.is_some();
     // A relative spread of half the value would already make masses negative.
     let spread = Range::closed(0.0, 0.5, "");
     let fault_time = super::flag_value("--fault-time", args.fault_time, Range::NON_NEGATIVE)?;
@@ -393,6 +445,12 @@ fn spec(args: &Args, base: &Setup) -> Result<SweepSpec, String> {
             .unwrap_or_else(|| FaultMode::all().collect()),
         single_magnet: args.single_magnet || (vehicle && !any_explicit),
         single_chopper: args.single_chopper || (vehicle && !any_explicit),
+        pair_kinds: match &args.pairs {
+            Some(kinds) => {
+                super::mode_kinds(kinds).map_err(|e| e.replace("--mode-kind", "--pairs"))?
+            }
+            None => Vec::new(),
+        },
         mode_kinds: args.faults.kinds()?,
         dc_voltages: args.faults.voltages()?.unwrap_or_default(),
         fault_time,
@@ -427,12 +485,44 @@ pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_js
         return Ok(());
     }
     print!("{}", table.to_text());
+    let pairs = sweep::pairs::summarize(&report.cases);
+    if !pairs.is_empty() {
+        println!("\nDouble failures by where the two channels sit (a lone module loses: the eigenvalues of the mode(s) it is left in):");
+        print!("{}", pair_table(&pairs).to_text());
+    }
     if let Some(matrix) = outcome_matrix(report) {
         println!("\nSimulated outcome per mode, fault kind and DC-link voltage ((!): the analyses disagree):");
         print!("{}", matrix.to_text());
     }
     println!("\n{}", summary(report));
     Ok(())
+}
+
+/// One row per fault kind and place of the double failures.
+fn pair_table(rows: &[sweep::pairs::PairRow]) -> Table {
+    let mut table = Table::new(&[
+        "kind",
+        "where",
+        "pairs",
+        "levitated",
+        "came down",
+        "lone module loses",
+        "vehicle holds those",
+        "disagree",
+    ]);
+    for r in rows {
+        table.push(vec![
+            r.kind.name().to_owned(),
+            r.place.name().to_owned(),
+            r.cases.to_string(),
+            r.levitated.to_string(),
+            (r.cases - r.levitated).to_string(),
+            r.module_loses.to_string(),
+            r.vehicle_holds.to_string(),
+            r.disagree.to_string(),
+        ]);
+    }
+    table
 }
 
 /// One row per case, as printed.

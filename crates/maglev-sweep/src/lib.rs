@@ -2,7 +2,8 @@
 //!
 //! It owns which cases a sweep expands to ([`cases`]: the 16 modes of a
 //! module, every single magnet and chopper fault of a vehicle, Monte Carlo
-//! samples of the plant), how they are split into shards ([`Shard`]) and
+//! samples of the plant; every pair of magnet channels, summarized by
+//! [`pairs`]), how they are split into shards ([`Shard`]) and
 //! joined again ([`merge()`], which names the shards a resubmission must
 //! rerun), how a shard's progress is logged on a scheduler ([`progress`]),
 //! how each case is run on the rapier simulation
@@ -28,7 +29,7 @@
 use maglev_control::chopper::FaultKind;
 use maglev_control::{linear, seed001, FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
-use maglev_robust::certify::{certify_all, CertifyOptions, Loop, ModuleCertificate};
+use maglev_robust::certify::{certify_all, Certificate, CertifyOptions, Loop, ModuleCertificate};
 use maglev_robust::proof::{self, ProofCase, ProofError, ProofOptions, ProofReport};
 use maglev_sim::control::LawSpec;
 use maglev_sim::fault::ScheduledFault;
@@ -43,6 +44,7 @@ use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub mod merge;
+pub mod pairs;
 pub mod progress;
 
 pub use merge::{merge, MergeError, ShardRun};
@@ -103,13 +105,24 @@ pub enum Fault {
         magnet: usize,
         kind: FaultKind,
     },
+    /// The same fault of two magnet channels at once (`module`/`magnet`
+    /// before `other_module`/`other_magnet` in channel order).
+    Pair {
+        module: usize,
+        magnet: usize,
+        other_module: usize,
+        other_magnet: usize,
+        kind: FaultKind,
+    },
 }
 
 impl Fault {
     /// The fault kind: a mode's failed actuators', or the channel's.
     pub fn kind(&self) -> FaultKind {
         match *self {
-            Fault::Mode { kind, .. } | Fault::Channel { kind, .. } => kind,
+            Fault::Mode { kind, .. } | Fault::Channel { kind, .. } | Fault::Pair { kind, .. } => {
+                kind
+            }
         }
     }
 
@@ -129,7 +142,40 @@ impl Fault {
                 magnet,
                 kind,
             } if kind.disables_actuator() => FaultMode::from_failed(&[magnet]).map(|m| (module, m)),
+            Fault::Pair {
+                module,
+                magnet,
+                other_module,
+                other_magnet,
+                kind,
+            } if kind.disables_actuator() && module == other_module => {
+                FaultMode::from_failed(&[magnet, other_magnet]).map(|m| (module, m))
+            }
             _ => None,
+        }
+    }
+}
+
+impl Fault {
+    /// The actuator-failure mode of each module the fault leaves failed, as
+    /// the lone-module analyses see them: one for a mode, a channel or a
+    /// pair within one module, two for a pair across modules; none for
+    /// kinds they do not model.
+    pub fn modes(&self) -> Vec<(usize, FaultMode)> {
+        match *self {
+            Fault::Pair {
+                module,
+                magnet,
+                other_module,
+                other_magnet,
+                kind,
+            } if kind.disables_actuator() && module != other_module => {
+                [(module, magnet), (other_module, other_magnet)]
+                    .iter()
+                    .filter_map(|&(m, k)| FaultMode::from_failed(&[k]).map(|mode| (m, mode)))
+                    .collect()
+            }
+            _ => self.mode().into_iter().collect(),
         }
     }
 }
@@ -145,6 +191,8 @@ pub struct SweepSpec {
     pub single_magnet: bool,
     /// Every single chopper fault kind on every channel.
     pub single_chopper: bool,
+    /// Every pair of magnet channels failing together, under each kind.
+    pub pair_kinds: Vec<FaultKind>,
     /// The fault kinds a mode's failed actuators get, one case each.
     pub mode_kinds: Vec<FaultKind>,
     /// DC-link voltages (V), one case each; empty: the scenario's.
@@ -166,6 +214,7 @@ impl SweepSpec {
             modes: FaultMode::all().collect(),
             single_magnet: false,
             single_chopper: false,
+            pair_kinds: Vec::new(),
             mode_kinds: vec![mode_kind],
             dc_voltages: Vec::new(),
             fault_time,
@@ -239,6 +288,22 @@ pub fn cases(spec: &SweepSpec, modules: usize, magnets: usize) -> Vec<Case> {
                 magnet,
                 kind,
             }));
+        }
+    }
+    for &kind in &spec.pair_kinds {
+        let all: Vec<(usize, usize)> = channels().collect();
+        for (i, &(module, magnet)) in all.iter().enumerate() {
+            faults.extend(
+                all[i + 1..]
+                    .iter()
+                    .map(|&(other_module, other_magnet)| Fault::Pair {
+                        module,
+                        magnet,
+                        other_module,
+                        other_magnet,
+                        kind,
+                    }),
+            );
         }
     }
     let voltages: Vec<Option<f64>> = if spec.dc_voltages.is_empty() {
@@ -380,9 +445,13 @@ pub struct CaseResult {
     #[serde(flatten)]
     pub case: Case,
     pub label: String,
+    /// Where the two channels of a double failure sit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place: Option<pairs::PairPlace>,
     /// The DC-link voltage the case ran at (V).
     pub dc_voltage: f64,
-    /// Eigenvalue verdict of the mode (`None`: not an actuator-loss fault).
+    /// Eigenvalue verdict of the lone module(s) in the mode(s) the fault
+    /// leaves (`None`: not an actuator-loss fault).
     pub linear_stable: Option<bool>,
     /// Spectral abscissa of the nominal closed loop of the mode (1/s).
     pub max_re: Option<f64>,
@@ -484,6 +553,31 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
             kind,
             seed: case.index as u64,
         }),
+        Fault::Pair {
+            module,
+            magnet,
+            other_module,
+            other_magnet,
+            kind,
+        } => {
+            let seed = 2 * case.index as u64;
+            setup.faults.extend([
+                ScheduledFault {
+                    time: t,
+                    module,
+                    magnet: magnet - 1,
+                    kind,
+                    seed,
+                },
+                ScheduledFault {
+                    time: t,
+                    module: other_module,
+                    magnet: other_magnet - 1,
+                    kind,
+                    seed: seed + 1,
+                },
+            ]);
+        }
     }
     setup.faults.sort_by(|a, b| a.time.total_cmp(&b.time));
     setup
@@ -548,7 +642,8 @@ pub fn realized_spread(spread: &Spread, seed: u64, samples: usize) -> proof::Spr
 }
 
 /// A label a user reads: `mode 9 {1,4}`, `mode 5 {1,3}: magnet open`,
-/// `module 3 magnet 2: bridge short`, with ` at 280 V` when the case sets
+/// `module 3 magnet 2: bridge short`, `bogie0 left magnet 1 + bogie2 right
+/// magnet 3: magnet open`, with ` at 280 V` when the case sets
 /// the voltage. A mode's kind is named unless it is the seed's
 /// [`FaultKind::SwitchOpen`].
 pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> String {
@@ -564,6 +659,18 @@ pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> St
             magnet,
             kind,
         } => format!("{} magnet {magnet}: {}", names(module), kind.name()),
+        Fault::Pair {
+            module,
+            magnet,
+            other_module,
+            other_magnet,
+            kind,
+        } => format!(
+            "{} magnet {magnet} + {} magnet {other_magnet}: {}",
+            names(module),
+            names(other_module),
+            kind.name()
+        ),
     };
     if let Some(u) = case.dc_voltage {
         what.push_str(&format!(" at {u} V"));
@@ -600,6 +707,18 @@ pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> Str
             magnet,
             kind,
         } => format!("{} magnet{magnet} {}", names(module), kind.name()),
+        Fault::Pair {
+            module,
+            magnet,
+            other_module,
+            other_magnet,
+            kind,
+        } => format!(
+            "{} magnet{magnet} {} magnet{other_magnet} {}",
+            names(module),
+            names(other_module),
+            kind.name()
+        ),
     };
     if let Some(u) = case.dc_voltage {
         what.push_str(&format!(" {u}v"));
@@ -661,6 +780,7 @@ pub fn run_case(
 ) -> Result<Option<CaseResult>, SimError> {
     let nominal = setup.vehicle.nominal_gap;
     let dc_voltage = setup.vehicle.dc_voltage;
+    let place = pairs::PairPlace::of(&setup, &case.fault);
     let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
@@ -684,11 +804,8 @@ pub fn run_case(
         },
     };
     drop(tee);
-    let mode = case.fault.mode().map(|(_, m)| m);
-    let verdict = mode.and_then(|m| analyses.map(|a| &a.verdicts[m.index() as usize]));
-    let cert = mode.and_then(|m| analyses.map(|a| &a.certificates.modes[m.index() as usize]));
-    let linear_stable = verdict.map(|v| v.stable);
-    let certified = cert.map(|c| c.certified());
+    let lone = LoneModules::of(&case.fault, analyses);
+    let (linear_stable, certified) = (lone.stable, lone.certified);
     let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
     let disagreement = agreement(
         linear_stable,
@@ -699,16 +816,13 @@ pub fn run_case(
     Ok(Some(CaseResult {
         case: *case,
         label,
+        place,
         dc_voltage,
         linear_stable,
-        max_re: verdict.map(|v| v.max_re_nominal),
+        max_re: lone.max_re,
         certified,
-        certificate_margin: cert
-            .and_then(|c| c.polytope.certificate())
-            .map(|c| c.margin),
-        decay_rate: cert
-            .and_then(|c| c.polytope.certificate())
-            .map(|c| c.decay_rate),
+        certificate_margin: lone.margin,
+        decay_rate: lone.decay_rate,
         proof: proven.map(|p| p.verdict.tag().to_owned()),
         proof_reason: proven.map(|p| p.verdict.reason().to_owned()),
         outcome,
@@ -730,6 +844,57 @@ pub fn run_case(
         agree: disagreement.is_none(),
         disagreement,
     }))
+}
+
+/// The lone-module analyses of the mode(s) a fault leaves: stable and
+/// certified when every module it touches is, with the worst figures.
+struct LoneModules {
+    stable: Option<bool>,
+    max_re: Option<f64>,
+    certified: Option<bool>,
+    margin: Option<f64>,
+    decay_rate: Option<f64>,
+}
+
+impl LoneModules {
+    fn of(fault: &Fault, analyses: Option<&Analyses>) -> Self {
+        let modes = fault.modes();
+        let Some(a) = analyses.filter(|_| !modes.is_empty()) else {
+            return Self {
+                stable: None,
+                max_re: None,
+                certified: None,
+                margin: None,
+                decay_rate: None,
+            };
+        };
+        let verdicts: Vec<_> = modes
+            .iter()
+            .map(|(_, m)| &a.verdicts[m.index() as usize])
+            .collect();
+        let certs: Vec<_> = modes
+            .iter()
+            .map(|(_, m)| &a.certificates.modes[m.index() as usize])
+            .collect();
+        let figures: Option<Vec<_>> = certs.iter().map(|c| c.polytope.certificate()).collect();
+        let worst = |f: &dyn Fn(&Certificate) -> f64| {
+            figures
+                .as_ref()
+                .map(|fs| fs.iter().map(|c| f(c)).fold(f64::INFINITY, f64::min))
+        };
+        Self {
+            stable: Some(verdicts.iter().all(|v| v.stable)),
+            max_re: Some(
+                verdicts
+                    .iter()
+                    .map(|v| v.max_re_nominal)
+                    .fold(f64::NEG_INFINITY, f64::max),
+            ),
+            certified: Some(certs.iter().all(|c| c.certified())),
+            margin: worst(&|c| c.margin),
+            decay_rate: worst(&|c| c.decay_rate),
+        }
+    }
 }
 
 /// Runs `cases` in parallel on the current rayon pool, each on its own

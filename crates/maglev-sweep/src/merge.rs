@@ -255,6 +255,7 @@ mod tests {
                 sample: 0,
             },
             label: String::new(),
+            place: None,
             dc_voltage: 330.0,
             linear_stable: None,
             max_re: None,
