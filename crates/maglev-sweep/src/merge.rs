@@ -181,9 +181,11 @@ pub fn merge(shards: Vec<(String, SweepReport)>) -> Result<Merged, MergeError> {
             cases[i] = Some(c);
         }
     }
+    // Every shard must be given, even one that owns no case (more shards
+    // than cases): a missing file is a failed task or a wrong glob.
     let absent = cases.iter().filter(|c| c.is_none()).count();
-    if absent > 0 {
-        let shards: Vec<usize> = (0..count).filter(|&k| given[k].is_none()).collect();
+    let shards: Vec<usize> = (0..count).filter(|&k| given[k].is_none()).collect();
+    if absent > 0 || !shards.is_empty() {
         return Err(MergeError::Missing {
             shards,
             count,
