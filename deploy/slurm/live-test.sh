@@ -171,7 +171,9 @@ until_ok "shard 2 to start" task_running
 progress_logged() { grep -qs '^progress shard=2/4 done=[1-9]' "$dir/logs/shard-2.$array.out"; }
 until_ok "shard 2 to finish a case" progress_logged
 say "squeue while shard 2 runs:"
-squeue -o "%.10i %.14j %.9T %.6M %k" | sed 's/^/    /'
+squeue -o "%.10i %.14j %.9T %.6M %k" | tee "$work/squeue.txt" | sed 's/^/    /'
+# Each running task's comment is its own shard's progress.
+grep -q "${array}_2 .*RUNNING.* shard=2/4 " "$work/squeue.txt" || fail "shard 2's comment is not its progress"
 scancel "${array}_2"
 say "cancelled shard 2 (job ${array}_2)"
 queue_empty() { [ -z "$(squeue -h -o %i)" ]; }

@@ -35,13 +35,16 @@ if grep -qs "\"fingerprint\": \"$fingerprint\"" "$out"; then
     exit 0
 fi
 
-# Each progress line also goes to the job's comment, for squeue.
+# Each progress line also goes to the task's comment, for squeue. The task
+# is named ARRAY_TASK: its own SLURM_JOB_ID may be the array's (the last
+# task to start inherits it), and updating that would reach every task.
+task="${SLURM_ARRAY_JOB_ID:-}_$k"
 comment() {
     while IFS= read -r line; do
         printf '%s\n' "$line" >&2
         case $line in
         progress*)
-            scontrol update JobId="${SLURM_JOB_ID:-}" Comment="${line#progress }" \
+            scontrol update JobId="$task" Comment="${line#progress }" \
                 >/dev/null 2>&1 || true
             ;;
         esac
