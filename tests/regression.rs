@@ -292,6 +292,72 @@ fn proofs_hold_in_the_simulation() {
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct RobustProofExpectations {
+    scenario: String,
+    dc_voltages: String,
+    monte_carlo: usize,
+    kinds: Vec<String>,
+    /// Per kind, the verdict of modes 0..15 at every voltage and sample.
+    proofs: Vec<Vec<String>>,
+}
+
+/// One proof over the Monte Carlo spread stands for every sample: under
+/// every fault kind at 280, 330 and 400 V, no sample contradicts its
+/// case's proof, every case agrees, and the verdicts are the reviewed ones.
+#[test]
+fn robust_proofs_hold_for_every_sample_at_every_voltage() {
+    let exp: RobustProofExpectations = expectations("module-proofs-robust.toml");
+    let samples = exp.monte_carlo.to_string();
+    let report = sweep(&[
+        &exp.scenario,
+        "--mode-kind",
+        &exp.kinds.join(","),
+        "--udc",
+        &exp.dc_voltages,
+        "--prove",
+        "--robust",
+        "--monte-carlo",
+        &samples,
+    ]);
+    let cases = report["cases"].as_array().unwrap();
+    let voltages = exp.dc_voltages.split(',').count();
+    assert_eq!(
+        cases.len(),
+        voltages * exp.kinds.len() * 16 * (exp.monte_carlo + 1)
+    );
+    let mut failures = Vec::new();
+    for c in cases {
+        let (mode, proof) = (
+            c["mode"].as_u64().unwrap() as usize,
+            c["proof"].as_str().unwrap_or("none"),
+        );
+        let outcome = c["outcome"].as_str().unwrap();
+        // Cases run voltage by voltage, kind by kind, mode by mode.
+        let kind = (c["index"].as_u64().unwrap() as usize / (16 * (exp.monte_carlo + 1)))
+            % exp.kinds.len();
+        let want = &exp.proofs[kind][mode];
+        let mut fail = |why: String| failures.push(format!("{}: {why}", c["label"]));
+        if proof == "levitated" && outcome != "levitated" {
+            fail(format!("proven levitated, simulated {outcome}"));
+        }
+        if proof == "lost" && outcome == "levitated" {
+            fail("proven lost, simulated levitated".into());
+        }
+        if proof != want {
+            fail(format!(
+                "proof expected {want}, got {proof} ({})",
+                c["proof_reason"]
+            ));
+        }
+        if !c["agree"].as_bool().unwrap() {
+            fail(format!("disagrees: {}", c["disagreement"]));
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct PairExpectations {
     scenario: String,
     kind: String,
