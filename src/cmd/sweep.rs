@@ -364,8 +364,8 @@ fn pair_matrix(base: &Setup, results: &[CaseResult]) -> Option<VerdictMatrix> {
         .collect();
     let channels = (0..modules)
         .flat_map(|m| {
-            let info = &base.vehicle.carriers[m].info;
-            (1..=magnets).map(move |k| format!("bogie{} {} magnet {k}", info.bogie, info.side))
+            let name = sweep::module_name(base, m);
+            (1..=magnets).map(move |k| format!("{name} magnet {k}"))
         })
         .collect();
     Some(VerdictMatrix {

@@ -142,35 +142,37 @@ impl Fault {
                 magnet,
                 kind,
             } if kind.disables_actuator() => FaultMode::from_failed(&[magnet]).map(|m| (module, m)),
-            Fault::Pair {
-                module,
-                magnet,
-                other_module,
-                other_magnet,
-                kind,
-            } if kind.disables_actuator() && module == other_module => {
-                FaultMode::from_failed(&[magnet, other_magnet]).map(|m| (module, m))
-            }
+            Fault::Pair { kind, .. } if kind.disables_actuator() => match self.pair_channels()? {
+                [(m, a), (n, b)] if m == n => FaultMode::from_failed(&[a, b]).map(|mode| (m, mode)),
+                _ => None,
+            },
             _ => None,
         }
     }
-}
 
-impl Fault {
-    /// The actuator-failure mode of each module the fault leaves failed, as
-    /// the lone-module analyses see them: one for a mode, a channel or a
-    /// pair within one module, two for a pair across modules; none for
-    /// kinds they do not model.
-    pub fn modes(&self) -> Vec<(usize, FaultMode)> {
+    /// The (module, 1-based magnet) of the two channels of a
+    /// [`Fault::Pair`], in channel order; `None` for other faults.
+    pub fn pair_channels(&self) -> Option<[(usize, usize); 2]> {
         match *self {
             Fault::Pair {
                 module,
                 magnet,
                 other_module,
                 other_magnet,
-                kind,
-            } if kind.disables_actuator() && module != other_module => {
-                [(module, magnet), (other_module, other_magnet)]
+                ..
+            } => Some([(module, magnet), (other_module, other_magnet)]),
+            _ => None,
+        }
+    }
+
+    /// The actuator-failure mode of each module the fault leaves failed, as
+    /// the lone-module analyses see them: one for a mode, a channel or a
+    /// pair within one module, two for a pair across modules; none for
+    /// kinds they do not model.
+    pub fn modes(&self) -> Vec<(usize, FaultMode)> {
+        match self.pair_channels() {
+            Some(channels @ [(m, _), (n, _)]) if m != n && self.kind().disables_actuator() => {
+                channels
                     .iter()
                     .filter_map(|&(m, k)| FaultMode::from_failed(&[k]).map(|mode| (m, mode)))
                     .collect()
@@ -553,30 +555,19 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
             kind,
             seed: case.index as u64,
         }),
-        Fault::Pair {
-            module,
-            magnet,
-            other_module,
-            other_magnet,
-            kind,
-        } => {
-            let seed = 2 * case.index as u64;
-            setup.faults.extend([
-                ScheduledFault {
-                    time: t,
-                    module,
-                    magnet: magnet - 1,
-                    kind,
-                    seed,
-                },
-                ScheduledFault {
-                    time: t,
-                    module: other_module,
-                    magnet: other_magnet - 1,
-                    kind,
-                    seed: seed + 1,
-                },
-            ]);
+        fault @ Fault::Pair { kind, .. } => {
+            let channels = fault.pair_channels().into_iter().flatten();
+            setup.faults.extend(
+                channels
+                    .zip(0..)
+                    .map(|((module, magnet), k)| ScheduledFault {
+                        time: t,
+                        module,
+                        magnet: magnet - 1,
+                        kind,
+                        seed: 2 * case.index as u64 + k,
+                    }),
+            );
         }
     }
     setup.faults.sort_by(|a, b| a.time.total_cmp(&b.time));
@@ -738,7 +729,7 @@ pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> Str
 }
 
 /// `bogie{b} {side}`: how labels and slugs name module `m` of `base`.
-fn module_name(base: &Setup, m: usize) -> String {
+pub fn module_name(base: &Setup, m: usize) -> String {
     let info = &base.vehicle.carriers[m].info;
     format!("bogie{} {}", info.bogie, info.side)
 }
@@ -848,6 +839,7 @@ pub fn run_case(
 
 /// The lone-module analyses of the mode(s) a fault leaves: stable and
 /// certified when every module it touches is, with the worst figures.
+#[derive(Default)]
 struct LoneModules {
     stable: Option<bool>,
     max_re: Option<f64>,
@@ -860,13 +852,7 @@ impl LoneModules {
     fn of(fault: &Fault, analyses: Option<&Analyses>) -> Self {
         let modes = fault.modes();
         let Some(a) = analyses.filter(|_| !modes.is_empty()) else {
-            return Self {
-                stable: None,
-                max_re: None,
-                certified: None,
-                margin: None,
-                decay_rate: None,
-            };
+            return Self::default();
         };
         let verdicts: Vec<_> = modes
             .iter()

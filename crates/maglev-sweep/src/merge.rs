@@ -161,7 +161,7 @@ pub fn merge(shards: Vec<(String, SweepReport)>) -> Result<Merged, MergeError> {
     let mut cases: Vec<Option<CaseResult>> = vec![None; first.total_cases];
     let mut contributions = Vec::new();
     for (name, report) in shards {
-        let shard = check_shard(&first_name, &first, &name, &report)?;
+        let shard = check_shard(&first_name, &first, count, &name, &report)?;
         if let Some(a) = given[shard.index].replace(name.clone()) {
             return Err(MergeError::Twice { shard, a, b: name });
         }
@@ -206,11 +206,12 @@ pub fn merge(shards: Vec<(String, SweepReport)>) -> Result<Merged, MergeError> {
     })
 }
 
-/// The shard of `report`, if it belongs to the same sweep and split as
-/// `first`.
+/// The shard of `report`, if it belongs to the same sweep as `first` and
+/// is split in `count` as it is.
 fn check_shard(
     first_name: &str,
     first: &SweepReport,
+    count: usize,
     name: &str,
     report: &SweepReport,
 ) -> Result<Shard, MergeError> {
@@ -225,12 +226,11 @@ fn check_shard(
             fb: report.fingerprint.clone(),
         });
     }
-    let na = first.shard.map_or(0, |s| s.count);
-    if shard.count != na {
+    if shard.count != count {
         return Err(MergeError::Counts {
             a: first_name.to_owned(),
             b: name.to_owned(),
-            na,
+            na: count,
             nb: shard.count,
         });
     }

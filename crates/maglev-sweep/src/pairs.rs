@@ -12,6 +12,7 @@ use crate::{CaseResult, Fault, SimOutcome};
 use maglev_control::chopper::FaultKind;
 use maglev_sim::Setup;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Where the two failed channels of a pair sit, nearest first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -52,16 +53,7 @@ impl PairPlace {
     /// The place of a [`Fault::Pair`] on the vehicle of `base`; `None` for
     /// other faults.
     pub fn of(base: &Setup, fault: &Fault) -> Option<Self> {
-        let Fault::Pair {
-            module,
-            magnet,
-            other_module,
-            other_magnet,
-            ..
-        } = *fault
-        else {
-            return None;
-        };
+        let [(module, magnet), (other_module, other_magnet)] = fault.pair_channels()?;
         let carriers = &base.vehicle.carriers;
         let magnets = carriers[module].magnet_x.len();
         let (bogie, other_bogie) = (
@@ -113,31 +105,21 @@ pub struct PairRow {
 /// module loses a pair when the eigenvalues of the mode(s) it leaves are
 /// unstable (the case's `linear_stable`).
 pub fn summarize(results: &[CaseResult]) -> Vec<PairRow> {
-    let mut rows: Vec<PairRow> = Vec::new();
+    let mut rows: BTreeMap<(&'static str, PairPlace), PairRow> = BTreeMap::new();
     for r in results {
         let Some(place) = r.place else {
             continue;
         };
         let kind = r.case.fault.kind();
-        let at = match rows
-            .iter()
-            .position(|row| row.kind == kind && row.place == place)
-        {
-            Some(i) => i,
-            None => {
-                rows.push(PairRow {
-                    kind,
-                    place,
-                    cases: 0,
-                    levitated: 0,
-                    module_loses: 0,
-                    vehicle_holds: 0,
-                    disagree: 0,
-                });
-                rows.len() - 1
-            }
-        };
-        let row = &mut rows[at];
+        let row = rows.entry((kind.name(), place)).or_insert(PairRow {
+            kind,
+            place,
+            cases: 0,
+            levitated: 0,
+            module_loses: 0,
+            vehicle_holds: 0,
+            disagree: 0,
+        });
         let levitated = r.outcome == SimOutcome::Levitated;
         let loses = r.linear_stable == Some(false);
         row.cases += 1;
@@ -146,8 +128,7 @@ pub fn summarize(results: &[CaseResult]) -> Vec<PairRow> {
         row.vehicle_holds += usize::from(loses && levitated);
         row.disagree += usize::from(!r.agree);
     }
-    rows.sort_by_key(|r| (r.kind.name(), r.place));
-    rows
+    rows.into_values().collect()
 }
 
 /// The pairs of `results` on a symmetric `channels × channels` grid in
@@ -160,23 +141,17 @@ pub fn grid(magnets: usize, modules: usize, results: &[CaseResult]) -> Vec<Optio
     let mut grid = vec![None; n * n];
     let Some(first) = results
         .iter()
-        .find(|r| matches!(r.case.fault, Fault::Pair { .. }) && r.case.sample == 0)
+        .find(|r| r.case.fault.pair_channels().is_some() && r.case.sample == 0)
     else {
         return grid;
     };
     let (kind, voltage) = (first.case.fault.kind(), first.case.dc_voltage);
     for (at, r) in results.iter().enumerate() {
-        let Fault::Pair {
-            module,
-            magnet,
-            other_module,
-            other_magnet,
-            kind: k,
-        } = r.case.fault
+        let Some([(module, magnet), (other_module, other_magnet)]) = r.case.fault.pair_channels()
         else {
             continue;
         };
-        if r.case.sample != 0 || k != kind || r.case.dc_voltage != voltage {
+        if r.case.sample != 0 || r.case.fault.kind() != kind || r.case.dc_voltage != voltage {
             continue;
         }
         let i = module * magnets + magnet - 1;
