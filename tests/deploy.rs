@@ -113,6 +113,8 @@ fn the_indexed_job_runs_one_shard_per_index_into_the_shared_claim() {
         "$JOB_COMPLETION_INDEX/$SHARDS",
         "--out",
         "--print-fingerprint",
+        "--skip-done",
+        "--disagreement-ok",
     ] {
         assert!(step.contains(needed), "the shard step uses {needed}");
     }

@@ -297,6 +297,101 @@ fn interrupted_sweep_leaves_a_readable_recording() {
 }
 
 /// A renamed `--mode-kind` is refused with its successor's name; a list of
+/// What a batch task needs: `--skip-done` leaves a shard whose finished
+/// report of the same sweep is already at `--out` alone (a resubmitted or
+/// retried task), and `--disagreement-ok` exits 0 once the report is
+/// written even if cases disagree, so a retry policy sees only failures.
+#[test]
+fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
+    let dir = Scratch::new("skip-done");
+    let out_path = dir.path("shard-0-of-1.json");
+    // Mode 5's coil break at 330 V strikes the rail while its linear
+    // certificate holds: a disagreement.
+    let sweep = |udc: &str| {
+        maglev(&[
+            "sweep",
+            "scenarios/module-fault-sweep.toml",
+            "--modes",
+            "5",
+            "--mode-kind",
+            "magnet-open",
+            "--udc",
+            udc,
+            "--duration",
+            "0.6",
+            "--shard",
+            "0/1",
+            "--out",
+            s(&out_path),
+            "--skip-done",
+            "--disagreement-ok",
+            "--format",
+            "csv",
+        ])
+    };
+    let out = sweep("330");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("progress shard=0/1 done=1/1"), "{err}");
+    let first = std::fs::read_to_string(&out_path).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&first).unwrap();
+    assert_eq!(report["cases"][0]["agree"], false, "{first}");
+    assert_eq!(report["cases"][0]["dc_voltage"], 330.0, "{first}");
+    // A shard of a sweep with its own voltages merges (its report reads
+    // back: one key per field).
+    let merged = maglev(&["merge", s(&out_path), "--format", "csv"]);
+    assert_eq!(
+        merged.status.code(),
+        Some(1),
+        "merged, with the disagreement: {}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+
+    // Done: not run again, the report untouched.
+    let out = sweep("330");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("shard 0/1: already done in"), "{err}");
+    assert!(!err.contains("progress"), "{err}");
+    assert_eq!(std::fs::read_to_string(&out_path).unwrap(), first);
+
+    // Another sweep's report (here: another voltage) is redone.
+    let out = sweep("400");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(err.contains("progress shard=0/1 done=1/1"), "{err}");
+    assert_ne!(std::fs::read_to_string(&out_path).unwrap(), first);
+
+    // So is a file that is not a report.
+    std::fs::write(&out_path, "{").unwrap();
+    let out = sweep("330");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(err.contains("progress shard=0/1 done=1/1"), "{err}");
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
+    // The same cases (the run's host and time differ).
+    assert_eq!(again["cases"], report["cases"]);
+
+    // Without --disagreement-ok the same sweep exits 1.
+    let out = maglev(&[
+        "sweep",
+        "scenarios/module-fault-sweep.toml",
+        "--modes",
+        "5",
+        "--mode-kind",
+        "magnet-open",
+        "--udc",
+        "330",
+        "--duration",
+        "0.6",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    // --skip-done needs the file it would skip.
+    let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--skip-done"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
 /// kinds and voltages multiplies the cases.
 #[test]
 fn mode_kinds_and_voltages() {

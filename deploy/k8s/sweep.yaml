@@ -70,23 +70,18 @@ spec:
             - configMapRef:
                 name: maglev-sweep
           command: ["/bin/sh", "-c"]
-          # Skips a shard already done (a resubmitted Job), and exits 0 when
-          # the report is written even if cases disagree (exit 1: the merge
-          # reports them), so that only real failures are retried.
+          # `--skip-done` leaves a shard already done alone (a resubmitted
+          # Job), and `--disagreement-ok` exits 0 once the report is written
+          # even if cases disagree (the merge reports them), so that only
+          # real failures are retried.
           args:
             - |
               set -u
               fp=$(maglev sweep $SWEEP_ARGS --print-fingerprint) || exit 2
               mkdir -p "/results/$fp"
-              out="/results/$fp/shard-$JOB_COMPLETION_INDEX-of-$SHARDS.json"
-              if grep -qs "\"fingerprint\": \"$fp\"" "$out"; then
-                echo "shard $JOB_COMPLETION_INDEX/$SHARDS of sweep $fp: already in $out"
-                exit 0
-              fi
-              maglev sweep $SWEEP_ARGS --shard "$JOB_COMPLETION_INDEX/$SHARDS" \
-                --out "$out" -j 1 --progress log --progress-every 30
-              status=$?
-              [ "$status" -le 1 ] || exit "$status"
+              exec maglev sweep $SWEEP_ARGS --shard "$JOB_COMPLETION_INDEX/$SHARDS" \
+                --out "/results/$fp/shard-$JOB_COMPLETION_INDEX-of-$SHARDS.json" \
+                --skip-done --disagreement-ok -j 1 --progress log --progress-every 30
           resources:
             requests:
               cpu: "1"

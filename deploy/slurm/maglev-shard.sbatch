@@ -12,8 +12,10 @@
 # Progress: log lines on standard error (the job's output file) and the
 # latest one in the job's comment: `squeue -o "%.12i %.8T %.8M %k"`.
 #
-# Exit status: 0 when the report is written (its cases may disagree: the
-# merge reports that), 130 when cancelled (no report), 2 on bad input.
+# A shard whose finished report of the same sweep is already in DIR is not
+# run again (`--skip-done`). Exit status: 0 when the report is written or
+# was already there (its cases may disagree: `--disagreement-ok`, the merge
+# reports them), 130 when cancelled (no report), 2 on bad input.
 #SBATCH --job-name=maglev-shard
 #SBATCH --cpus-per-task=1
 set -uo pipefail
@@ -27,13 +29,6 @@ shift 3
 k=${SLURM_ARRAY_TASK_ID:?this script runs as a Slurm array task}
 out="$dir/shard-$k-of-$n.json"
 threads=${SLURM_CPUS_PER_TASK:-1}
-
-# A shard already done (same sweep) is not run again.
-fingerprint=$("$maglev" sweep "$@" --print-fingerprint) || exit 2
-if grep -qs "\"fingerprint\": \"$fingerprint\"" "$out"; then
-    echo "shard $k/$n of sweep $fingerprint: already in $out"
-    exit 0
-fi
 
 # Each progress line also goes to the task's comment, for squeue. The task
 # is named ARRAY_TASK: its own SLURM_JOB_ID may be the array's (the last
@@ -52,11 +47,9 @@ comment() {
 }
 
 "$maglev" sweep "$@" --shard "$k/$n" --out "$out" -j "$threads" \
+    --skip-done --disagreement-ok \
     --progress log --progress-every "${MAGLEV_PROGRESS_EVERY:-30}" \
     2> >(comment)
 status=$?
 wait
-case $status in
-0 | 1) exit 0 ;; # the report is written; 1 = some case disagrees
-*) exit "$status" ;;
-esac
+exit "$status"

@@ -35,8 +35,9 @@ use std::time::{Duration, Instant};
 /// vehicle scenario sweeps every single magnet failure and every single
 /// chopper fault (gate-drive loss, switch open, switch short, bridge short,
 /// half gain) on every channel, plus the 16 modes of `--module K` when
-/// given. `--mode-kind` and `--udc` take lists: every case runs under each. Exit code 0 when every case agrees, 1
-/// when any disagrees (the summary names them), 2 on bad input or an output
+/// given. `--mode-kind` and `--udc` take lists: every case runs under each.
+/// Exit code 0 when every case agrees, 1 when any disagrees (the summary
+/// names them; 0 with `--disagreement-ok`), 2 on bad input or an output
 /// that cannot be written, 130 when interrupted (Ctrl-C; a recording stays
 /// readable up to there, with its footer; no report is written). `--out`
 /// appears complete or not at all (a temporary file, renamed).
@@ -120,6 +121,17 @@ pub struct Args {
     /// Write the full report as JSON to this file (what `maglev merge` reads).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Do nothing (exit 0) when `--out` already holds this sweep's finished
+    /// report for this shard: a batch task that is resubmitted or retried
+    /// does not redo a shard that is done.
+    #[arg(long, requires = "out")]
+    pub skip_done: bool,
+    /// Exit 0 also when cases disagree, once the report is written: for a
+    /// batch task whose disagreements the merge reports, so that a retry
+    /// policy only sees real failures (2: bad input or output, 130:
+    /// interrupted).
+    #[arg(long)]
+    pub disagreement_ok: bool,
     /// Format of what is printed.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -190,6 +202,16 @@ pub fn run(args: Args) -> CmdResult {
     if args.print_fingerprint {
         println!("{fingerprint}");
         return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(out) = args.out.as_deref().filter(|_| args.skip_done) {
+        if sweep::finished_report(out, &fingerprint, args.shard).is_some() {
+            eprintln!(
+                "sweep {fingerprint}{}: already done in {}",
+                args.shard.map_or(String::new(), |s| format!(" shard {s}")),
+                out.display()
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
     }
     let style = args.progress.unwrap_or(if std::io::stderr().is_terminal() {
         ProgressStyle::Bar
@@ -303,6 +325,9 @@ pub fn run(args: Args) -> CmdResult {
         recording.close()?;
     }
     print_report(args.format, &report)?;
+    if args.disagreement_ok {
+        return Ok(ExitCode::SUCCESS);
+    }
     Ok(exit_code(&report))
 }
 

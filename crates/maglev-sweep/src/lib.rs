@@ -255,8 +255,15 @@ pub struct Case {
     pub index: usize,
     #[serde(flatten)]
     pub fault: Fault,
-    /// DC-link voltage (V); `None`: the scenario's.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// DC-link voltage (V) the case sets (`--udc`); `None`: the scenario's.
+    /// Named apart from [`CaseResult::dc_voltage`] (the voltage the case ran
+    /// at), which sits beside it in a report: one key for both was a
+    /// duplicate that no report reader accepts.
+    #[serde(
+        default,
+        rename = "dc_voltage_override",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub dc_voltage: Option<f64>,
     /// Monte Carlo sample; 0 is the nominal plant.
     pub sample: usize,
@@ -1070,6 +1077,27 @@ impl SweepReport {
     pub fn disagreements(&self) -> impl Iterator<Item = &CaseResult> {
         self.cases.iter().filter(|c| !c.agree)
     }
+
+    /// Whether this is the finished result of `shard` (`None`: the whole
+    /// sweep) of the sweep `fingerprint`: what a resubmitted batch task may
+    /// skip. A report is written whole or not at all, so one that parses
+    /// and carries both is complete.
+    pub fn completes(&self, fingerprint: &str, shard: Option<Shard>) -> bool {
+        self.fingerprint == fingerprint && self.shard == shard
+    }
+}
+
+/// The report at `path` when it [completes](SweepReport::completes) `shard`
+/// of the sweep `fingerprint`; `None` when the file is absent, unreadable,
+/// not a report, or of another sweep or shard (then it is to be redone).
+pub fn finished_report(
+    path: &std::path::Path,
+    fingerprint: &str,
+    shard: Option<Shard>,
+) -> Option<SweepReport> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let report: SweepReport = serde_json::from_str(&text).ok()?;
+    report.completes(fingerprint, shard).then_some(report)
 }
 
 /// The fingerprint of a sweep: the scenario's text, the sweep options, the
