@@ -132,10 +132,29 @@ struct VehicleExpectations {
     cases: usize,
     outcome: String,
     max_deviation_mm: f64,
+    /// The coupled vehicle's own linearisation at each post-fault
+    /// equilibrium: its spectral abscissa must lie below this (1/s).
+    vehicle_max_re_below: f64,
+}
+
+/// The coupled vehicle's own linear verdict of a case, as the regression
+/// files name it: `stable`, `unstable` or `no equilibrium`; and its
+/// spectral abscissa.
+fn vehicle_verdict(case: &serde_json::Value) -> (String, Option<f64>) {
+    let v = &case["vehicle"];
+    let max_re = v["max_re"].as_f64();
+    let verdict = match (v["stable"].as_bool(), max_re) {
+        (None, _) => "none",
+        (Some(_), None) => "no equilibrium",
+        (Some(true), _) => "stable",
+        (Some(false), _) => "unstable",
+    };
+    (verdict.to_owned(), max_re)
 }
 
 /// Every single magnet failure of the 20-point vehicle is tolerated: it is
-/// certified (a single failure of its module) and the vehicle stays
+/// certified (a single failure of its module), the coupled vehicle is
+/// linearly stable at its own post-fault equilibrium, and it stays
 /// levitated within the reviewed band.
 #[test]
 fn every_single_magnet_failure_of_the_vehicle_is_tolerated() {
@@ -153,6 +172,14 @@ fn every_single_magnet_failure_of_the_vehicle_is_tolerated() {
             failures.push(format!(
                 "{}: expected {} within {} mm and certified, measured {outcome}, {dev:.3} mm, certified {certified:?}",
                 c["label"], exp.outcome, exp.max_deviation_mm
+            ));
+        }
+        let (vehicle, max_re) = vehicle_verdict(c);
+        if vehicle != "stable" || max_re.is_none_or(|re| re >= exp.vehicle_max_re_below) {
+            failures.push(format!(
+                "{}: the vehicle's own linearisation is {vehicle} (max Re {max_re:?}), \
+                 expected stable below {} 1/s",
+                c["label"], exp.vehicle_max_re_below
             ));
         }
     }
@@ -364,6 +391,8 @@ struct PairExpectations {
     shard: String,
     cases: usize,
     max_deviation_mm: f64,
+    /// A stable vehicle's spectral abscissa lies below this (1/s).
+    vehicle_max_re_below: f64,
     rules: Vec<PairRule>,
 }
 
@@ -376,12 +405,16 @@ struct PairRule {
     magnets: Vec<[u64; 2]>,
     outcome: String,
     agree: bool,
+    /// The coupled vehicle's own linear verdict: `stable` or `no
+    /// equilibrium`.
+    vehicle: String,
 }
 
 /// Double magnet failures of the vehicle, a reviewed subset: where the two
 /// failed coils sit decides the outcome (a module end without lift lands,
 /// a module that loses one side's pair strikes the rail, two modules with
-/// one failure each are held).
+/// one failure each are held), and the coupled vehicle's own linearisation
+/// says which keep an equilibrium.
 #[test]
 fn double_magnet_failures_of_the_vehicle_by_place() {
     let exp: PairExpectations = expectations("vehicle-pairs.toml");
@@ -413,6 +446,14 @@ fn double_magnet_failures_of_the_vehicle_by_place() {
             failures.push(format!(
                 "{}: expected {} (agree {}), measured {outcome} (agree {agree}), {dev:.3} mm",
                 c["label"], r.outcome, r.agree
+            ));
+        }
+        let (vehicle, max_re) = vehicle_verdict(c);
+        let slow = vehicle == "stable" && max_re.is_none_or(|re| re >= exp.vehicle_max_re_below);
+        if vehicle != r.vehicle || slow {
+            failures.push(format!(
+                "{}: the vehicle's own linearisation is {vehicle} (max Re {max_re:?}), expected {}",
+                c["label"], r.vehicle
             ));
         }
     }

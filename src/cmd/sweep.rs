@@ -533,6 +533,7 @@ fn pair_table(rows: &[sweep::pairs::PairRow]) -> Table {
         "came down",
         "lone module loses",
         "vehicle holds those",
+        "vehicle unstable",
         "disagree",
     ]);
     for r in rows {
@@ -544,21 +545,23 @@ fn pair_table(rows: &[sweep::pairs::PairRow]) -> Table {
             (r.cases - r.levitated).to_string(),
             r.module_loses.to_string(),
             r.vehicle_holds.to_string(),
+            r.vehicle_unstable.to_string(),
             r.disagree.to_string(),
         ]);
     }
     table
 }
 
-/// One row per case, as printed.
+/// One row per case, as printed. A vehicle sweep's cases of actuator-loss
+/// kinds also get the coupled vehicle's own linear verdict (`vehicle`,
+/// `vehicle max Re`) beside the lone module's (`linear`, `max Re`).
 fn report_table(report: &SweepReport) -> Table {
-    let mut table = Table::new(&[
-        "case",
-        "fault",
-        "kind",
-        "U_dc V",
-        "linear",
-        "max Re",
+    let with_vehicle = report.cases.iter().any(|c| c.vehicle.is_some());
+    let mut header = vec!["case", "fault", "kind", "U_dc V", "linear", "max Re"];
+    if with_vehicle {
+        header.extend(["vehicle", "vehicle max Re"]);
+    }
+    header.extend([
         "certified",
         "margin",
         "decay",
@@ -571,18 +574,28 @@ fn report_table(report: &SweepReport) -> Table {
         "contact s",
         "agree",
     ]);
+    let mut table = Table::new(&header);
     let opt = |x: Option<f64>, sig| x.map_or("-".to_owned(), |v| num(v, sig));
     let flag = |b: Option<bool>, yes: &str, no: &str| {
         b.map_or("-".to_owned(), |b| if b { yes } else { no }.to_owned())
     };
     for c in &report.cases {
-        table.push(vec![
+        let mut row = vec![
             c.case.index.to_string(),
             c.label.clone(),
             c.case.fault.kind().name().to_owned(),
             num(c.dc_voltage, 3),
             flag(c.linear_stable, "stable", "unstable"),
             opt(c.max_re, 3),
+        ];
+        if with_vehicle {
+            row.push(match c.vehicle {
+                Some(v) if v.max_re.is_none() => "no equilibrium".to_owned(),
+                v => flag(v.map(|v| v.stable), "stable", "unstable"),
+            });
+            row.push(opt(c.vehicle.and_then(|v| v.max_re), 3));
+        }
+        row.extend([
             flag(c.certified, "yes", "no"),
             opt(c.certificate_margin, 3),
             opt(c.decay_rate, 3),
@@ -595,6 +608,7 @@ fn report_table(report: &SweepReport) -> Table {
             opt(c.contact_time, 3),
             if c.agree { "yes" } else { "NO" }.to_owned(),
         ]);
+        table.push(row);
     }
     table
 }

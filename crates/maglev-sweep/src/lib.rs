@@ -9,7 +9,8 @@
 //! how each case is run on the rapier simulation
 //! ([`run_case`], in parallel by [`run_cases`], with [`Hooks`] for progress
 //! and per-case trace recorders), and how the three analyses
-//! (eigenvalues, conic certificate, simulation) are compared ([`agreement`]).
+//! (eigenvalues, conic certificate, simulation) are compared ([`agreement`]);
+//! a vehicle case's eigenvalues are the coupled vehicle's own ([`vehicle`]).
 //!
 //! Results depend only on the case, never on the thread or the shard that
 //! ran it, so a sharded sweep merged is the unsharded sweep, byte for byte.
@@ -46,6 +47,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub mod merge;
 pub mod pairs;
 pub mod progress;
+pub mod vehicle;
 
 pub use merge::{merge, MergeError, ShardRun};
 
@@ -162,6 +164,16 @@ impl Fault {
                 ..
             } => Some([(module, magnet), (other_module, other_magnet)]),
             _ => None,
+        }
+    }
+
+    /// Every failed channel as (module, 1-based magnet), in channel order:
+    /// a mode's failed magnets, the channel, or the pair's two.
+    pub fn channels(&self) -> Vec<(usize, usize)> {
+        match *self {
+            Fault::Mode { module, mode, .. } => mode.failed().map(|j| (module, j)).collect(),
+            Fault::Channel { module, magnet, .. } => vec![(module, magnet)],
+            Fault::Pair { .. } => self.pair_channels().map_or(Vec::new(), |c| c.to_vec()),
         }
     }
 
@@ -462,6 +474,11 @@ pub struct CaseResult {
     /// Eigenvalue verdict of the lone module(s) in the mode(s) the fault
     /// leaves (`None`: not an actuator-loss fault).
     pub linear_stable: Option<bool>,
+    /// The coupled vehicle's own eigenvalue verdict at its post-fault
+    /// equilibrium ([`vehicle`]; vehicle cases of actuator-loss kinds). When
+    /// present it is the linear verdict the agreement rule uses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<vehicle::VehicleLinear>,
     /// Spectral abscissa of the nominal closed loop of the mode (1/s).
     pub max_re: Option<f64>,
     /// Quadratic stability over the 7..9 mm polytope, verified.
@@ -779,6 +796,7 @@ pub fn run_case(
     let nominal = setup.vehicle.nominal_gap;
     let dc_voltage = setup.vehicle.dc_voltage;
     let place = pairs::PairPlace::of(&setup, &case.fault);
+    let vehicle = vehicle::analyse(&setup, &case.fault);
     let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
@@ -806,7 +824,7 @@ pub fn run_case(
     let (linear_stable, certified) = (lone.stable, lone.certified);
     let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
     let disagreement = agreement(
-        linear_stable,
+        vehicle.map(|v| v.stable).or(linear_stable),
         certified,
         proven.map(|p| &p.verdict),
         outcome,
@@ -817,6 +835,7 @@ pub fn run_case(
         place,
         dc_voltage,
         linear_stable,
+        vehicle,
         max_re: lone.max_re,
         certified,
         certificate_margin: lone.margin,

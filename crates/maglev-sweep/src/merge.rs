@@ -260,6 +260,7 @@ mod tests {
             place: None,
             dc_voltage: 330.0,
             linear_stable: None,
+            vehicle: None,
             max_re: None,
             certified: None,
             certificate_margin: None,

@@ -97,6 +97,9 @@ pub struct PairRow {
     pub module_loses: usize,
     /// Of those, the cases the vehicle keeps levitated.
     pub vehicle_holds: usize,
+    /// Cases whose coupled vehicle, linearised at its own post-fault
+    /// equilibrium, is unstable or has no levitated equilibrium.
+    pub vehicle_unstable: usize,
     /// Cases where the analyses and the simulation disagree.
     pub disagree: usize,
 }
@@ -118,6 +121,7 @@ pub fn summarize(results: &[CaseResult]) -> Vec<PairRow> {
             levitated: 0,
             module_loses: 0,
             vehicle_holds: 0,
+            vehicle_unstable: 0,
             disagree: 0,
         });
         let levitated = r.outcome == SimOutcome::Levitated;
@@ -126,6 +130,7 @@ pub fn summarize(results: &[CaseResult]) -> Vec<PairRow> {
         row.levitated += usize::from(levitated);
         row.module_loses += usize::from(loses);
         row.vehicle_holds += usize::from(loses && levitated);
+        row.vehicle_unstable += usize::from(r.vehicle.is_some_and(|v| !v.stable));
         row.disagree += usize::from(!r.agree);
     }
     rows.into_values().collect()

@@ -1,0 +1,74 @@
+//! The coupled vehicle's own linear analysis of a fault case.
+//!
+//! A vehicle case used to borrow the verdict of a lone module in the mode
+//! the fault leaves it, although the vehicle couples its modules through
+//! the air springs and one car body: an end that a lone module cannot hold
+//! may be held by its neighbours. Here the whole vehicle (car body, every
+//! module's beam, every coil current, the controllers) is linearised at its
+//! own post-fault levitated equilibrium ([`maglev_sim::linearize`]), with
+//! the failed channels carrying no current, and its eigenvalues give the
+//! case's linear verdict. The lone module's verdict stays beside it.
+
+use crate::Fault;
+use maglev_sim::linearize::{LinearizeError, MagnetId, VehicleModel};
+use maglev_sim::Setup;
+use serde::{Deserialize, Serialize};
+
+/// The vehicle's own eigenvalue verdict of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VehicleLinear {
+    /// Every eigenvalue at the post-fault equilibrium lies in the open left
+    /// half-plane; `false` also when no levitated equilibrium was found.
+    pub stable: bool,
+    /// The spectral abscissa (1/s); `None` when no levitated equilibrium
+    /// was found.
+    pub max_re: Option<f64>,
+}
+
+/// The channels (carrier, 0-based magnet) that `fault` leaves without
+/// current, on a vehicle of more than one module and for a kind that ends
+/// in no current; `None` otherwise (a lone module has its own analyses, and
+/// the other kinds do not move the equilibrium).
+pub fn open_magnets(setup: &Setup, fault: &Fault) -> Option<Vec<MagnetId>> {
+    if setup.vehicle.carriers.len() < 2 || !fault.kind().disables_actuator() {
+        return None;
+    }
+    let open = fault
+        .channels()
+        .into_iter()
+        .map(|(carrier, magnet)| MagnetId {
+            carrier,
+            magnet: magnet - 1,
+        })
+        .collect();
+    Some(open)
+}
+
+/// The vehicle's verdict of `fault`, when [`open_magnets`] applies and the
+/// vehicle's law can be linearised.
+///
+/// ```no_run
+/// # fn demo(setup: &maglev_sim::Setup) {
+/// use maglev_control::chopper::FaultKind;
+/// use maglev_sweep::{vehicle, Fault};
+/// let fault = Fault::Channel { module: 2, magnet: 1, kind: FaultKind::MagnetOpen };
+/// let v = vehicle::analyse(setup, &fault).expect("a vehicle case");
+/// assert!(v.stable); // the vehicle holds any single coil break
+/// # }
+/// ```
+pub fn analyse(setup: &Setup, fault: &Fault) -> Option<VehicleLinear> {
+    let open = open_magnets(setup, fault)?;
+    let analysis = VehicleModel::new(setup, &open).and_then(|m| m.analyse());
+    match analysis {
+        Ok(a) => Some(VehicleLinear {
+            stable: a.stable(),
+            max_re: Some(a.max_re()),
+        }),
+        Err(LinearizeError::NoEquilibrium(_)) => Some(VehicleLinear {
+            stable: false,
+            max_re: None,
+        }),
+        // A law the linearisation does not model: no vehicle verdict.
+        Err(_) => None,
+    }
+}
