@@ -467,3 +467,36 @@ fn double_magnet_failures_of_the_vehicle_by_place() {
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
+
+/// A single coil break at 330 V, whose state at the fault lies outside every
+/// certified ellipsoid (by 7×), is proven levitated through its transient:
+/// the validated enclosure of every trajectory from that state enters a
+/// certified set before it can touch the rail, and the simulation levitates.
+/// Magnets 1 and 2 sit at different lever arms (mode 8, magnet 4, mirrors
+/// mode 1; the sweep at 330 V proves all four single breaks).
+#[test]
+fn single_coil_breaks_are_proven_levitated_through_their_transient() {
+    let report = sweep(&[
+        "scenarios/module-fault-sweep.toml",
+        "--modes",
+        "1,2",
+        "--mode-kind",
+        "magnet-open",
+        "--udc",
+        "330",
+        "--prove",
+        "--prove-transient",
+    ]);
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    for c in cases {
+        let reason = c["proof_reason"].as_str().unwrap_or("");
+        assert_eq!(c["proof"], "levitated", "{}: {reason}", c["label"]);
+        assert!(
+            reason.starts_with("the validated enclosure of the transient"),
+            "{reason}"
+        );
+        assert_eq!(c["outcome"], "levitated");
+        assert_eq!(c["agree"], true);
+    }
+}

@@ -15,6 +15,7 @@ use maglev_robust::certify::{
     PolytopeSolver,
 };
 use maglev_robust::polytope::GapBox;
+use maglev_robust::proof::reach::ReachOptions;
 use maglev_robust::proof::{self, ProofCase, ProofOptions, ProofReport};
 use std::process::ExitCode;
 
@@ -44,6 +45,12 @@ pub struct Args {
     /// the reason), for every `--mode-kind` and `--udc`. Seconds per mode.
     #[arg(long)]
     pub prove: bool,
+    /// With --prove: where no certificate holds the state at the fault,
+    /// enclose the fault transient by validated integration until it enters
+    /// a certified set (proven levitated) or strikes the rail (proven lost).
+    /// Tens of seconds per case.
+    #[arg(long, requires = "prove")]
+    pub prove_transient: bool,
     /// With --prove: the fault kinds and DC-link voltages proven.
     #[command(flatten)]
     pub faults: super::FaultArgs,
@@ -113,6 +120,7 @@ pub fn run(args: Args) -> CmdResult {
             alpha,
             &modes,
             params.chopper.dc_voltage,
+            &params.chopper.protection(),
         )?;
         let proof_table = proof_table(&proofs);
         let both = serde_json::json!({ "certificates": report, "proofs": proofs });
@@ -142,6 +150,7 @@ fn prove(
     alpha: f64,
     modes: &[FaultMode],
     default_udc: f64,
+    protection: &maglev_model::params::Protection,
 ) -> Result<Vec<ProofReport>, Box<dyn std::error::Error>> {
     use rayon::prelude::*;
     let kinds = args.faults.kinds()?;
@@ -158,7 +167,10 @@ fn prove(
             })
         })
         .collect();
-    let opts = ProofOptions::default();
+    let mut opts = ProofOptions::default();
+    if args.prove_transient {
+        opts.reach = Some(ReachOptions::default().protected_by(protection));
+    }
     Ok(cases
         .par_iter()
         .map(|c| proof::prove(model, gain, alpha, c, &opts))

@@ -76,6 +76,12 @@ pub struct Args {
     /// of each parameter), so it stands for every sample.
     #[arg(long, requires = "prove")]
     pub robust: bool,
+    /// With --prove: where no certificate holds the state at the fault,
+    /// enclose the fault transient by validated integration until it enters
+    /// a certified set (proven levitated) or strikes the rail (proven lost),
+    /// for the scenario's chopper protection. Tens of seconds per case.
+    #[arg(long, requires = "prove")]
+    pub prove_transient: bool,
     /// When the faults strike (s).
     #[arg(long, default_value_t = 0.1)]
     pub fault_time: f64,
@@ -198,7 +204,14 @@ pub fn run(args: Args) -> CmdResult {
     file.check_cost(&cost, &overrides.limits)
         .map_err(|e| format!("{} cases: {e}", mine.len()))?;
 
-    let fingerprint = sweep::sweep_fingerprint(&file.text, &spec, &base, args.prove, args.robust);
+    let fingerprint = sweep::sweep_fingerprint(
+        &file.text,
+        &spec,
+        &base,
+        args.prove,
+        args.robust,
+        args.prove_transient,
+    );
     if args.print_fingerprint {
         println!("{fingerprint}");
         return Ok(ExitCode::SUCCESS);
@@ -241,6 +254,9 @@ pub fn run(args: Args) -> CmdResult {
         let mut opts = maglev_robust::proof::ProofOptions::default();
         if args.robust {
             opts.spread = sweep::realized_spread(&spec.spread, spec.seed, spec.monte_carlo);
+        }
+        if args.prove_transient {
+            opts.reach = Some(maglev_robust::proof::reach::ReachOptions::default());
         }
         pool.install(|| analyses.prove(&base, &mine, &opts))
             .map_err(|e| format!("proving the mode cases: {e}"))?;

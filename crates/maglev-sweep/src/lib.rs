@@ -417,9 +417,14 @@ impl Analyses {
                 }
             }
         }
+        // The transient is enclosed for the chopper the scenario has.
+        let mut opts = opts.clone();
+        opts.reach = opts
+            .reach
+            .map(|r| r.protected_by(&setup.vehicle.protection));
         self.proofs = wanted
             .par_iter()
-            .map(|pc| proof::prove(model, gain, *alpha, pc, opts))
+            .map(|pc| proof::prove(model, gain, *alpha, pc, &opts))
             .collect::<Result<_, _>>()?;
         Ok(())
     }
@@ -1128,13 +1133,16 @@ pub fn sweep_fingerprint(
     base: &Setup,
     prove: bool,
     robust: bool,
+    transient: bool,
 ) -> String {
-    fingerprint(&[
-        scenario_text,
-        &format!("{spec:?}"),
-        &format!("{:?}", base.steps),
-        &format!("prove: {prove}, robust: {robust}"),
-    ])
+    let (spec, steps) = (format!("{spec:?}"), format!("{:?}", base.steps));
+    let proofs = format!("prove: {prove}, robust: {robust}");
+    let mut parts = vec![scenario_text, &spec, &steps, &proofs];
+    // Only when set, so that the fingerprints of other sweeps stay.
+    if transient {
+        parts.push("transient");
+    }
+    fingerprint(&parts)
 }
 
 /// FNV-1a, 64 bit: a stable fingerprint (std's hasher is not stable across

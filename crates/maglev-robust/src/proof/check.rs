@@ -226,6 +226,61 @@ pub struct Transient {
     pub window: Window,
 }
 
+/// The transient's part of a check: `√V` bounds of the fault-instant state,
+/// of the residual and of the failed lift, and the bound
+/// `max(β0, β_r/λ) + β_w Φ` on `√V` along the trajectory. Cheap (three
+/// small Cholesky tests per level), so that the validated integration of
+/// the transient can ask it at every probe; [`check`] adds the LMIs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Levels {
+    pub fault: f64,
+    pub residual: f64,
+    pub lift: f64,
+    pub bound: f64,
+}
+
+/// [`Levels`] of `tr` under the certificate (∞ where no bound is proven).
+pub fn transient_levels(sys: &UncertainSystem, cert: &Certificate, tr: &Transient) -> Levels {
+    let q = &cert.q;
+    let n = sys.layout.n();
+    let fault = level(q, &tr.fault_state).unwrap_or(f64::INFINITY);
+    let residual = level(q, &sys.residual).unwrap_or(f64::INFINITY);
+    let m = tr.lift.len();
+    let lift = if matches!(tr.window, Window::None) || m == 0 {
+        0.0
+    } else {
+        (1..1usize << m)
+            .map(|subset| {
+                let g: Vec<Interval> = (0..n)
+                    .map(|i| {
+                        let mut acc = pt(0.0);
+                        for k in 0..m {
+                            if subset & (1 << k) != 0 {
+                                acc = acc + sys.g_w[i][k] * tr.lift[k];
+                            }
+                        }
+                        acc
+                    })
+                    .collect();
+                level(q, &g).unwrap_or(f64::INFINITY)
+            })
+            .fold(0.0, f64::max)
+    };
+    let lam = cert.decay_rate;
+    let drift = (residual / lam).next_up();
+    let lifted = (lift * phi_bound(tr.window, lam)).next_up();
+    let mut bound = (fault.max(drift) + lifted).next_up();
+    if !bound.is_finite() {
+        bound = f64::INFINITY;
+    }
+    Levels {
+        fault,
+        residual,
+        lift,
+        bound,
+    }
+}
+
 /// Runs every check of the certificate.
 pub fn check(sys: &UncertainSystem, cert: &Certificate, tr: &Transient) -> CheckReport {
     let n = sys.layout.n();
@@ -276,35 +331,10 @@ pub fn check(sys: &UncertainSystem, cert: &Certificate, tr: &Transient) -> Check
         }
         sys.u_room[j] > 0.0 && is_spd(&m).proven
     });
-    rep.fault_level = level(q, &tr.fault_state).unwrap_or(f64::INFINITY);
-    rep.residual_level = level(q, &sys.residual).unwrap_or(f64::INFINITY);
-    let m = tr.lift.len();
-    rep.lift_level = if matches!(tr.window, Window::None) || m == 0 {
-        0.0
-    } else {
-        (1..1usize << m)
-            .map(|subset| {
-                let g: Vec<Interval> = (0..n)
-                    .map(|i| {
-                        let mut acc = pt(0.0);
-                        for k in 0..m {
-                            if subset & (1 << k) != 0 {
-                                acc = acc + sys.g_w[i][k] * tr.lift[k];
-                            }
-                        }
-                        acc
-                    })
-                    .collect();
-                level(q, &g).unwrap_or(f64::INFINITY)
-            })
-            .fold(0.0, f64::max)
-    };
-    let lam = cert.decay_rate;
-    let drift = (rep.residual_level / lam).next_up();
-    let lift = (rep.lift_level * rep.window_integral).next_up();
-    rep.bound = (rep.fault_level.max(drift) + lift).next_up();
-    if !rep.bound.is_finite() {
-        rep.bound = f64::INFINITY;
-    }
+    let levels = transient_levels(sys, cert, tr);
+    rep.fault_level = levels.fault;
+    rep.residual_level = levels.residual;
+    rep.lift_level = levels.lift;
+    rep.bound = levels.bound;
     rep
 }

@@ -347,14 +347,14 @@ impl Data {
     }
 
     /// `1/L_inc = a/(2C) s^(9/8)` and `s^(1/8)`.
-    fn inv_inductance(&self, i: Interval, a: Interval) -> (Interval, Interval) {
+    pub(crate) fn inv_inductance(&self, i: Interval, a: Interval) -> (Interval, Interval) {
         let (s, _, _) = self.sat(i, a);
         let s8 = s.sqrt().sqrt().sqrt();
         (a / (self.c * 2.0) * s * s8, s8)
     }
 
     /// Partials of `g = (v − R i)/L_inc + (i/a) ȧ`: `(∂i, ∂a, ∂ȧ, ∂v)`.
-    fn rate_partials(
+    pub(crate) fn rate_partials(
         &self,
         i: Interval,
         a: Interval,
@@ -733,7 +733,7 @@ pub fn law_voltage(law: &LawData<'_>, layout: &Layout, x: &[f64], kk: usize) -> 
 
 /// `K'_{j s}` of the law for reduced state `s` (0 for car states and other
 /// magnets' currents).
-fn k_si_exact(law: &LawData<'_>, layout: &Layout, kk: usize, s: usize) -> f64 {
+pub(crate) fn k_si_exact(law: &LawData<'_>, layout: &Layout, kk: usize, s: usize) -> f64 {
     let j = layout.working[kk];
     if s < 4 {
         law.gain[(j, s)]

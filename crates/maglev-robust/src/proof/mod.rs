@@ -41,9 +41,11 @@
 pub mod check;
 pub mod enclosure;
 pub mod equilibrium;
+pub(crate) mod field;
 pub mod interval;
 pub mod lmi;
 pub mod prefault;
+pub mod reach;
 pub mod spd;
 pub mod synthesis;
 pub mod transient;
@@ -127,6 +129,10 @@ pub struct ProofOptions {
     /// Keep the data of every LMI solve in [`ProofReport::lmis`] (to pose
     /// the same LMIs elsewhere, e.g. `bench/cvxpy_proof.py`).
     pub record_lmis: bool,
+    /// The validated integration of the transient into a certified set
+    /// ([`reach`]), when no certificate holds the fault-instant state; off
+    /// by default (tens of seconds per case).
+    pub reach: Option<reach::ReachOptions>,
 }
 
 impl Default for ProofOptions {
@@ -144,6 +150,7 @@ impl Default for ProofOptions {
             decay_rates: vec![1.0, 5.0],
             solver: SolveOptions::default(),
             record_lmis: false,
+            reach: None,
         }
     }
 }
@@ -161,6 +168,9 @@ pub struct ProofReport {
     pub check: Option<CheckReport>,
     /// The certificate of the best attempt (scaled coordinates: mm, mm/s, A).
     pub certificate: Option<Certificate>,
+    /// The validated integration of the transient, when one was run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reach: Option<reach::ReachReport>,
     /// LMI solves made.
     pub solves: usize,
     /// The data of each solve, in order, with [`ProofOptions::record_lmis`].
@@ -478,6 +488,7 @@ pub fn prove(
         proof_box: None,
         check: None,
         certificate: None,
+        reach: None,
         solves: 0,
         lmis: Vec::new(),
         seconds: 0.0,
@@ -495,6 +506,8 @@ pub fn prove(
     let layout = &posed.layout;
     let lift = posed.lift();
     let mut best: Option<(f64, String)> = None;
+    // Every certified set found, for the validated transient below.
+    let mut sets: Vec<CertifiedSet> = Vec::new();
     let note = |best: &mut Option<(f64, String)>, score: f64, why: String| {
         if best.as_ref().is_none_or(|(s, _)| score < *s) {
             *best = Some((score, why));
@@ -558,15 +571,24 @@ pub fn prove(
                     }
                 };
                 let rep = check::check(&sys, &prop.cert, &tr);
-                let score = if rep.set_certified() {
-                    rep.bound
-                } else {
-                    f64::INFINITY
-                };
                 let label = if fit {
                     format!("box ×{scale} fitted to the fault state")
                 } else {
                     format!("plain box ×{scale}")
+                };
+                if rep.set_certified() && !rep.proven() {
+                    sets.push(CertifiedSet {
+                        sys: sys.clone(),
+                        cert: prop.cert.clone(),
+                        bx: bx.clone(),
+                        window,
+                        label: label.clone(),
+                    });
+                }
+                let score = if rep.set_certified() {
+                    rep.bound
+                } else {
+                    f64::INFINITY
                 };
                 let why = describe_failure(&rep, &sys, &prop.status, &label, lambda);
                 if report.check.as_ref().is_none_or(|c: &CheckReport| {
@@ -609,7 +631,167 @@ pub fn prove(
         }
     }
     let reason = best.map_or("no box tried".to_owned(), |(_, w)| w);
-    done(report, Verdict::NotProven { reason })
+    let Some(reach_opts) = opts.reach.as_ref().filter(|_| nonzero_reach) else {
+        return done(report, Verdict::NotProven { reason });
+    };
+    // No certified set holds the fault-instant state: enclose the
+    // transient itself until it enters one (or strikes the rail).
+    let (verdict, reached) = transient(
+        model,
+        &posed,
+        &sets,
+        (case, opts, reach_opts),
+        &mut report,
+        reason,
+    );
+    report.reach = Some(reached);
+    done(report, verdict)
+}
+
+/// A certified (contractive, invariant) ellipsoid whose set does not hold
+/// the fault-instant state: a target for the validated transient.
+struct CertifiedSet {
+    sys: UncertainSystem,
+    cert: Certificate,
+    bx: ProofBox,
+    window: Window,
+    label: String,
+}
+
+impl CertifiedSet {
+    /// The check's transient data for a state `hull` (SI) whose failed
+    /// magnets have flux linkages at most `psi` (lift `ψ²/(4C)`).
+    fn transient_at(
+        &self,
+        posed: &Posed,
+        hull: &[Interval],
+        psi: &[f64],
+        force_constant_lo: f64,
+        dc_voltage: f64,
+    ) -> check::Transient {
+        let t = self.sys.scaling.diagonal();
+        let fault_state = (0..posed.layout.n())
+            .map(|s| (hull[s] - Interval::point(posed.centre.x[s])) * t[s])
+            .collect();
+        let c_lo = Interval::point(force_constant_lo);
+        let lift: Vec<Interval> = psi
+            .iter()
+            .map(|&p| Interval::point((Interval::point(p).sqr() / (c_lo * 4.0)).hi))
+            .collect();
+        let peak = psi.iter().copied().fold(0.0, f64::max);
+        let window = match posed.kind {
+            FaultKind::GateDriveLoss if peak > 0.0 => Window::Quadratic {
+                duration: (Interval::point(peak) / dc_voltage).hi,
+            },
+            FaultKind::SwitchOpen if peak > 0.0 => self.window,
+            _ => Window::None,
+        };
+        check::Transient {
+            fault_state,
+            lift,
+            window,
+        }
+    }
+}
+
+/// The validated transient of a posed case into the certified `sets`; the
+/// verdict it supports, with `before` (why no certificate alone held) in
+/// the reason when it proves nothing.
+fn transient(
+    model: &ModuleModel,
+    posed: &Posed,
+    sets: &[CertifiedSet],
+    (case, opts, reach_opts): (&ProofCase, &ProofOptions, &reach::ReachOptions),
+    report: &mut ProofReport,
+    before: String,
+) -> (Verdict, reach::ReachReport) {
+    let field = field::Field::new(
+        model,
+        &posed.law,
+        &posed.layout,
+        case.dc_voltage,
+        &opts.spread,
+    );
+    let psi0: Vec<f64> = posed.flux.iter().map(|f| f.1.hi).collect();
+    let c_lo = field.data.c.lo;
+    let mut entry: Option<check::Transient> = None;
+    let reached = reach::reach(
+        &field,
+        &posed.x_fault,
+        &psi0,
+        posed.kind,
+        case.dc_voltage,
+        model.contact.skid_gap.m(),
+        reach_opts,
+        |probe| {
+            let mut best: Option<(usize, f64, check::Transient)> = None;
+            for (k, set) in sets.iter().enumerate() {
+                let tr = set.transient_at(posed, probe.hull, probe.psi, c_lo, case.dc_voltage);
+                let bound = check::transient_levels(&set.sys, &set.cert, &tr).bound;
+                if best.as_ref().is_none_or(|b| bound < b.1) {
+                    best = Some((k, bound, tr));
+                }
+            }
+            let (k, bound, tr) = best?;
+            if bound < 1.0 {
+                entry = Some(tr);
+            }
+            Some((k, bound))
+        },
+    );
+    let [lo, hi] = reached
+        .gap_range_mm
+        .iter()
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], r| {
+            [lo.min(r[0]), hi.max(r[1])]
+        });
+    let verdict = match (&reached.end, entry) {
+        (reach::ReachEnd::Entered { target, .. }, Some(tr)) => {
+            let set = &sets[*target];
+            // The full check of the certificate with the state at entry.
+            let rep = check::check(&set.sys, &set.cert, &tr);
+            report.check = Some(rep.clone());
+            report.certificate = Some(set.cert.clone());
+            report.proof_box = Some(set.bx.clone());
+            if rep.proven() {
+                Verdict::ProvenLevitated {
+                    reason: format!(
+                        "the validated enclosure of the transient ({} steps) keeps every \
+                         gap within [{lo:.2}, {hi:.2}] mm and enters the set certified on the \
+                         {} (decay {} 1/s) at t = {:.0} ms, where √V ≤ {:.3} < 1",
+                        reached.steps,
+                        set.label,
+                        set.cert.decay_rate,
+                        reached.time * 1e3,
+                        rep.bound
+                    ),
+                }
+            } else {
+                Verdict::NotProven {
+                    reason: format!(
+                        "{before}; the transient's entry into the set certified on the {} \
+                         did not pass the full check (√V ≤ {:.3})",
+                        set.label, rep.bound
+                    ),
+                }
+            }
+        }
+        (reach::ReachEnd::StruckRail { magnet }, _) => Verdict::ProvenLost {
+            reason: format!(
+                "every trajectory from the state at the fault strikes the rail: magnet \
+                 {magnet}'s gap reaches 0 by t = {:.1} ms (validated enclosure, {} steps)",
+                reached.time * 1e3,
+                reached.steps
+            ),
+        },
+        (reach::ReachEnd::Undecided { reason }, _) => Verdict::NotProven {
+            reason: format!("{before}; the validated transient: {reason}"),
+        },
+        (reach::ReachEnd::Entered { .. }, None) => Verdict::NotProven {
+            reason: format!("{before}; the validated transient entered no set"),
+        },
+    };
+    (verdict, reached)
 }
 
 /// `c1 ±1.20 mm, …` for the beam states of a box.
