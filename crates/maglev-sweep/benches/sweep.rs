@@ -1,6 +1,7 @@
-//! The 16-mode module sweep and the 20-point vehicle, 1 s of simulated time
-//! each, on all cores: the figures to set against the scipy reduced-model
-//! sweep of `bench/scipy_sweep.py` (see the README's benchmark section).
+//! The 16-mode module sweep (1 s of simulated time each, on all cores) and
+//! the 20-point vehicle (1 s and 10 s, one core): the figures to set against
+//! the scipy reduced-model sweep of `bench/scipy_sweep.py` (see the README's
+//! benchmark section).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_control::chopper::FaultKind;
@@ -25,13 +26,19 @@ fn module_sweep(c: &mut Criterion) {
             assert_eq!(results.iter().filter(|r| r.agree).count(), 16);
         })
     });
-    g.bench_function("vehicle_1s", |b| {
-        let setup = Setup::train(&ModuleParams::cms3());
-        b.iter(|| {
-            let mut sim = Simulation::new(setup.clone()).unwrap();
-            sim.run(&mut Tee::new(), RunControl::default()).unwrap()
-        })
-    });
+    // The healthy vehicle on a flat track at the default steps, 1 s (a
+    // sweep case's length) and 10 s (where the per-run setup no longer
+    // counts): ≤ 10 ms per simulated second is 100× real time.
+    for (name, seconds) in [("vehicle_1s", 1.0), ("vehicle_10s", 10.0)] {
+        let mut setup = Setup::train(&ModuleParams::cms3());
+        setup.steps.duration = seconds;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = Simulation::new(setup.clone()).unwrap();
+                sim.run(&mut Tee::new(), RunControl::default()).unwrap()
+            })
+        });
+    }
     g.finish();
 }
 
