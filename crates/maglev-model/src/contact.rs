@@ -65,6 +65,7 @@ impl ContactLaw {
     }
 
     /// The gap the force law uses.
+    #[inline]
     pub fn floor(&self, a: f64) -> Gap {
         Gap::from_m(a.max(FORCE_FLOOR))
     }

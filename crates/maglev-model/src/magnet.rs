@@ -71,11 +71,13 @@ impl Magnet {
     }
 
     /// `q = F_lin / F_s`, the ideal law's force as a fraction of the bound.
+    #[inline]
     fn saturation_ratio(&self, i: f64, a: f64) -> f64 {
         self.force_constant * i * i / (a * a * self.saturation_force)
     }
 
     /// Attractive force (N, upwards on the magnet) at current `i` and gap `a`.
+    #[inline]
     pub fn force(&self, i: f64, a: Gap) -> f64 {
         let a = a.m();
         let q = self.saturation_ratio(i, a);
@@ -84,18 +86,21 @@ impl Magnet {
 
     /// The ideal iron's inductance `2C/a` (H): the flux linkage per ampere
     /// well below saturation.
+    #[inline]
     pub fn inductance(&self, a: Gap) -> f64 {
         2.0 * self.force_constant / a.m()
     }
 
     /// Flux linkage `ψ` (Wb) at current `i` and gap `a`.
+    #[inline]
     pub fn flux_linkage(&self, i: f64, a: Gap) -> f64 {
         let q = self.saturation_ratio(i, a.m());
-        self.inductance(a) * i * root8(1.0 + q * q * q * q)
+        self.inductance(a) * i * root8_1p(q * q * q * q)
     }
 
     /// The flux linkage at which the iron saturates, `ψ_s = 2 √(C F_s)` (Wb);
     /// the same at every gap.
+    #[inline]
     pub fn saturation_flux(&self) -> f64 {
         2.0 * (self.force_constant * self.saturation_force).sqrt()
     }
@@ -103,15 +108,17 @@ impl Magnet {
     /// The current that carries flux linkage `psi` at gap `a`: the inverse
     /// of [`Magnet::flux_linkage`], `ψ_lin = ψ (1 − y⁸)^(−1/8)` with
     /// `y = ψ/ψ_s`. Infinite at and above `ψ_s`.
+    #[inline]
     pub fn current_for_flux(&self, psi: f64, a: Gap) -> f64 {
         psi / self.inductance(a) * unsaturation(psi / self.saturation_flux())
     }
 
     /// Incremental inductance `∂ψ/∂i = (2C/a) (1 + q⁴)^(−9/8)` (H).
+    #[inline]
     pub fn incremental_inductance(&self, i: f64, a: Gap) -> f64 {
         let q = self.saturation_ratio(i, a.m());
-        let s = 1.0 + q * q * q * q;
-        self.inductance(a) * root8(s) / s
+        let q4 = q * q * q * q;
+        self.inductance(a) * root8_1p(q4) / (1.0 + q4)
     }
 
     /// `(∂L/∂i, ∂L/∂a)` of the incremental inductance (H/A, H/m): what
@@ -187,26 +194,52 @@ pub fn saturation_force(pole_area: f64, flux_density: f64) -> f64 {
 
 /// `(1 − y⁸)^(−1/8)` for `y = ψ/ψ_s`: the current that carries a flux
 /// over the ideal iron's current for it; infinite at and above `y = 1`.
+#[inline]
 pub fn unsaturation(y: f64) -> f64 {
     unsaturation_capped(y, 1.0)
 }
 
 /// [`unsaturation`] with `y⁸` held at or below `y8_max` (finite for
 /// `y8_max < 1`).
+#[inline]
 pub fn unsaturation_capped(y: f64, y8_max: f64) -> f64 {
     let y2 = y * y;
     let y8 = (y2 * y2) * (y2 * y2);
-    root8(1.0 - y8.min(y8_max))
+    root8_1p(-y8.min(y8_max))
 }
 
 /// `s^(−1/4)` by two square roots (the innermost loops call it).
+#[inline]
 fn root4(s: f64) -> f64 {
     1.0 / s.sqrt().sqrt()
 }
 
-/// `s^(−1/8)` by three square roots.
-fn root8(s: f64) -> f64 {
-    1.0 / s.sqrt().sqrt().sqrt()
+/// Below this `|u|` [`root8_1p`] sums its binomial series (2⁻⁸: `q < 0.25`,
+/// a quarter of the saturation force, which covers the operating points).
+const ROOT8_SERIES_BOUND: f64 = 1.0 / 256.0;
+
+/// `(1 + u)^(−1/8)`, the saturation factor of the force law at `u = q⁴` and
+/// its inverse at `u = −y⁸`. The coil step evaluates it three times per
+/// magnet and electrical step; three dependent square roots and a division
+/// were most of a run's time. Near the operating points (`|u| ≤ 2⁻⁸`) the
+/// binomial series to `u⁶` (truncation `< 4e-19`) replaces them, evaluated
+/// in Estrin's form for a short dependency chain; it agrees with the square
+/// roots to round-off (a few units in the last place, tested below).
+#[inline]
+pub fn root8_1p(u: f64) -> f64 {
+    if u.abs() > ROOT8_SERIES_BOUND {
+        return 1.0 / (1.0 + u).sqrt().sqrt().sqrt();
+    }
+    // c_k = binom(−1/8, k) = c_{k−1} (−1/8 − (k−1))/k.
+    const C1: f64 = -1.0 / 8.0;
+    const C2: f64 = C1 * (-9.0 / 8.0) / 2.0;
+    const C3: f64 = C2 * (-17.0 / 8.0) / 3.0;
+    const C4: f64 = C3 * (-25.0 / 8.0) / 4.0;
+    const C5: f64 = C4 * (-33.0 / 8.0) / 5.0;
+    const C6: f64 = C5 * (-41.0 / 8.0) / 6.0;
+    let u2 = u * u;
+    let u4 = u2 * u2;
+    (1.0 + C1 * u) + u2 * (C2 + C3 * u) + u4 * ((C4 + C5 * u) + C6 * u2)
 }
 
 #[cfg(test)]
@@ -301,6 +334,23 @@ mod tests {
             m.current_for(m.saturation_force, Gap::from_mm(8.0)),
             f64::INFINITY
         );
+    }
+
+    #[test]
+    fn eighth_root_series_is_the_square_roots() {
+        // Across the series' range and past both of its ends.
+        let chain = |u: f64| 1.0 / (1.0 + u).sqrt().sqrt().sqrt();
+        let bound = ROOT8_SERIES_BOUND;
+        for k in -2000..=2000 {
+            let u = bound * k as f64 / 1000.0;
+            let (fast, slow) = (root8_1p(u), chain(u));
+            assert!(
+                (fast / slow - 1.0).abs() < 4.0 * f64::EPSILON,
+                "{u}: {fast} vs {slow}"
+            );
+        }
+        assert_eq!(root8_1p(0.0), 1.0);
+        assert_eq!(unsaturation(0.0), 1.0);
     }
 
     #[test]
