@@ -14,7 +14,7 @@
 //! the rail.
 
 use maglev_model::contact::ContactLaw;
-use maglev_model::magnet::unsaturation_capped;
+use maglev_model::magnet::{root8_1p, unsaturation_capped};
 use maglev_model::{Gap, Magnet};
 
 /// What a piece of a step did to a coil.
@@ -61,18 +61,72 @@ impl Coil {
     /// from `a0` to `a1`. The freewheel diodes keep `i ≥ 0`: a negative
     /// voltage drives the current to zero, where it stays.
     pub fn advance(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> Advance {
-        let (g0, g1) = (self.gap(a0), self.gap(a1));
-        let gm = self.gap(0.5 * (a0 + a1)).m();
-        let magnet = &self.magnet;
-        let inv_two_c = 0.5 / magnet.force_constant;
-        let psi_s = magnet.saturation_flux();
-        let inv_psi_s = 1.0 / psi_s;
-        let psi0 = magnet.flux_linkage(i0.max(0.0), g0);
+        self.stepper().advance(i0, v, a0, a1, dt)
+    }
+
+    /// The coil with the constants of its step worked out, for a loop that
+    /// advances it many times.
+    pub fn stepper(&self) -> Stepper {
+        let m = &self.magnet;
+        let psi_s = m.saturation_flux();
+        Stepper {
+            coil: *self,
+            two_c: 2.0 * m.force_constant,
+            inv_two_c: 0.5 / m.force_constant,
+            c_over_fs: m.force_constant / m.saturation_force,
+            psi_s,
+            inv_psi_s: 1.0 / psi_s,
+            unsaturation_cap: unsaturate(1.0),
+        }
+    }
+}
+
+/// A [`Coil`] with the constants of [`Coil::advance`] (square roots and
+/// divisions) worked out once rather than at every magnet and step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stepper {
+    coil: Coil,
+    /// `2C` (N·m²/A²) and its inverse.
+    two_c: f64,
+    inv_two_c: f64,
+    /// `C/F_s` (m²/A²): `q = (C/F_s)(i/a)²`; 0 for ideal iron.
+    c_over_fs: f64,
+    /// The saturation flux `ψ_s` (Wb) and its inverse.
+    psi_s: f64,
+    inv_psi_s: f64,
+    /// The largest factor [`unsaturate`] gives (56).
+    unsaturation_cap: f64,
+}
+
+impl Stepper {
+    /// [`Coil::advance`].
+    pub fn advance(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> Advance {
+        let coil = &self.coil;
+        let (g0, g1) = (coil.gap(a0), coil.gap(a1));
+        let gm = coil.gap(0.5 * (a0 + a1)).m();
+        let magnet = &coil.magnet;
+        let (inv_two_c, psi_s, inv_psi_s) = (self.inv_two_c, self.psi_s, self.inv_psi_s);
+        // ψ0 = [`Magnet::flux_linkage`] at i0: the ideal iron's `2C i/a`
+        // times the saturation factor `(1 + q⁴)^(−1/8)`, `q = (C/F_s)(i/a)²`.
+        let i0 = i0.max(0.0);
+        let inv_a = 1.0 / g0.m();
+        let linear0 = self.two_c * inv_a * i0;
+        let q = self.c_over_fs * (i0 * inv_a) * (i0 * inv_a);
+        let r0 = root8_1p((q * q) * (q * q));
+        let psi0 = linear0 * r0;
         // R/L at the midpoint gap, L = ψ/i the secant inductance: the ideal
         // iron's `2C/a` over the saturation factor at the flux of mid-step
         // (an Euler half step predicts it: second order, like the gap).
         let lambda_ideal = magnet.resistance * gm * inv_two_c;
-        let half = psi0 + 0.5 * dt * (v - lambda_ideal * unsaturate(psi0 * inv_psi_s) * psi0);
+        // The factor at ψ0, `unsaturate(ψ0/ψ_s)`, is `1/r0`, so the flux's
+        // resistive decay there is `λ_ideal ψ_lin`: no root or division,
+        // `unsaturate`'s cap kept.
+        let decay0 = if r0 * self.unsaturation_cap >= 1.0 {
+            lambda_ideal * linear0
+        } else {
+            lambda_ideal * self.unsaturation_cap * psi0
+        };
+        let half = psi0 + 0.5 * dt * (v - decay0);
         let lambda = lambda_ideal * unsaturate(half.max(0.0) * inv_psi_s);
         // ψ(dt) = ψ0 e^{−λdt} + v (1 − e^{−λdt})/λ, the second term as
         // v dt φ(λdt): no division by λ, exact as λ → 0.
@@ -84,7 +138,7 @@ impl Coil {
             // flux, and a frozen R/L over- or undershoots: take the step
             // implicitly there (the trapezoidal rule, second order like the
             // exponential step it replaces).
-            psi1 = self.saturated_step(psi0, v, Gap::from_m(gm), dt);
+            psi1 = coil.saturated_step(psi0, v, Gap::from_m(gm), dt);
         }
         let mut conducting = dt;
         if psi1 < 0.0 {
@@ -203,11 +257,12 @@ impl Coil {
             volt_seconds: 0.0,
         };
         let mut elapsed = 0.0;
+        let stepper = self.stepper();
         pattern(&mut |dt, v| {
             let ga = a0 + (a1 - a0) * elapsed / h;
             elapsed += dt;
             let gb = a0 + (a1 - a0) * elapsed / h;
-            let piece = self.advance(out.current, v, ga, gb, dt);
+            let piece = stepper.advance(out.current, v, ga, gb, dt);
             out.current = piece.current;
             out.impulse += piece.impulse;
             out.volt_seconds += piece.volt_seconds;

@@ -748,6 +748,7 @@ impl Simulation {
         let period = self.control_period() as f64 * h;
         let chopper = self.setup.chopper;
         let averaged = AveragedChopper { dc_voltage: dc };
+        let stepper = coil.stepper();
         let mg = &mut self.magnets;
         for g in 0..mg.gap.len() {
             let a1 = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
@@ -763,7 +764,7 @@ impl Simulation {
             let v = channel.chopper_output(healthy, dc);
             let adv = match (channel.open, chopper) {
                 (true, _) => Advance::OPEN,
-                (false, ChopperModel::Averaged) => coil.advance(i0, v, a0, a1, h),
+                (false, ChopperModel::Averaged) => stepper.advance(i0, v, a0, a1, h),
                 (false, ChopperModel::Pwm { carrier_frequency }) => {
                     let pwm = PwmChopper {
                         dc_voltage: dc,
