@@ -197,13 +197,34 @@ impl Table {
         let components = components(spec);
         let ds = spec.wavelength_min / POINTS_PER_WAVELENGTH;
         let n = Self::samples(spec, s_min, s_max) as usize;
-        let mut z = Vec::with_capacity(n);
-        let mut slope = Vec::with_capacity(n);
+        let (mut z, mut slope) = (vec![0.0; n], vec![0.0; n]);
+        // Each sinusoid on the uniform grid, added in the components' order
+        // as `sum` adds them: its phase advances by `ω ds` from point to
+        // point, a rotation of (cos, sin) instead of a `sin_cos` per term
+        // and point (a sweep case builds a table of thousands of points from
+        // hundreds of terms). Every RESYNC points the phase is set exactly
+        // again, so the rotations' round-off (~1e-16 a step) stays below
+        // 1e-14 of an amplitude.
+        const RESYNC: usize = 64;
+        for c in &components {
+            let (step_sin, step_cos) = (c.omega * ds).sin_cos();
+            let (mut sin, mut cos) = (0.0, 0.0);
+            for k in 0..n {
+                if k % RESYNC == 0 {
+                    let s = s_min + k as f64 * ds - spec.start;
+                    (sin, cos) = (c.omega * s + c.phase).sin_cos();
+                }
+                z[k] += c.amplitude * cos;
+                slope[k] -= c.amplitude * c.omega * sin;
+                (sin, cos) = (
+                    sin * step_cos + cos * step_sin,
+                    cos * step_cos - sin * step_sin,
+                );
+            }
+        }
         for k in 0..n {
             let s = s_min + k as f64 * ds;
-            let (zk, mk) = taper(spec, s, sum(&components, s - spec.start));
-            z.push(zk);
-            slope.push(mk);
+            (z[k], slope[k]) = taper(spec, s, (z[k], slope[k]));
         }
         Self {
             s0: s_min,
@@ -261,7 +282,9 @@ fn components(spec: &RandomSpec) -> Vec<Component> {
         .collect()
 }
 
-/// Sum of the sinusoids and its derivative at `s`.
+/// Sum of the sinusoids and its derivative at `s`: what the table holds at
+/// its points.
+#[cfg(test)]
 fn sum(components: &[Component], s: f64) -> (f64, f64) {
     components.iter().fold((0.0, 0.0), |(z, m), c| {
         let (sin, cos) = (c.omega * s + c.phase).sin_cos();
@@ -328,6 +351,28 @@ mod tests {
             // the slope loses one order.
             assert!((z - ze).abs() < 1e-8, "{s}: {z} vs {ze}");
             assert!((m - me).abs() < 1e-6, "{s}: {m} vs {me}");
+        }
+    }
+
+    #[test]
+    fn table_points_are_the_sum() {
+        // The rotations between resynchronisations add round-off only.
+        let spec = RandomSpec {
+            taper: 0.0,
+            start: -10.0,
+            ..spec()
+        };
+        let table = Table::synthesize(&spec, 0.0, 30.0);
+        let comps = components(&spec);
+        for k in 0..table.len() {
+            let s = k as f64 * table.ds;
+            let (ze, me) = sum(&comps, s - spec.start);
+            assert!(
+                (table.z[k] - ze).abs() < 1e-15,
+                "{s}: {} vs {ze}",
+                table.z[k]
+            );
+            assert!((table.slope[k] - me).abs() < 1e-13, "{s}");
         }
     }
 
