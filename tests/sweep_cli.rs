@@ -307,8 +307,8 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
     let out_path = dir.path("shard-0-of-1.json");
     // Mode 5's coil break at 330 V strikes the rail while its linear
     // certificate holds: a disagreement.
-    let sweep = |udc: &str| {
-        maglev(&[
+    let case = |udc: &'static str| {
+        [
             "sweep",
             "scenarios/module-fault-sweep.toml",
             "--modes",
@@ -319,16 +319,22 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
             udc,
             "--duration",
             "0.6",
-            "--shard",
-            "0/1",
-            "--out",
-            s(&out_path),
-            "--skip-done",
-            "--disagreement-ok",
             "--format",
             "csv",
-        ])
+        ]
     };
+    let batch = ["--shard", "0/1", "--out", s(&out_path)];
+    let sweep = |udc: &'static str| {
+        maglev(
+            &[
+                &case(udc)[..],
+                &batch,
+                &["--skip-done", "--disagreement-ok"],
+            ]
+            .concat(),
+        )
+    };
+
     let out = sweep("330");
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(0), "{err}");
@@ -372,20 +378,7 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
     assert_eq!(again["cases"], report["cases"]);
 
     // Without --disagreement-ok the same sweep exits 1.
-    let out = maglev(&[
-        "sweep",
-        "scenarios/module-fault-sweep.toml",
-        "--modes",
-        "5",
-        "--mode-kind",
-        "magnet-open",
-        "--udc",
-        "330",
-        "--duration",
-        "0.6",
-        "--format",
-        "csv",
-    ]);
+    let out = maglev(&case("330"));
     assert_eq!(out.status.code(), Some(1));
     // --skip-done needs the file it would skip.
     let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--skip-done"]);

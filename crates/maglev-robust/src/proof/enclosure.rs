@@ -467,6 +467,23 @@ pub struct LawData<'a> {
     pub reference: [f64; 8],
 }
 
+impl<'a> LawData<'a> {
+    /// The weighted law `α K'` about the model's nominal operating point,
+    /// biased by its holding voltages (seed 001's law, as the simulation
+    /// runs it).
+    pub fn of(model: &ModuleModel, gain: &'a ModuleGain, alpha: f64) -> Self {
+        let op = model.nominal_point();
+        let hv = model.holding_voltage(&op);
+        let xr = model.state_at(&op);
+        Self {
+            gain,
+            alpha,
+            bias: [hv[0], hv[1], hv[2], hv[3]],
+            reference: std::array::from_fn(|l| xr[l]),
+        }
+    }
+}
+
 /// The chopper voltages an enclosure covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Voltages {

@@ -272,18 +272,6 @@ mod tests {
     use maglev_model::module::ModuleCarState;
     use maglev_model::ModuleParams;
 
-    fn law(model: &ModuleModel, gain: &maglev_control::ModuleGain) -> LawData<'static> {
-        let op = model.nominal_point();
-        let hv = model.holding_voltage(&op);
-        let xr = model.state_at(&op);
-        LawData {
-            gain: Box::leak(Box::new(*gain)),
-            alpha: seed001::ALPHA,
-            bias: [hv[0], hv[1], hv[2], hv[3]],
-            reference: std::array::from_fn(|l| xr[l]),
-        }
-    }
-
     /// A state off equilibrium, in the module model's 12-state layout.
     fn state(model: &ModuleModel) -> ModuleCarState {
         let op = model.nominal_point();
@@ -307,7 +295,7 @@ mod tests {
         // Magnet 2 failed (coil break): no lift, no current.
         let model = ModuleModel::new(&ModuleParams::cms3());
         let gain = seed001::k_prime();
-        let law = law(&model, &gain);
+        let law = LawData::of(&model, &gain, seed001::ALPHA);
         let layout = Layout {
             working: vec![0, 2, 3],
         };
@@ -354,7 +342,7 @@ mod tests {
     fn the_jacobian_encloses_central_differences() {
         let model = ModuleModel::new(&ModuleParams::cms3());
         let gain = seed001::k_prime();
-        let law = law(&model, &gain);
+        let law = LawData::of(&model, &gain, seed001::ALPHA);
         let layout = Layout {
             working: vec![0, 1, 2, 3],
         };

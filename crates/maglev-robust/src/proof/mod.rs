@@ -342,15 +342,7 @@ pub(crate) fn pose<'a>(
     }
     let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
         .map_err(|e| ProofError::PreFault(format!("{e:?}")))?;
-    let op = model.nominal_point();
-    let hv = model.holding_voltage(&op);
-    let xr = model.state_at(&op);
-    let law = LawData {
-        gain,
-        alpha,
-        bias: [hv[0], hv[1], hv[2], hv[3]],
-        reference: std::array::from_fn(|l| xr[l]),
-    };
+    let law = LawData::of(model, gain, alpha);
     // The fault strikes the module at rest at its healthy equilibrium, for
     // whatever parameters it has: Krawczyk's box of that equilibrium.
     let z0 = [pre.x[0], pre.x[1], pre.x[4], pre.x[5], pre.x[6], pre.x[7]];
@@ -576,7 +568,8 @@ pub fn prove(
                 } else {
                     format!("plain box ×{scale}")
                 };
-                if rep.set_certified() && !rep.proven() {
+                // Kept only for the validated transient, which alone uses them.
+                if opts.reach.is_some() && rep.set_certified() && !rep.proven() {
                     sets.push(CertifiedSet {
                         sys: sys.clone(),
                         cert: prop.cert.clone(),
@@ -673,10 +666,9 @@ impl CertifiedSet {
         let fault_state = (0..posed.layout.n())
             .map(|s| (hull[s] - Interval::point(posed.centre.x[s])) * t[s])
             .collect();
-        let c_lo = Interval::point(force_constant_lo);
         let lift: Vec<Interval> = psi
             .iter()
-            .map(|&p| Interval::point((Interval::point(p).sqr() / (c_lo * 4.0)).hi))
+            .map(|&p| Interval::point(transient::lift_bound(p, force_constant_lo)))
             .collect();
         let peak = psi.iter().copied().fold(0.0, f64::max);
         let window = match posed.kind {

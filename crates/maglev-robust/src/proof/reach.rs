@@ -47,6 +47,7 @@
 use super::enclosure::{izeros, IMat};
 use super::field::Field;
 use super::interval::Interval;
+use super::transient::lift_bound;
 use maglev_control::chopper::FaultKind;
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -196,7 +197,7 @@ fn inside(inner: &[Interval], outer: &[Interval]) -> bool {
 /// The failed magnets' lift bound `[0, ψ²/(4C)]` (N).
 fn lift(field: &Field, psi: &[f64]) -> Vec<Interval> {
     psi.iter()
-        .map(|&p| Interval::new(0.0, (pt(p).sqr() / (field.data.c.lo * 4.0)).hi))
+        .map(|&p| Interval::new(0.0, lift_bound(p, field.data.c.lo)))
         .collect()
 }
 
@@ -243,17 +244,24 @@ pub(crate) fn reach(
 ) -> ReachReport {
     let lay = field.layout;
     let n = lay.n();
+    let mut report = ReachReport {
+        end: ReachEnd::Undecided {
+            reason: String::new(),
+        },
+        time: 0.0,
+        steps: 0,
+        gap_range_mm: [[f64::INFINITY, f64::NEG_INFINITY]; 4],
+        peak_current: 0.0,
+        best_level: f64::INFINITY,
+    };
+    let undecided = |mut r: ReachReport, t: f64, reason: String| {
+        r.end = ReachEnd::Undecided { reason };
+        r.time = t;
+        r
+    };
     if let Some(limit) = opts.current_limit {
-        return ReachReport {
-            end: ReachEnd::Undecided {
-                reason: format!("the chopper's {limit} A current limit is not in the field"),
-            },
-            time: 0.0,
-            steps: 0,
-            gap_range_mm: [[f64::NAN; 2]; 4],
-            peak_current: 0.0,
-            best_level: f64::INFINITY,
-        };
+        let reason = format!("the chopper's {limit} A current limit is not in the field");
+        return undecided(report, 0.0, reason);
     }
     let s = scales(field, x0);
     let to_si = |xi: &[Interval]| -> Vec<Interval> {
@@ -275,25 +283,10 @@ pub(crate) fn reach(
         FaultKind::MagnetOpen => vec![0.0; psi0.len()],
         _ => psi0.to_vec(),
     };
-    let mut report = ReachReport {
-        end: ReachEnd::Undecided {
-            reason: String::new(),
-        },
-        time: 0.0,
-        steps: 0,
-        gap_range_mm: [[f64::INFINITY, f64::NEG_INFINITY]; 4],
-        peak_current: 0.0,
-        best_level: f64::INFINITY,
-    };
     let mut touched_rail = false;
     let mut h = opts.initial_step;
     let mut t = 0.0f64;
     let mut next_check = 0.0f64;
-    let undecided = |mut r: ReachReport, t: f64, reason: String| {
-        r.end = ReachEnd::Undecided { reason };
-        r.time = t;
-        r
-    };
     loop {
         let hull_xi = set.hull();
         let hull = to_si(&hull_xi);
@@ -462,7 +455,8 @@ fn step(
     let b = accepted?;
     let f_b = field.eval(&b, w);
     // Remainder (h²/2) J(B) f(B) and the lift's integral h G_w [0, W], SI.
-    let j_b = field.jacobian(&b);
+    let jacobian = field.jacobian(&b);
+    let j_b = &jacobian;
     let half_h2 = pt(h) * h * 0.5;
     let mut jf = imat_vec(&j_b.rest, &f_b);
     for (kk, c) in j_b.through.iter().enumerate() {
@@ -499,7 +493,7 @@ fn step(
     // amplifies the fast, lightly damped current–gap modes, |1 + hλ| > 1,
     // and the enclosure would grow where the flow contracts.) Then
     // x(t+h) ∈ Φ_h(x̂) + V (X − x̂), and C = V A.
-    let j_b = field.jacobian(&b).full(field);
+    let j_b = jacobian.full(field);
     let mut hj = izeros(n, n);
     for i in 0..n {
         for k in 0..n {

@@ -26,6 +26,14 @@
 //! bound, valid up to then, says it is inside): it stays in the ellipsoid,
 //! hence in the box, for all time.
 
+/// An upper bound of the lift `F = ψ²/(4C)` (N) of a failed magnet whose
+/// flux linkage is at most `psi` (Wb), for every force constant at least
+/// `force_constant_lo`.
+pub fn lift_bound(psi: f64, force_constant_lo: f64) -> f64 {
+    use super::interval::Interval;
+    (Interval::point(psi).sqr() / (Interval::point(force_constant_lo) * 4.0)).hi
+}
+
 /// The shape `φ` of the failed lift's bound `F0 φ(t)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 #[serde(tag = "window", rename_all = "snake_case")]
