@@ -14,8 +14,8 @@ fn stdout(out: &Output) -> String {
     String::from_utf8(out.stdout.clone()).unwrap()
 }
 
-/// The whole 16-row verdict of DESIGN.md 4.3 through the command line:
-/// seed 001's L1..L5 stable, and exactly the 7 modes that lose an end or
+/// The whole 16-row verdict of docs/physics.md ("The 4-magnet module")
+/// through the command line: seed 001's L1..L5 stable, and exactly the 7 modes that lose an end or
 /// three magnets unstable.
 #[test]
 fn modes_json_gives_the_sixteen_mode_verdict() {

@@ -4,8 +4,10 @@
 //! the magnet force law ([`Magnet`]), the reduced nonlinear models of one
 //! suspension point ([`point`]), the 4-magnet module ([`module`]) and the
 //! seed-002 ball rig ([`ball_rig`]), their analytic linearizations, and the
-//! fixed-step integrator they are simulated with ([`integrate`]). SI units
-//! throughout; gaps are downward-positive (DESIGN.md 3).
+//! fixed-step integrator they are simulated with ([`integrate`]), and the
+//! unit types of values that cross a crate boundary or reach a file
+//! ([`units`]). SI units throughout; gaps are downward-positive
+//! (docs/conventions.md).
 //!
 //! ```
 //! use maglev_model::{module::ModuleModel, ModuleParams};
@@ -25,9 +27,9 @@ pub mod magnet;
 pub mod module;
 pub mod params;
 pub mod point;
-mod units;
+pub mod units;
 
 pub use config::ConfigError;
 pub use magnet::{Magnet, G, MU0};
 pub use params::{BallRigParams, ModuleParams, PointParams};
-pub use units::Gap;
+pub use units::{Current, Force, Gap, Time, Voltage};

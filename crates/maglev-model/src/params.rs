@@ -443,7 +443,7 @@ impl PointParams {
         protection(self.trip_current, self.trip_delay, self.current_limit)
     }
 
-    /// The inferred NUDT plant of DESIGN.md 4.2.
+    /// The inferred NUDT plant (docs/physics.md, "The suspension point").
     pub fn nudt() -> Self {
         Self::from_toml(NUDT_POINT_TOML, "assets/params/nudt-point.toml")
             .expect("the shipped NUDT parameter file is valid")
