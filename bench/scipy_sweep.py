@@ -4,8 +4,8 @@
 This is what a suspension engineer does today in MATLAB/Simulink or
 scipy: integrate the reduced 8-state module ODE (docs/physics.md, "The
 4-magnet module") under seed 001's weighted law
-U = L(R - alpha K' (X - X_ref)), one run per actuator-failure mode, 1 s of simulated time each. It mirrors
-crates/maglev-model/src/module.rs (force law, interpolated gaps, penalty
+U = L(R - alpha K' (X - X_ref)), one run per actuator-failure mode, 1 s
+of simulated time each. It mirrors crates/maglev-model/src/module.rs (force law, interpolated gaps, penalty
 skids and rail, freewheel diodes) and the chopper clamp of the shipped
 CMS-3 parameters, so the outcomes are comparable with `maglev sweep`.
 
