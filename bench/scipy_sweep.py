@@ -3,11 +3,12 @@
 
 This is what a suspension engineer does today in MATLAB/Simulink or
 scipy: integrate the reduced 8-state module ODE (docs/physics.md, "The
-4-magnet module") under seed 001's weighted law
-U = L(R - alpha K' (X - X_ref)), one run per actuator-failure mode, 1 s
-of simulated time each. It mirrors crates/maglev-model/src/module.rs (force law, interpolated gaps, penalty
-skids and rail, freewheel diodes) and the chopper clamp of the shipped
-CMS-3 parameters, so the outcomes are comparable with `maglev sweep`.
+4-magnet module") under seed 001's weighted law U = L(R - alpha K' (X -
+X_ref)), one run per actuator-failure mode, 1 s of simulated time each.
+It mirrors crates/maglev-model/src/module.rs (force law, interpolated
+gaps, penalty skids and rail, freewheel diodes) and the chopper clamp of
+the shipped CMS-3 parameters, so the outcomes are comparable with
+`maglev sweep`.
 
 Not part of the test suite and not needed by the product. Run:
     python3 -m venv /tmp/venv && /tmp/venv/bin/pip install numpy scipy
