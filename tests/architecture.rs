@@ -409,7 +409,11 @@ fn no_command_names_another_command() {
         .filter(|e| e.parent == ["cmd"])
         .map(|e| format!("{} -> {} ({}: {})", e.from, e.to, e.file.display(), e.path))
         .collect();
-    assert!(bad.is_empty(), "commands importing commands:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "commands importing commands:\n{}",
+        bad.join("\n")
+    );
 }
 
 #[test]
@@ -444,7 +448,15 @@ fn long_files_say_why_they_read_best_whole() {
 #[test]
 fn nothing_points_to_notes_outside_the_repository() {
     let mut files = Vec::new();
-    for dir in ["src", "tests", "crates", "assets", "scenarios", "docs", "bench"] {
+    for dir in [
+        "src",
+        "tests",
+        "crates",
+        "assets",
+        "scenarios",
+        "docs",
+        "bench",
+    ] {
         collect_text(&root().join(dir), &mut files);
     }
     files.push(root().join("README.md"));

@@ -248,6 +248,9 @@ mod tests {
     fn files_hold_the_bare_si_number() {
         let v: Voltage = serde_json::from_str("330.5").unwrap();
         assert_eq!(v.v(), 330.5);
-        assert_eq!(serde_json::to_string(&Force::from_n(7314.25)).unwrap(), "7314.25");
+        assert_eq!(
+            serde_json::to_string(&Force::from_n(7314.25)).unwrap(),
+            "7314.25"
+        );
     }
 }
