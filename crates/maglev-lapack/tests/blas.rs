@@ -62,7 +62,7 @@ unsafe fn gemm(
 
 #[test]
 fn dgemm_every_trans_combination_with_padding() {
-    let mut rng = Rng::new(1);
+    let mut rng = SplitMix64::new(1);
     // (3, 4, 2) runs nalgebra's small-matrix loop, (9, 7, 8) its matrixmultiply path.
     for (m, n, k) in [(3, 4, 2), (9, 7, 8)] {
         for ta in [b'N', b'T', b'C'] {
@@ -95,7 +95,7 @@ fn dgemm_every_trans_combination_with_padding() {
 
 #[test]
 fn dgemm_beta_zero_ignores_nan_in_c() {
-    let mut rng = Rng::new(2);
+    let mut rng = SplitMix64::new(2);
     let (a0, b0) = (rng.matrix(6, 7), rng.matrix(7, 8));
     let (mut a, mut b) = (Padded::new(&a0, 1), Padded::new(&b0, 1));
     let mut c = Padded::filled(6, 8, f64::NAN, 2);
@@ -109,7 +109,7 @@ fn dgemm_beta_zero_ignores_nan_in_c() {
 #[cfg(not(feature = "openblas"))]
 #[test]
 fn dgemm_alpha_zero_does_not_read_a() {
-    let mut rng = Rng::new(2);
+    let mut rng = SplitMix64::new(2);
     let mut b = Padded::new(&rng.matrix(7, 8), 1);
     let mut a = Padded::filled(6, 7, f64::NAN, 1);
     let c0 = rng.matrix(6, 8);
@@ -121,7 +121,7 @@ fn dgemm_alpha_zero_does_not_read_a() {
 
 #[test]
 fn dgemm_quick_returns() {
-    let mut rng = Rng::new(3);
+    let mut rng = SplitMix64::new(3);
     let c0 = rng.matrix(3, 4);
     // k = 0 with beta = 1 leaves C as it was; k = 0 with beta = 0.5 scales it.
     let (mut a, mut b) = (Padded::filled(3, 0, 0.0, 1), Padded::filled(0, 4, 0.0, 1));
@@ -149,15 +149,15 @@ fn strided(v: &DVector<f64>, inc: i32) -> Vec<f64> {
 
 #[test]
 fn dgemv_both_trans_with_strides() {
-    let mut rng = Rng::new(4);
+    let mut rng = SplitMix64::new(4);
     let (m, n) = (7, 5);
     let a0 = rng.matrix(m, n);
     let mut a = Padded::new(&a0, 3);
     for (t, incx, incy) in [(b'N', 1, 1), (b'N', 2, -3), (b'T', -2, 2), (b'T', 1, -1)] {
         let (lx, ly) = if t == b'N' { (n, m) } else { (m, n) };
         let (x0, y0) = (
-            DVector::from_fn(lx, |_, _| rng.next()),
-            DVector::from_fn(ly, |_, _| rng.next()),
+            DVector::from_fn(lx, |_, _| rng.signed()),
+            DVector::from_fn(ly, |_, _| rng.signed()),
         );
         let (x, mut y) = (strided(&x0, incx), strided(&y0, incy));
         let (alpha, beta) = (-0.75, 2.0);
@@ -193,7 +193,7 @@ fn dgemv_both_trans_with_strides() {
         a.assert_padding();
     }
     // beta = 0 ignores NaN in y.
-    let x0 = DVector::from_fn(n, |_, _| rng.next());
+    let x0 = DVector::from_fn(n, |_, _| rng.signed());
     let mut y = vec![f64::NAN; m];
     unsafe {
         dgemv_(
@@ -215,11 +215,11 @@ fn dgemv_both_trans_with_strides() {
 
 #[test]
 fn dsymv_reads_only_its_triangle() {
-    let mut rng = Rng::new(5);
+    let mut rng = SplitMix64::new(5);
     let n = 6;
     let s0 = rng.with_spectrum(&[1.0, -2.0, 0.5, 3.0, 0.1, -1.0]);
-    let x0 = DVector::from_fn(n, |_, _| rng.next());
-    let y0 = DVector::from_fn(n, |_, _| rng.next());
+    let x0 = DVector::from_fn(n, |_, _| rng.signed());
+    let y0 = DVector::from_fn(n, |_, _| rng.signed());
     for upper in [true, false] {
         // NaN in the other triangle proves it is never read.
         let mut a = Padded::new(&only_triangle(&s0, upper, f64::NAN), 2);
@@ -273,7 +273,7 @@ fn assert_triangle(c: &Padded, want: &DMatrix<f64>, old: &DMatrix<f64>, upper: b
 
 #[test]
 fn dsyrk_every_uplo_and_trans() {
-    let mut rng = Rng::new(6);
+    let mut rng = SplitMix64::new(6);
     let (n, k) = (7, 4);
     for upper in [true, false] {
         for t in [b'N', b'T'] {
@@ -307,7 +307,7 @@ fn dsyrk_every_uplo_and_trans() {
 
 #[test]
 fn dsyrk_beta_zero_ignores_nan() {
-    let mut rng = Rng::new(7);
+    let mut rng = SplitMix64::new(7);
     let a0 = rng.matrix(5, 3);
     let mut a = Padded::new(&a0, 1);
     let nan = DMatrix::from_element(5, 5, f64::NAN);
@@ -331,7 +331,7 @@ fn dsyrk_beta_zero_ignores_nan() {
 
 #[test]
 fn dsyr2k_every_uplo_and_trans() {
-    let mut rng = Rng::new(8);
+    let mut rng = SplitMix64::new(8);
     let (n, k) = (6, 5);
     for upper in [true, false] {
         for t in [b'N', b'T'] {
@@ -373,7 +373,7 @@ fn dsyr2k_every_uplo_and_trans() {
 fn dsyr2k_as_clarabel_calls_it() {
     // clarabel's circ_op: X = (Y Z + Z Y) / 2 via syr2k('U', 'N', alpha 0.5,
     // beta 0) on a zeroed X, then reads the upper triangle.
-    let mut rng = Rng::new(9);
+    let mut rng = SplitMix64::new(9);
     let (y0, z0) = (
         rng.with_spectrum(&[1.0, 2.0, 3.0, 4.0]),
         rng.with_spectrum(&[-1.0, 0.5, 2.0, 5.0]),

@@ -131,7 +131,7 @@ const SPECTRUM: [f64; 6] = [-2.5, -1.0, 0.25, 1.0, 2.0, 3.5];
 
 #[test]
 fn dsyevr_all_pairs_both_triangles() {
-    let a0 = Rng::new(10).with_spectrum(&SPECTRUM);
+    let a0 = SplitMix64::new(10).with_spectrum(&SPECTRUM);
     let mut nal: Vec<f64> = a0
         .clone()
         .symmetric_eigen()
@@ -175,7 +175,7 @@ fn dsyevr_all_pairs_both_triangles() {
 fn dsyevr_values_only_as_clarabel_calls_it() {
     // clarabel: jobz 'N', range 'A', uplo 'U', a 1-element z with ldz = n.
     let n = 6;
-    let a0 = Rng::new(11).with_spectrum(&SPECTRUM);
+    let a0 = SplitMix64::new(11).with_spectrum(&SPECTRUM);
     let mut a = Padded::new(&a0, 0);
     let (mut z, mut w, mut isuppz) = ([PAD], vec![0.0; n], vec![0; 2 * n]);
     let (mut work, mut iwork, mut m, mut info) = (vec![1.0], vec![1], 0, 0);
@@ -223,7 +223,7 @@ fn dsyevr_values_only_as_clarabel_calls_it() {
 
 #[test]
 fn dsyevr_value_and_index_ranges() {
-    let a0 = Rng::new(12).with_spectrum(&SPECTRUM);
+    let a0 = SplitMix64::new(12).with_spectrum(&SPECTRUM);
     // (vl, vu] = (-1.0 + 0.1, 2.0 + 0.1] holds 0.25, 1.0 and 2.0.
     let e = syevr(&a0, b'V', b'V', true, -0.9, 2.1, 0, 0);
     assert_eq!((e.info, e.m), (0, 3));
@@ -291,7 +291,7 @@ fn dsyevr_quick_return_and_illegal_arguments() {
 #[cfg(not(feature = "openblas"))]
 #[test]
 fn dsyevr_non_finite_input_reports_failure() {
-    let mut a0 = Rng::new(13).with_spectrum(&SPECTRUM);
+    let mut a0 = SplitMix64::new(13).with_spectrum(&SPECTRUM);
     a0[(0, 0)] = f64::NAN;
     let e = syevr(&a0, b'V', b'A', true, 0.0, 0.0, 0, 0);
     assert_ne!(e.info, 0);
@@ -305,7 +305,7 @@ fn potrf(a: &mut Padded, uplo: u8) -> c_int {
 
 #[test]
 fn dpotrf_both_triangles_keep_the_other_one() {
-    let a0 = Rng::new(14).spd(7);
+    let a0 = SplitMix64::new(14).spd(7);
     let l_nal = a0.clone().cholesky().unwrap().l();
     for upper in [true, false] {
         let marker = -123.0; // in the unreferenced triangle: must survive untouched
@@ -338,7 +338,7 @@ fn dpotrf_both_triangles_keep_the_other_one() {
 #[test]
 fn dpotrf_reports_the_failing_minor() {
     // Leading 3x3 minor positive definite, the 4x4 one not: info = 4.
-    let mut a0 = Rng::new(15).spd(6);
+    let mut a0 = SplitMix64::new(15).spd(6);
     a0[(3, 3)] = -1.0;
     for uplo in [b'U', b'L'] {
         let mut a = Padded::new(&a0, 1);
@@ -357,7 +357,7 @@ fn dpotrf_reports_the_failing_minor() {
 
 #[test]
 fn dpotrs_solves_with_either_factor() {
-    let mut rng = Rng::new(16);
+    let mut rng = SplitMix64::new(16);
     let a0 = rng.spd(6);
     let b0 = rng.matrix(6, 3);
     let want = a0.clone().cholesky().unwrap().solve(&b0);
@@ -498,7 +498,7 @@ fn check_svd(a0: &DMatrix<f64>, r: &Svd, u: &DMatrix<f64>, vt: &DMatrix<f64>) {
 
 #[test]
 fn dgesdd_economy_as_clarabel_calls_it() {
-    let mut rng = Rng::new(17);
+    let mut rng = SplitMix64::new(17);
     for (m, n) in [(6, 6), (7, 4), (4, 7)] {
         let a0 = rng.matrix(m, n);
         let mn = m.min(n);
@@ -509,7 +509,7 @@ fn dgesdd_economy_as_clarabel_calls_it() {
 
 #[test]
 fn dgesdd_full_overwrite_and_values_only() {
-    let mut rng = Rng::new(18);
+    let mut rng = SplitMix64::new(18);
     for (m, n) in [(7, 4), (4, 7)] {
         let a0 = rng.matrix(m, n);
         let mn = m.min(n);
@@ -538,7 +538,7 @@ fn dgesdd_full_overwrite_and_values_only() {
 
 #[test]
 fn dgesdd_rejects_nan_and_small_workspace() {
-    let mut a0 = Rng::new(19).matrix(5, 5);
+    let mut a0 = SplitMix64::new(19).matrix(5, 5);
     a0[(2, 3)] = f64::NAN;
     let mut a = Padded::new(&a0, 0);
     let (mut s, mut u, mut vt, mut iwork) = ([0.0; 5], [0.0; 25], [0.0; 25], [0; 40]);
@@ -571,7 +571,7 @@ fn dgesdd_rejects_nan_and_small_workspace() {
 
 #[test]
 fn dgesvd_job_combinations() {
-    let mut rng = Rng::new(20);
+    let mut rng = SplitMix64::new(20);
     for (m, n) in [(5, 5), (8, 3), (3, 8)] {
         let a0 = rng.matrix(m, n);
         let mn = m.min(n);
@@ -613,7 +613,7 @@ fn dgesvd_job_combinations() {
 #[test]
 fn svd_of_rank_deficient_matrix() {
     // Rank 2 (5 x 4): trailing singular values vanish, U and V stay orthonormal.
-    let mut rng = Rng::new(21);
+    let mut rng = SplitMix64::new(21);
     let a0 = rng.matrix(5, 2) * rng.matrix(2, 4);
     for dd in [true, false] {
         let r = svd(&a0, b'S', b'S', dd, 4, 4);
@@ -633,7 +633,7 @@ fn swap_rows(m: &DMatrix<f64>, ipiv: &[c_int]) -> DMatrix<f64> {
 
 #[test]
 fn dgesv_factors_pivots_and_solves() {
-    let mut rng = Rng::new(22);
+    let mut rng = SplitMix64::new(22);
     let n = 6;
     let a0 = rng.matrix(n, n) + DMatrix::identity(n, n) * 2.0;
     let b0 = rng.matrix(n, 2);
@@ -746,12 +746,12 @@ fn dgesv_known_pivots_and_singular_matrix() {
 fn svd_is_accurate_for_clustered_and_zero_singular_values() {
     // Singular values clustered in 1 +- 5e-3, as clarabel's scaling matrices
     // have near convergence. For this seed nalgebra 0.35's SVD reconstructs
-    // A only to 9e-8 (such cases are rare, but reach 1e-4); LAPACK and this
+    // A only to 2e-5 (1 seed in 500 is worse than 1e-9); LAPACK and this
     // crate reach ~1e-15.
-    let mut rng = Rng::new(385);
+    let mut rng = SplitMix64::new(13711);
     let n = 8;
     let (q1, q2) = (rng.matrix(n, n).qr().q(), rng.matrix(n, n).qr().q());
-    let mut sigma: Vec<f64> = (0..n).map(|_| 1.0 + 5e-3 * rng.next()).collect();
+    let mut sigma: Vec<f64> = (0..n).map(|_| 1.0 + 5e-3 * rng.signed()).collect();
     let a0 = &q1 * DMatrix::from_diagonal(&DVector::from_column_slice(&sigma)) * q2.transpose();
     sigma.sort_by(|a, b| b.total_cmp(a));
     for dd in [true, false] {

@@ -25,6 +25,7 @@ pub mod magnet;
 pub mod module;
 pub mod params;
 pub mod point;
+pub mod rng;
 mod units;
 
 pub use config::ConfigError;

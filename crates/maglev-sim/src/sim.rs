@@ -23,7 +23,6 @@ use crate::recorder::{
     BodyPose, Event, EventKind, EventLevel, Layout, MagnetHealth, MagnetSample, RecorderError,
     Sample, Tee,
 };
-use crate::rng::SplitMix64;
 use crate::setup::{ChopperModel, Initial, Setup};
 use crate::summary::{Outcome, Summary, SummaryBuilder};
 use crate::track::Track;
@@ -32,6 +31,7 @@ use crate::world::{BodyState, ContactPoint, Mobility, Motion, SimWorld, WorldBui
 use maglev_control::chopper::AveragedChopper;
 use maglev_control::pwm::PwmChopper;
 use maglev_model::contact::RUNAWAY_GAP;
+use maglev_model::rng::SplitMix64;
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::RigidBodyHandle;
 use std::sync::atomic::{AtomicBool, Ordering};

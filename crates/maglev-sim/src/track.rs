@@ -7,7 +7,7 @@
 //! rails of the vehicle share one profile (a guideway beam's deflection moves
 //! both; cross-level is not modelled).
 
-use crate::rng::SplitMix64;
+use maglev_model::rng::SplitMix64;
 use std::f64::consts::{PI, TAU};
 
 /// The shape of the rail.

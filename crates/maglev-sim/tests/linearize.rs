@@ -6,10 +6,10 @@
 mod common;
 
 use maglev_control::chopper::FaultKind;
+use maglev_model::rng::SplitMix64;
 use maglev_model::ModuleParams;
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::linearize::{MagnetId, State, VehicleModel};
-use maglev_sim::rng::SplitMix64;
 use maglev_sim::Setup;
 use nalgebra::{DMatrix, DVector};
 

@@ -30,12 +30,12 @@
 use maglev_control::chopper::FaultKind;
 use maglev_control::{linear, seed001, FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
+use maglev_model::rng::SplitMix64;
 use maglev_robust::certify::{certify_all, Certificate, CertifyOptions, Loop, ModuleCertificate};
 use maglev_robust::proof::{self, ProofCase, ProofError, ProofOptions, ProofReport};
 use maglev_sim::control::LawSpec;
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::{Event, EventKind, Layout, Recorder, RecorderError, Sample, Tee};
-use maglev_sim::rng::SplitMix64;
 use maglev_sim::summary::{Outcome, Verdict};
 use maglev_sim::{RunControl, Setup, SimError, Simulation};
 use rayon::prelude::*;

@@ -4,6 +4,7 @@
 
 use std::ffi::{c_char, c_int};
 
+pub use maglev_model::rng::SplitMix64;
 use nalgebra::DMatrix;
 
 // Link the crate under test so its symbols resolve the declarations below.
@@ -225,37 +226,33 @@ impl Padded {
     }
 }
 
-/// A deterministic xorshift generator.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-
+/// Test data from the workspace's seeded generator.
+pub trait Random {
     /// Uniform in [-1, 1).
-    pub fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    fn signed(&mut self) -> f64;
 
-    pub fn matrix(&mut self, rows: usize, cols: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(rows, cols, |_, _| self.next())
+    /// A `rows x cols` matrix of [`Random::signed`] entries, column by column.
+    fn matrix(&mut self, rows: usize, cols: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(rows, cols, |_, _| self.signed())
     }
 
     /// A well-conditioned symmetric positive definite matrix: B B^T + n I.
-    pub fn spd(&mut self, n: usize) -> DMatrix<f64> {
+    fn spd(&mut self, n: usize) -> DMatrix<f64> {
         let b = self.matrix(n, n);
         &b * b.transpose() + DMatrix::identity(n, n) * n as f64
     }
 
     /// A symmetric matrix Q diag(values) Q^T with a random orthogonal Q.
-    pub fn with_spectrum(&mut self, values: &[f64]) -> DMatrix<f64> {
+    fn with_spectrum(&mut self, values: &[f64]) -> DMatrix<f64> {
         let n = values.len();
         let q = self.matrix(n, n).qr().q();
         &q * DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(values)) * q.transpose()
+    }
+}
+
+impl Random for SplitMix64 {
+    fn signed(&mut self) -> f64 {
+        2.0 * self.uniform() - 1.0
     }
 }
 

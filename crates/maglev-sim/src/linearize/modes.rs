@@ -10,7 +10,7 @@
 //! eigenspace's velocity rows (the same for every such basis).
 
 use super::{Dof, LinearizeError};
-use crate::rng::SplitMix64;
+use maglev_model::rng::SplitMix64;
 use nalgebra::{Complex, DMatrix};
 
 /// Eigenvalues closer than this, relative to their size (or to 1/s for
