@@ -6,7 +6,8 @@
 //! seed-002 ball rig ([`ball_rig`]), their analytic linearizations, and the
 //! fixed-step integrator they are simulated with ([`integrate`]), and the
 //! unit types of values that cross a crate boundary or reach a file
-//! ([`units`]). SI units throughout; gaps are downward-positive
+//! ([`units`]), and the one random generator of the project ([`rng`]). SI
+//! units throughout; gaps are downward-positive
 //! (docs/conventions.md).
 //!
 //! ```
@@ -27,6 +28,7 @@ pub mod magnet;
 pub mod module;
 pub mod params;
 pub mod point;
+pub mod rng;
 pub mod units;
 
 pub use config::ConfigError;
