@@ -90,6 +90,13 @@ impl FaultMode {
     pub fn loses_an_end(self) -> bool {
         self.0 & 0b0011 == 0b0011 || self.0 & 0b1100 == 0b1100
     }
+
+    /// The mode's mirror image: the module seen from its other end, magnet
+    /// `k` ↔ `5 − k` (1 ↔ 4, 2 ↔ 3).
+    pub fn mirror(self) -> FaultMode {
+        let failed: Vec<usize> = self.failed().map(|k| 5 - k).collect();
+        FaultMode::from_failed(&failed).expect("magnets stay in 1..=4")
+    }
 }
 
 impl From<FaultMode> for u8 {

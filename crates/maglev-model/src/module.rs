@@ -29,6 +29,10 @@ pub type ModuleA = SMatrix<f64, 8, 8>;
 /// Input matrix of the 8-state module.
 pub type ModuleB = SMatrix<f64, 8, 4>;
 
+/// The module's mirror image (magnets 1 ↔ 4 and 2 ↔ 3, ends swapped) on the
+/// state: state `k` maps to `STATE_MIRROR[k]`.
+pub const STATE_MIRROR: [usize; 8] = [1, 0, 3, 2, 7, 6, 5, 4];
+
 /// Where the module is linearized: gap and current at each magnet.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingPoint {

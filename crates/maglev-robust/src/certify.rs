@@ -35,10 +35,9 @@ use crate::polytope::{dynamic, linearize_at, GapBox};
 use crate::quadratic::{bounded_real, max_decay_rate};
 use crate::radius::{stability_radius, StabilityRadius};
 use crate::scaling::StateScaling;
-use crate::synthesis::{mirror_mode, STATE_MIRROR};
 use maglev_control::linear::{self, ModeVerdict};
 use maglev_control::{seed001, FaultMode, ModuleGain};
-use maglev_model::module::{ModuleA, ModuleModel};
+use maglev_model::module::{ModuleA, ModuleModel, STATE_MIRROR};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -342,7 +341,7 @@ fn in_mirror_order<T: Send + Sync>(
     f: impl Fn(FaultMode, Option<&T>) -> Result<T, LmiError> + Sync,
 ) -> Result<Vec<T>, LmiError> {
     let twin = |m: FaultMode| {
-        let image = mirror_mode(m);
+        let image = m.mirror();
         (image.index() < m.index() && modes.contains(&image)).then_some(image)
     };
     let first: Vec<(FaultMode, T)> = modes
@@ -507,7 +506,7 @@ fn from_mirror(
         })
     };
     let images: Vec<DMatrix<f64>> = lp
-        .vertex_closed_loops(mirror_mode(mode), &opts.gaps, &opts.scaling)
+        .vertex_closed_loops(mode.mirror(), &opts.gaps, &opts.scaling)
         .iter()
         .map(j)
         .collect();

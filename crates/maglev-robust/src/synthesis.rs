@@ -39,7 +39,7 @@ use crate::polytope::{dynamic, vertices, GapBox};
 use crate::quadratic::{max_decay_rate, search_rate};
 use crate::scaling::StateScaling;
 use maglev_control::{seed001, FaultMode, ModuleGain};
-use maglev_model::module::ModuleModel;
+use maglev_model::module::{ModuleModel, STATE_MIRROR};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -106,16 +106,9 @@ impl SynthesisOptions {
     }
 }
 
-/// The module's mirror image: magnets 1 ↔ 4 and 2 ↔ 3, ends swapped. State
-/// `k` maps to `STATE_MIRROR[k]`, input `k` to `INPUT_MIRROR[k]`.
-pub(crate) const STATE_MIRROR: [usize; 8] = [1, 0, 3, 2, 7, 6, 5, 4];
+/// The module's mirror image on the input: input `k` maps to
+/// `INPUT_MIRROR[k]` (the state's is [`STATE_MIRROR`]).
 const INPUT_MIRROR: [usize; 4] = [3, 2, 1, 0];
-
-/// The mirror image of a fault mode (magnet `k` ↔ `5 − k`).
-pub fn mirror_mode(m: FaultMode) -> FaultMode {
-    let failed: Vec<usize> = m.failed().map(|k| 5 - k).collect();
-    FaultMode::from_failed(&failed).expect("magnets stay in 1..=4")
-}
 
 /// The scaled vertex systems `(A_v, B_v)` and switch matrices of a problem.
 struct Plant {
@@ -192,7 +185,7 @@ fn mirror_orbits(
         .collect::<Option<_>>()?;
     let mode_image: Vec<usize> = modes
         .iter()
-        .map(|&m| modes.iter().position(|&n| n == mirror_mode(m)))
+        .map(|&m| modes.iter().position(|&n| n == m.mirror()))
         .collect::<Option<_>>()?;
     for (v, (a, b)) in systems.iter().enumerate() {
         let (a2, b2) = &systems[vertex_image[v]];
@@ -718,8 +711,8 @@ mod tests {
         // 9 modes × 4 vertices: modes 0, 6, 9 are their own mirror images
         // (3 orbits of vertices each), 1↔8, 2↔4, 5↔10 pair up (4 each).
         assert_eq!(plant.orbits.as_ref().map(Vec::len), Some(3 * 3 + 3 * 4));
-        assert_eq!(mirror_mode(FaultMode::new(1).unwrap()).index(), 8);
-        assert_eq!(mirror_mode(FaultMode::new(6).unwrap()).index(), 6);
+        assert_eq!(FaultMode::new(1).unwrap().mirror().index(), 8);
+        assert_eq!(FaultMode::new(6).unwrap().mirror().index(), 6);
         // Not mirror-invariant: mode 1 without mode 8.
         let mut one = opts.clone();
         one.tolerated = vec![FaultMode::new(1).unwrap()];
