@@ -7,7 +7,8 @@
 //!   matrix expressions, `≽`/`≼` constraints with a margin, linear
 //!   objectives, mapped once onto clarabel's `PSDTriangleConeT` (or onto a
 //!   dense primal–dual interior-point method for small LMI problems,
-//!   [`sdp`]), and the f64 re-check of every returned point;
+//!   [`sdp`]; the two share the `svec` packing of [`svec`]), and the f64
+//!   re-check of every returned point;
 //! * well-scaled coordinates ([`scaling`]), Lyapunov equations and the
 //!   decay rate a Lyapunov matrix proves ([`lyapunov`]), H∞ norms and
 //!   stability radii ([`radius`]);
@@ -48,6 +49,7 @@ pub mod quadratic;
 pub mod radius;
 pub mod scaling;
 pub mod sdp;
+pub mod svec;
 pub mod synthesis;
 
 pub use certify::{Certificate, ModeCertificate, ModuleCertificate};

@@ -36,7 +36,7 @@
 //! assert!((out.y[0] - 3.0).abs() < 1e-7);
 //! ```
 
-use crate::lmi::{smat, svec_into};
+use crate::svec::{smat, svec_into};
 use nalgebra::{DMatrix, DVector};
 
 /// One block `S = C − Σ_i y_i A_i ≽ 0` of the dual.
