@@ -36,8 +36,8 @@
 //! in the (interval) centre matrix instead of getting a `δ`: the check
 //! ([`crate::proof::check`]) proves the LMIs for every matrix in it.
 
+use super::case::Spread;
 use super::interval::Interval;
-use super::Spread;
 use crate::scaling::StateScaling;
 use maglev_control::ModuleGain;
 use maglev_model::contact::FORCE_FLOOR;

@@ -11,7 +11,7 @@
 //! residual `f(x*)` rigorously and carries it as a constant disturbance
 //! ([`crate::proof::enclosure`]).
 
-use super::Spread;
+use super::case::Spread;
 use maglev_control::ModuleGain;
 use maglev_model::contact::FORCE_FLOOR;
 use maglev_model::module::{ModuleModel, ModuleState};

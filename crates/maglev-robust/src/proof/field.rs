@@ -18,9 +18,9 @@
 //! still encloses every difference quotient along a segment in the box,
 //! which is all the mean-value form needs.
 
+use super::case::Spread;
 use super::enclosure::{izeros, k_si_exact, Data, IMat, LawData, Layout};
 use super::interval::Interval;
-use super::Spread;
 use maglev_model::contact::FORCE_FLOOR;
 use maglev_model::module::ModuleModel;
 use maglev_model::G;

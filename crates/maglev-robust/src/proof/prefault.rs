@@ -10,9 +10,9 @@
 //! Interval Analysis*, Thm 8.2), so the state at the fault instant lies in
 //! `Z` whatever the parameters.
 
+use super::case::Spread;
 use super::enclosure::{Data, LawData};
 use super::interval::Interval;
-use super::Spread;
 use maglev_model::contact::FORCE_FLOOR;
 use maglev_model::module::ModuleModel;
 use maglev_model::G;

@@ -28,12 +28,15 @@
 //! certified sets. Every candidate is judged by the proof itself, so
 //! whatever the search returns is proven where it says so.
 
+use super::case::ProofCase;
 use super::enclosure::Voltages;
 use super::lmi::{pose as pose_lmi, Feedback, LmiData};
-use super::{
-    pose, prove, targets, transient, Enclosed, Posing, ProofCase, ProofError, ProofOptions,
-};
-use super::{ProofReport, Verdict};
+use super::options::ProofOptions;
+use super::pose::{pose, targets, Enclosed, Posing};
+use super::prove::prove;
+use super::report::{ProofError, ProofReport};
+use super::transient;
+use super::verdict::Verdict;
 use maglev_control::ModuleGain;
 use maglev_model::module::ModuleModel;
 use rayon::prelude::*;

@@ -8,11 +8,6 @@ use maglev_model::module::ModuleModel;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-#[cfg(doc)]
-use super::design::design;
-#[cfg(doc)]
-use crate::certify::CertifyOptions;
-
 /// What to synthesize for.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthesisOptions {
@@ -34,9 +29,9 @@ pub struct SynthesisOptions {
     /// steps): [`Backend::Dense`] (the default; a few dozen scalars and 8×8
     /// blocks are its home ground) or [`Backend::Clarabel`] as an
     /// independent cross-check. The per-mode X steps are certify's
-    /// polytopic certificates and follow [`CertifyOptions::solver`].
+    /// polytopic certificates and follow [`CertifyOptions::solver`](crate::certify::CertifyOptions::solver).
     pub solver: Backend,
-    /// The candidates [`design`] makes ([`Method::FreeThenWeighted`] needs
+    /// The candidates [`design`](super::design()) makes ([`Method::FreeThenWeighted`] needs
     /// the free gain, which is then made too).
     pub methods: Vec<Method>,
 }

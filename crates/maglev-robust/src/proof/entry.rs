@@ -1,0 +1,161 @@
+//! The validated transient of a posed case into a certified set: the last
+//! stage of [`prove`](super::prove), when no certificate holds the state at
+//! the fault.
+
+use super::case::ProofCase;
+use super::check::{self, Certificate};
+use super::enclosure::{ProofBox, UncertainSystem};
+use super::interval::Interval;
+use super::options::ProofOptions;
+use super::pose::Posed;
+use super::report::ProofReport;
+use super::transient::{self, Window};
+use super::verdict::Verdict;
+use super::{field, reach};
+use maglev_control::chopper::FaultKind;
+use maglev_model::module::ModuleModel;
+
+/// A certified (contractive, invariant) ellipsoid whose set does not hold
+/// the fault-instant state: a target for the validated transient.
+pub(super) struct CertifiedSet {
+    pub(super) sys: UncertainSystem,
+    pub(super) cert: Certificate,
+    pub(super) bx: ProofBox,
+    pub(super) window: Window,
+    pub(super) label: String,
+}
+
+impl CertifiedSet {
+    /// The check's transient data for a state `hull` (SI) whose failed
+    /// magnets have flux linkages at most `psi` (lift `ψ²/(4C)`).
+    fn transient_at(
+        &self,
+        posed: &Posed,
+        hull: &[Interval],
+        psi: &[f64],
+        force_constant_lo: f64,
+        dc_voltage: f64,
+    ) -> check::Transient {
+        let t = self.sys.scaling.diagonal();
+        let fault_state = (0..posed.layout.n())
+            .map(|s| (hull[s] - Interval::point(posed.centre.x[s])) * t[s])
+            .collect();
+        let lift: Vec<Interval> = psi
+            .iter()
+            .map(|&p| Interval::point(transient::lift_bound(p, force_constant_lo)))
+            .collect();
+        let peak = psi.iter().copied().fold(0.0, f64::max);
+        let window = match posed.kind {
+            FaultKind::GateDriveLoss if peak > 0.0 => Window::Quadratic {
+                duration: (Interval::point(peak) / dc_voltage).hi,
+            },
+            FaultKind::SwitchOpen if peak > 0.0 => self.window,
+            _ => Window::None,
+        };
+        check::Transient {
+            fault_state,
+            lift,
+            window,
+        }
+    }
+}
+
+/// The validated transient of a posed case into the certified `sets`; the
+/// verdict it supports, with `before` (why no certificate alone held) in
+/// the reason when it proves nothing.
+pub(super) fn transient(
+    model: &ModuleModel,
+    posed: &Posed,
+    sets: &[CertifiedSet],
+    (case, opts, reach_opts): (&ProofCase, &ProofOptions, &reach::ReachOptions),
+    report: &mut ProofReport,
+    before: String,
+) -> (Verdict, reach::ReachReport) {
+    let field = field::Field::new(
+        model,
+        &posed.law,
+        &posed.layout,
+        case.dc_voltage,
+        &opts.spread,
+    );
+    let psi0: Vec<f64> = posed.flux.iter().map(|f| f.1.hi).collect();
+    let c_lo = field.data.c.lo;
+    let mut entry: Option<check::Transient> = None;
+    let reached = reach::reach(
+        &field,
+        &posed.x_fault,
+        &psi0,
+        posed.kind,
+        case.dc_voltage,
+        model.contact.skid_gap.m(),
+        reach_opts,
+        |probe| {
+            let mut best: Option<(usize, f64, check::Transient)> = None;
+            for (k, set) in sets.iter().enumerate() {
+                let tr = set.transient_at(posed, probe.hull, probe.psi, c_lo, case.dc_voltage);
+                let bound = check::transient_levels(&set.sys, &set.cert, &tr).bound;
+                if best.as_ref().is_none_or(|b| bound < b.1) {
+                    best = Some((k, bound, tr));
+                }
+            }
+            let (k, bound, tr) = best?;
+            if bound < 1.0 {
+                entry = Some(tr);
+            }
+            Some((k, bound))
+        },
+    );
+    let [lo, hi] = reached
+        .gap_range_mm
+        .iter()
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], r| {
+            [lo.min(r[0]), hi.max(r[1])]
+        });
+    let verdict = match (&reached.end, entry) {
+        (reach::ReachEnd::Entered { target, .. }, Some(tr)) => {
+            let set = &sets[*target];
+            // The full check of the certificate with the state at entry.
+            let rep = check::check(&set.sys, &set.cert, &tr);
+            report.check = Some(rep.clone());
+            report.certificate = Some(set.cert.clone());
+            report.proof_box = Some(set.bx.clone());
+            if rep.proven() {
+                Verdict::ProvenLevitated {
+                    reason: format!(
+                        "the validated enclosure of the transient ({} steps) keeps every \
+                         gap within [{lo:.2}, {hi:.2}] mm and enters the set certified on the \
+                         {} (decay {} 1/s) at t = {:.0} ms, where √V ≤ {:.3} < 1",
+                        reached.steps,
+                        set.label,
+                        set.cert.decay_rate,
+                        reached.time * 1e3,
+                        rep.bound
+                    ),
+                }
+            } else {
+                Verdict::NotProven {
+                    reason: format!(
+                        "{before}; the transient's entry into the set certified on the {} \
+                         did not pass the full check (√V ≤ {:.3})",
+                        set.label, rep.bound
+                    ),
+                }
+            }
+        }
+        (reach::ReachEnd::StruckRail { magnet }, _) => Verdict::ProvenLost {
+            reason: format!(
+                "every trajectory from the state at the fault strikes the rail: magnet \
+                 {magnet}'s gap reaches 0 by t = {:.1} ms (validated enclosure, {} steps)",
+                reached.time * 1e3,
+                reached.steps
+            ),
+        },
+        (reach::ReachEnd::Undecided { reason }, _) => Verdict::NotProven {
+            reason: format!("{before}; the validated transient: {reason}"),
+        },
+        (reach::ReachEnd::Entered { .. }, None) => Verdict::NotProven {
+            reason: format!("{before}; the validated transient entered no set"),
+        },
+    };
+    (verdict, reached)
+}

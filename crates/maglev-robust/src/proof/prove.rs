@@ -1,0 +1,304 @@
+//! The proof of one case: boxes and decay rates searched for a certificate
+//! that the check proves; the transient into a certified set when none
+//! holds the state at the fault.
+
+use super::case::{proven_kind, ProofCase};
+use super::check::{self, CheckReport};
+use super::enclosure::{self, Layout, ProofBox, Voltages};
+use super::entry::{self, CertifiedSet};
+use super::options::ProofOptions;
+use super::pose::{pose, targets, Enclosed, Posing};
+use super::report::{ProofError, ProofReport};
+use super::verdict::Verdict;
+use super::{lmi, transient};
+use maglev_control::chopper::FaultKind;
+use maglev_control::{FaultMode, ModuleGain};
+use maglev_model::module::ModuleModel;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Proves one case (see the module documentation): poses it (`pose`),
+/// then, for each box (fitted to the state at the fault first, then plain)
+/// and decay rate, encloses the loop, solves the LMI and checks the
+/// certificate, until one proves the transient; when none does and
+/// [`ProofOptions::reach`] asks for it, integrates the transient into the
+/// certified sets found (`entry`).
+pub fn prove(
+    model: &ModuleModel,
+    gain: &ModuleGain,
+    alpha: f64,
+    case: &ProofCase,
+    opts: &ProofOptions,
+) -> Result<ProofReport, ProofError> {
+    let start = Instant::now();
+    let mut report = ProofReport {
+        case: *case,
+        verdict: Verdict::NotProven {
+            reason: String::new(),
+        },
+        equilibrium_mm: None,
+        proof_box: None,
+        check: None,
+        certificate: None,
+        reach: None,
+        solves: 0,
+        lmis: Vec::new(),
+        seconds: 0.0,
+    };
+    let done = |mut r: ProofReport, v: Verdict| {
+        r.verdict = v;
+        r.seconds = start.elapsed().as_secs_f64();
+        Ok(r)
+    };
+    let posed = match pose(model, gain, alpha, case, &opts.spread)? {
+        Posing::Decided(v) => return done(report, v),
+        Posing::Posed(p) => p,
+    };
+    report.equilibrium_mm = Some(posed.equilibrium_mm);
+    let layout = &posed.layout;
+    let lift = posed.lift();
+    let mut best: Option<(f64, String)> = None;
+    // Every certified set found, for the validated transient below.
+    let mut sets: Vec<CertifiedSet> = Vec::new();
+    let note = |best: &mut Option<(f64, String)>, score: f64, why: String| {
+        if best.as_ref().is_none_or(|(s, _)| score < *s) {
+            *best = Some((score, why));
+        }
+    };
+    // Boxes fitted to the fault-instant state first; then, to measure by
+    // what factor that state lies outside the best set that can be
+    // certified, plain boxes (the fault state need not fit in them).
+    let nonzero_reach = posed.reach.iter().any(|r| *r > 0.0);
+    let attempts: Vec<(f64, bool)> = opts
+        .box_scales
+        .iter()
+        .map(|&s| (s, true))
+        .chain(
+            opts.fallback_scales
+                .iter()
+                .filter(|_| nonzero_reach)
+                .map(|&s| (s, false)),
+        )
+        .collect();
+    for (scale, fit) in attempts {
+        let Enclosed {
+            bx,
+            sys,
+            fault_state: e0,
+            window,
+        } = match posed.enclosed(
+            model,
+            opts,
+            case.dc_voltage,
+            (scale, fit),
+            Voltages::Commanded,
+        ) {
+            Ok(e) => e,
+            Err(e) => {
+                note(&mut best, f64::INFINITY, format!("box ×{scale}: {}", e.0));
+                continue;
+            }
+        };
+        let tr = check::Transient {
+            fault_state: e0.clone(),
+            lift: lift.clone(),
+            window,
+        };
+        for &lambda in &opts.decay_rates {
+            let phi = transient::phi_bound(window, lambda);
+            let mut split = if phi > 0.0 { 0.5 } else { 1.0 };
+            for _round in 0..2 {
+                let targets = targets(&e0, &sys, &lift, split, lambda, phi);
+                report.solves += 1;
+                let data = lmi::LmiData::new(&sys, lambda, &targets);
+                let prop = lmi::solve(&data, opts.solver);
+                if opts.record_lmis {
+                    report.lmis.push(data);
+                }
+                let prop = match prop {
+                    Ok(p) => p,
+                    Err(e) => {
+                        note(&mut best, f64::INFINITY, format!("solver: {e}"));
+                        break;
+                    }
+                };
+                let rep = check::check(&sys, &prop.cert, &tr);
+                let label = if fit {
+                    format!("box ×{scale} fitted to the fault state")
+                } else {
+                    format!("plain box ×{scale}")
+                };
+                // Kept only for the validated transient, which alone uses them.
+                if opts.reach.is_some() && rep.set_certified() && !rep.proven() {
+                    sets.push(CertifiedSet {
+                        sys: sys.clone(),
+                        cert: prop.cert.clone(),
+                        bx: bx.clone(),
+                        window,
+                        label: label.clone(),
+                    });
+                }
+                let score = if rep.set_certified() {
+                    rep.bound
+                } else {
+                    f64::INFINITY
+                };
+                let why = describe_failure(&rep, &sys, &prop.status, &label, lambda);
+                if report.check.as_ref().is_none_or(|c: &CheckReport| {
+                    score
+                        < if c.set_certified() {
+                            c.bound
+                        } else {
+                            f64::INFINITY
+                        }
+                }) || report.check.is_none()
+                {
+                    report.check = Some(rep.clone());
+                    report.certificate = Some(prop.cert.clone());
+                    report.proof_box = Some(bx.clone());
+                }
+                if rep.proven() {
+                    let reason = format!(
+                        "certified ellipsoid in the box {} (decay {lambda} 1/s); the \
+                         transient stays at √V ≤ {:.3} < 1",
+                        describe_box(layout, &bx),
+                        rep.bound
+                    );
+                    report.check = Some(rep);
+                    report.certificate = Some(prop.cert);
+                    report.proof_box = Some(bx.clone());
+                    return done(report, Verdict::ProvenLevitated { reason });
+                }
+                note(&mut best, score, why);
+                // Re-split between the state and the lift from the check.
+                if phi > 0.0 && rep.set_certified() {
+                    let a = rep.fault_level.max(rep.residual_level / lambda);
+                    let b = rep.lift_level * phi;
+                    if a + b > 0.0 {
+                        split = (a / (a + b)).clamp(0.05, 0.95);
+                        continue;
+                    }
+                }
+                break;
+            }
+        }
+    }
+    let reason = best.map_or("no box tried".to_owned(), |(_, w)| w);
+    let Some(reach_opts) = opts.reach.as_ref().filter(|_| nonzero_reach) else {
+        return done(report, Verdict::NotProven { reason });
+    };
+    // No certified set holds the fault-instant state: enclose the
+    // transient itself until it enters one (or strikes the rail).
+    let (verdict, reached) = entry::transient(
+        model,
+        &posed,
+        &sets,
+        (case, opts, reach_opts),
+        &mut report,
+        reason,
+    );
+    report.reach = Some(reached);
+    done(report, verdict)
+}
+
+/// `c1 ±1.20 mm, …` for the beam states of a box.
+fn describe_box(layout: &Layout, bx: &ProofBox) -> String {
+    (0..4 + layout.nw())
+        .map(|s| {
+            let (v, unit) = match s {
+                0..=3 => (bx.half[s] * 1e3, if s < 2 { "mm" } else { "mm/s" }),
+                _ => (bx.half[s], "A"),
+            };
+            format!("{} ±{v:.2} {unit}", layout.name(s))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn describe_failure(
+    rep: &CheckReport,
+    sys: &enclosure::UncertainSystem,
+    status: &str,
+    label: &str,
+    lambda: f64,
+) -> String {
+    let at = format!("{label}, λ = {lambda}");
+    if !rep.q_positive {
+        return format!("{at}: no certificate (solver: {status}; Q not positive definite)");
+    }
+    if let Some(v) = rep.failed_vertex {
+        let sat: Vec<String> = sys
+            .layout
+            .working
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| v & (1 << k) != 0)
+            .map(|(_, j)| (j + 1).to_string())
+            .collect();
+        let vertex = if sat.is_empty() {
+            "the unsaturated vertex (u = u* + K e)".to_owned()
+        } else {
+            format!("the vertex where magnets {{{}}} saturate", sat.join(","))
+        };
+        return format!(
+            "{at}: no certificate (solver: {status}); the Lyapunov LMI fails at {vertex} \
+             on the enclosure of the box"
+        );
+    }
+    if !rep.in_box || !rep.in_linear_region {
+        return format!("{at}: the ellipsoid leaves the box or the linear region of H");
+    }
+    format!(
+        "{at}: the state at the fault lies outside the certified set by a factor {:.2} \
+         (fault state {:.2}, residual drift {:.2e}, failed lift {:.2})",
+        rep.bound,
+        rep.fault_level,
+        rep.residual_level / lambda,
+        rep.lift_level * rep.window_integral
+    )
+}
+
+/// [`prove`] for the 16 modes × `kinds` at one `U_dc`, in parallel. Cases
+/// that are proven alike (the healthy mode under every kind) are proven
+/// once and the report is copied.
+pub fn prove_all(
+    model: &ModuleModel,
+    gain: &ModuleGain,
+    alpha: f64,
+    dc_voltage: f64,
+    kinds: &[FaultKind],
+    opts: &ProofOptions,
+) -> Result<Vec<ProofReport>, ProofError> {
+    let cases: Vec<ProofCase> = FaultMode::all()
+        .flat_map(|mode| {
+            kinds.iter().map(move |&kind| ProofCase {
+                mode,
+                kind,
+                dc_voltage,
+            })
+        })
+        .collect();
+    let proven_as = |c: &ProofCase| ProofCase {
+        kind: proven_kind(c),
+        ..*c
+    };
+    let mut distinct: Vec<ProofCase> = Vec::new();
+    for c in cases.iter().map(proven_as) {
+        if !distinct.contains(&c) {
+            distinct.push(c);
+        }
+    }
+    let reports: Vec<ProofReport> = distinct
+        .par_iter()
+        .map(|c| prove(model, gain, alpha, c, opts))
+        .collect::<Result<_, _>>()?;
+    Ok(cases
+        .iter()
+        .map(|c| {
+            let at = distinct.iter().position(|d| *d == proven_as(c));
+            let mut r = reports[at.expect("every case has its distinct one")].clone();
+            r.case = *c;
+            r
+        })
+        .collect())
+}
