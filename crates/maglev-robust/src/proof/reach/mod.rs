@@ -1,0 +1,66 @@
+//! Validated integration of the fault transient: a rigorous enclosure of
+//! every trajectory of the post-fault loop from the state at the fault
+//! instant, until it enters a certified ellipsoid (proven levitated), every
+//! trajectory strikes the rail or lands (proven lost), or it proves neither.
+//!
+//! A certificate alone needs the fault-instant state inside its ellipsoid,
+//! and the ellipsoid inside a box on which the loop's enclosure is tight
+//! enough for one quadratic Lyapunov function: after a coil break the state
+//! lies outside every such set by a factor of 3 to 13. The transient,
+//! however, is one trajectory (or a thin bundle, the Krawczyk box of the
+//! pre-fault state), and it can be enclosed directly:
+//!
+//! * **Step**: with an a-priori box `B ⊇ x([t, t+h])` from Picard's test
+//!   `X + [0, h] f(B) ⊆ B`, the centre `x̂` of the set moves by
+//!   `x̂ + h f₀(x̂) + (h²/2) J(B) f(B) + h G_w [0, W]` (`f₀` the field without
+//!   the failed lift `w ∈ [0, W]`, `J` its interval Jacobian,
+//!   [`crate::proof::field`]), and the rest of the set by the flow's
+//!   derivative `V(h)`, enclosed by Picard's series of `V' = J V` over `B`
+//!   to sixth order with its remainder: `x(t+h) ∈ Φ_h(x̂) + V (X − x̂)`.
+//! * **Wrapping** (Lohner's QR method): the set is `x̂ + A r` with `r` an
+//!   interval vector and `A` an orthogonal basis that follows the flow, so
+//!   a bundle that rotates and shears is not re-boxed at every step; the
+//!   new `r` is formed with a verified inverse of the new `A`, and the
+//!   `n³` products use floating-point matrix products with a derived
+//!   rounding bound (`MidRad`).
+//! * **Coordinates**: the states are scaled by the exact powers of two that
+//!   balance the loop's Jacobian at the fault (`scales`): without that,
+//!   the loop's 10⁶ V/m from gap to coil voltage makes it so far from
+//!   normal that the boxes inflate at ~10²/s where the flow contracts.
+//! * **Steps** are controlled by the remainder's width: an absolute rate
+//!   per second, or a small share of the set's width where the field has a
+//!   kink (the voltage limit) inside the step.
+//! * **The failed lift**: the failed coil's flux linkage `ψ` bounds it
+//!   (`F = ψ²/(4C)`, [`crate::proof::transient`]) and is tracked as an upper
+//!   bound: 0 after a coil break, `ψ − U_dc h` per step under gate-drive loss,
+//!   `ψ / (1 + R a_min h / (2C))` freewheeling with `a_min` the failed
+//!   magnet's smallest (floored) gap on the step's a-priori box.
+//! * **Domain**: the field is the real loop only while the diodes do not
+//!   block (working currents positive), the trip does not fire (below the
+//!   trip current) and nothing touches the skids or the rail. Every a-priori
+//!   box is checked against the first three; the rail is the fourth:
+//!   an enclosure that has touched it proves levitation no more, and one whose
+//!   whole set lies beyond it at some instant proves that every trajectory
+//!   struck the rail by then. (A landing is never decided here: the skids
+//!   would have to be in the field. The moment argument proves those.)
+//!
+//! [`reach`] runs the loop (`integrate`): the domain and entry checks, the
+//! step control and the failed lift's bound around each Lohner step
+//! (`step`), whose matrix products are bounded in `midrad`; `options` and
+//! `report` hold what goes in and what comes out.
+
+mod integrate;
+mod midrad;
+mod options;
+mod report;
+mod step;
+
+pub(crate) use integrate::reach;
+pub use options::ReachOptions;
+pub use report::{ReachEnd, ReachReport};
+
+use super::interval::Interval;
+
+fn pt(x: f64) -> Interval {
+    Interval::point(x)
+}

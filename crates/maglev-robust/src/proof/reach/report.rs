@@ -1,0 +1,31 @@
+//! How the enclosure ended and what it proved on the way.
+
+use serde::Serialize;
+
+/// How the enclosure ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "end", rename_all = "snake_case")]
+pub enum ReachEnd {
+    /// The whole set entered target `target` with the bound `level < 1`.
+    Entered { target: usize, level: f64 },
+    /// Every trajectory had struck the rail (magnet 1-based) by `time`.
+    StruckRail { magnet: usize },
+    /// Neither: why.
+    Undecided { reason: String },
+}
+
+/// The enclosure's record: where it ended and the bounds it proved on the
+/// way (over every trajectory, from the fault to `time`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReachReport {
+    pub end: ReachEnd,
+    /// Time of the end (s after the fault).
+    pub time: f64,
+    pub steps: usize,
+    /// Each magnet's gap range over the enclosure (mm, raw gap).
+    pub gap_range_mm: [[f64; 2]; 4],
+    /// The largest working current on the enclosure (A).
+    pub peak_current: f64,
+    /// The best (smallest) target bound seen (∞ if never finite).
+    pub best_level: f64,
+}
