@@ -19,7 +19,7 @@ use rerun::{BarChart, LineStrips2D, MediaType, Points2D, RecordingStream, TextDo
 
 use crate::error::RerunError;
 use crate::paths::entity;
-use crate::recorder::{FAILED_COLOR, HEALTHY_COLOR};
+use crate::style::{FAILED_COLOR, HEALTHY_COLOR};
 
 /// The analyses of one fault mode.
 #[derive(Debug, Clone, PartialEq)]

@@ -26,8 +26,11 @@ use rerun::blueprint::{
     Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView,
     Vertical,
 };
+use rerun::RecordingStream;
 
 use crate::analysis::{ModeAnalysis, ModeChart};
+use crate::error::RerunError;
+use crate::matrix::{INDEX, MATRIX};
 use crate::paths::{Quantity, RunPaths, SeriesLayout, Source, SIM_TIME};
 
 /// The scalar entities of `quantity` (of one module, or of all).
@@ -240,7 +243,7 @@ pub fn multi_run<'a>(
     if extras.matrix {
         // Hundreds of runs: the matrix and its index stand for the grid.
         let mut side: Vec<ContainerLike> = vec![TextDocumentView::new("pairs: index")
-            .with_origin(crate::matrix::INDEX)
+            .with_origin(INDEX)
             .into()];
         if extras.report.is_some() {
             side.push(report());
@@ -248,7 +251,7 @@ pub fn multi_run<'a>(
         tabs.push(
             Horizontal::new([
                 Spatial2DView::new("pairs: verdicts")
-                    .with_origin(crate::matrix::MATRIX)
+                    .with_origin(MATRIX)
                     .into(),
                 Vertical::new(side).into(),
             ])
@@ -341,4 +344,16 @@ fn analyses_tabs(
             .with_grid_columns(columns)
             .into(),
     ]
+}
+
+/// Sends `bp` to the viewer as the active and the default blueprint.
+pub(crate) fn send(rec: &RecordingStream, bp: Blueprint) -> Result<(), RerunError> {
+    bp.send(
+        rec,
+        rerun::blueprint::BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    Ok(())
 }

@@ -87,15 +87,14 @@ pub mod pose;
 pub mod readback;
 mod recorder;
 mod sink;
+mod style;
 
 pub use error::RerunError;
-pub use paths::{Quantity, RunPaths, SeriesLayout, SeriesSpec, Source, SIM_TIME};
+pub use paths::{Quantity, RunPaths, SeriesLayout, SeriesSpec, Source, REPORT, SIM_TIME};
 pub use pose::UpAxis;
-pub use recorder::{
-    open_stream, MultiRunRecording, OpenedStream, RerunConfig, RerunRecorder, FAILED_COLOR,
-    HEALTHY_COLOR, REPORT, SATURATED_COLOR,
-};
+pub use recorder::{open_stream, MultiRunRecording, OpenedStream, RerunConfig, RerunRecorder};
 pub use sink::{ConnectTimeouts, Sink, SpawnConfig, DEFAULT_VIEWER_PORT};
+pub use style::{FAILED_COLOR, HEALTHY_COLOR, SATURATED_COLOR};
 
 /// The `rerun` crate this recorder is built on, for callers that need its
 /// types (e.g. to read an `.rrd` back).

@@ -7,8 +7,9 @@
 //! | `pairs/matrix` | Image (RGB, channels × channels, symmetric) |
 //! | `pairs/index` | TextDocument (markdown): legend, then every pair with a link to its run |
 
-use crate::RerunError;
 use rerun::{Image, MediaType, RecordingStream, TextDocument};
+
+use crate::error::RerunError;
 
 /// The entity of the matrix image.
 pub const MATRIX: &str = "pairs/matrix";

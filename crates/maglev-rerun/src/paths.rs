@@ -24,6 +24,9 @@ use rerun::EntityPath;
 /// The name of the simulated-time timeline (a duration, in seconds).
 pub const SIM_TIME: &str = "sim_time";
 
+/// The entity of a multi-run recording's report document.
+pub const REPORT: &str = "report";
+
 /// The five scalar channels logged for every magnet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Quantity {

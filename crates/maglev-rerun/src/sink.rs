@@ -12,7 +12,7 @@ use rerun::external::re_log_encoding::{CrateVersion, EncodeError, Encoder, Encod
 use rerun::log::LogMsg;
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 
-use crate::RerunError;
+use crate::error::RerunError;
 
 /// The default port of a Rerun viewer's gRPC server.
 pub const DEFAULT_VIEWER_PORT: u16 = rerun::DEFAULT_SERVER_PORT;
