@@ -84,6 +84,7 @@ mod error;
 pub mod matrix;
 pub mod paths;
 pub mod pose;
+#[cfg(feature = "test-support")]
 pub mod readback;
 mod recorder;
 mod sink;

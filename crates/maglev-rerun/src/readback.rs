@@ -1,7 +1,10 @@
 //! Reading a recording back with Rerun's own decoder: what the tests use
 //! to check a saved `.rrd` (entity paths, rows per timeline, static
-//! documents, blueprint strings), and what a user can use to check a file
-//! without a viewer.
+//! documents, blueprint strings, the RRD footer).
+//!
+//! Test support, not part of the recorder: it is compiled only with the
+//! `test-support` feature, which this crate's and the program's
+//! dev-dependencies turn on.
 //!
 //! ```no_run
 //! let back = maglev_rerun::readback::read_rrd("run.rrd".as_ref())?;
@@ -17,7 +20,7 @@ use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{ComponentIdentifier, StoreKind};
 
-use crate::SIM_TIME;
+use crate::paths::SIM_TIME;
 
 /// Everything read back from an `.rrd`.
 #[derive(Default)]

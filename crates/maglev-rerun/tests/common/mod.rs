@@ -6,6 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// Like [`read_rrd`], tolerant of decode errors (for files being written).
+#[allow(unused_imports)] // only tests/rrd.rs reads files being written
+pub use maglev_rerun::readback::read_rrd as try_read_rrd;
 #[allow(unused_imports)] // not every test file uses `ns`
 pub use maglev_rerun::readback::{ns, Readback};
 use maglev_sim::recorder::{
@@ -16,11 +19,6 @@ use maglev_sim::recorder::{
 /// Decodes a whole `.rrd`; a test fails with the decoder's message.
 pub fn read_rrd(path: &Path) -> Readback {
     maglev_rerun::readback::read_rrd(path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// Like [`read_rrd`], tolerant of decode errors (for files being written).
-pub fn try_read_rrd(path: &Path) -> Result<Readback, String> {
-    maglev_rerun::readback::read_rrd(path)
 }
 
 /// A directory under the system temp dir, removed on drop.
