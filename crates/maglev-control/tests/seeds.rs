@@ -5,10 +5,11 @@ use maglev_model::ball_rig::BallRigModel;
 use maglev_model::module::ModuleModel;
 use maglev_model::{BallRigParams, ModuleParams};
 
-/// Seed 001 (with DESIGN.md 4.3's reconstruction): the weighted gain keeps
-/// the healthy module, every single failure and one failure at each end
-/// stable, with and without ΔA; it cannot hold a module that lost both
-/// magnets of one end, or three or more magnets.
+/// Seed 001 (with the reconstruction in docs/physics.md, "The 4-magnet
+/// module"): the weighted gain keeps the healthy module, every single
+/// failure and one failure at each end stable, with and without ΔA; it
+/// cannot hold a module that lost both magnets of one end, or three or
+/// more magnets.
 #[test]
 fn sixteen_mode_eigenvalue_verdict_at_the_seed_gain() {
     let model = ModuleModel::new(&ModuleParams::cms3());
@@ -140,11 +141,12 @@ fn ball_rig_step_settles_like_the_seed_reports() {
     );
 }
 
-/// Seed 000 on the inferred plant (DESIGN.md 4.2): unsaturated, the
-/// original gains settle 16 -> 8 mm. Saturated at ±280 V, the seed's claim
-/// (original gains strike the rail, optimized ones settle) holds only when
-/// the coil current may reverse: with the two-quadrant chopper's i ≥ 0 both
-/// settle, the original gains passing closer to the rail.
+/// Seed 000 on the inferred plant (docs/physics.md, "The suspension
+/// point"): unsaturated, the original gains settle 16 -> 8 mm. Saturated
+/// at ±280 V, the seed's claim (original gains strike the rail, optimized
+/// ones settle) holds only when the coil current may reverse: with the
+/// two-quadrant chopper's i ≥ 0 both settle, the original gains passing
+/// closer to the rail.
 #[test]
 fn point_lift_off_reproduces_the_seed000_outcomes() {
     use maglev_control::double_loop::DoubleLoopGains as G;
