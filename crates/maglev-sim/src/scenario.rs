@@ -647,13 +647,6 @@ fn kind_name(k: VehicleKind) -> &'static str {
     }
 }
 
-/// Defaults of the random profile's synthesis.
-const WAVELENGTH_MIN: f64 = 0.5;
-const WAVELENGTH_MAX: f64 = 50.0;
-const COMPONENTS: usize = 200;
-const TAPER: f64 = 5.0;
-const STEP_LENGTH: f64 = 0.1;
-
 /// `value`, or a "missing" error naming `field`.
 fn required(field: &str, value: Option<f64>) -> Result<f64, FieldError> {
     value.ok_or_else(|| FieldError::new(field, "missing"))
@@ -709,11 +702,11 @@ impl TrackSection {
         };
         let lo = SHORTEST_WAVELENGTH.check(
             "wavelength_min",
-            self.wavelength_min.unwrap_or(WAVELENGTH_MIN),
+            self.wavelength_min.unwrap_or(RandomSpec::WAVELENGTH_MIN),
         )?;
         let hi = FEATURE_LENGTH.check(
             "wavelength_max",
-            self.wavelength_max.unwrap_or(WAVELENGTH_MAX),
+            self.wavelength_max.unwrap_or(RandomSpec::WAVELENGTH_MAX),
         )?;
         if hi <= lo {
             return Err(FieldError::new(
@@ -721,8 +714,12 @@ impl TrackSection {
                 format!("must exceed wavelength_min ({lo} m), got {hi} m"),
             ));
         }
-        COMPONENTS_RANGE.count("components", self.components.unwrap_or(COMPONENTS))?;
-        Range::closed(0.0, TRACK_POSITION.max, "m").check("taper", self.taper.unwrap_or(TAPER))?;
+        COMPONENTS_RANGE.count(
+            "components",
+            self.components.unwrap_or(RandomSpec::COMPONENTS),
+        )?;
+        Range::closed(0.0, TRACK_POSITION.max, "m")
+            .check("taper", self.taper.unwrap_or(RandomSpec::TAPER))?;
         if let Some(x) = self.start {
             TRACK_POSITION.check("start", x)?;
         }
@@ -764,7 +761,7 @@ impl Validate for TrackSection {
                 TRACK_POSITION.check("at", self.at.unwrap_or(0.0))?;
                 TRACK_HEIGHT.check("height", required("height", self.height)?)?;
                 FEATURE_LENGTH
-                    .check("length", self.length.unwrap_or(STEP_LENGTH))
+                    .check("length", self.length.unwrap_or(Profile::STEP_LENGTH))
                     .map(drop)
             }
             ProfileKind::Sine => {
@@ -1191,7 +1188,7 @@ fn analytic_profile(s: &Scenario, v: &Vehicle) -> Profile {
         ProfileKind::Step => Profile::Step {
             at: t.at.unwrap_or(0.0),
             height: t.height.unwrap_or(0.0),
-            length: t.length.unwrap_or(STEP_LENGTH),
+            length: t.length.unwrap_or(Profile::STEP_LENGTH),
         },
         ProfileKind::Sine => Profile::Sine {
             amplitude: t.amplitude.unwrap_or(0.0),
@@ -1217,12 +1214,12 @@ fn random_spec(s: &Scenario, v: &Vehicle) -> Option<(RandomSpec, f64, f64)> {
             omega_c: t.omega_c.unwrap_or(d.omega_c),
             omega_r: t.omega_r.unwrap_or(d.omega_r),
         },
-        wavelength_min: t.wavelength_min.unwrap_or(WAVELENGTH_MIN),
-        wavelength_max: t.wavelength_max.unwrap_or(WAVELENGTH_MAX),
-        components: t.components.unwrap_or(COMPONENTS),
-        seed: t.seed.unwrap_or(1),
+        wavelength_min: t.wavelength_min.unwrap_or(RandomSpec::WAVELENGTH_MIN),
+        wavelength_max: t.wavelength_max.unwrap_or(RandomSpec::WAVELENGTH_MAX),
+        components: t.components.unwrap_or(RandomSpec::COMPONENTS),
+        seed: t.seed.unwrap_or(RandomSpec::RNG_SEED),
         start,
-        taper: t.taper.unwrap_or(TAPER),
+        taper: t.taper.unwrap_or(RandomSpec::TAPER),
     };
     Some((spec, rear - 1.0, front + t.speed * s.duration + 1.0))
 }
@@ -1284,9 +1281,12 @@ fn check_track(s: &Scenario) -> Result<(), FieldError> {
     let travel = t.speed * s.mechanical_dt();
     let (field, feature) = match t.profile {
         ProfileKind::Flat => return Ok(()),
-        ProfileKind::Step => ("length", t.length.unwrap_or(STEP_LENGTH)),
+        ProfileKind::Step => ("length", t.length.unwrap_or(Profile::STEP_LENGTH)),
         ProfileKind::Sine => ("wavelength", t.wavelength.unwrap_or(f64::INFINITY)),
-        ProfileKind::Random => ("wavelength_min", t.wavelength_min.unwrap_or(WAVELENGTH_MIN)),
+        ProfileKind::Random => (
+            "wavelength_min",
+            t.wavelength_min.unwrap_or(RandomSpec::WAVELENGTH_MIN),
+        ),
     };
     if feature < MIN_STEPS_PER_FEATURE * travel {
         return Err(FieldError::new(
