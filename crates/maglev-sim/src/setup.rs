@@ -1,7 +1,7 @@
 //! A run, fully resolved: what the scenario file says, with the parameter
 //! sets loaded and the defaults filled in. Tests build one directly.
 
-use crate::control::LawSpec;
+use crate::control::{Controller, LawSpec};
 use crate::fault::ScheduledFault;
 use crate::recorder::{BodyInfo, BodyKind, Layout};
 use crate::track::Track;
@@ -195,6 +195,21 @@ impl Setup {
             dt: setup.steps.dt,
             duration: setup.steps.duration,
         }
+    }
+
+    /// One controller per carrier, or why the law does not fit the
+    /// vehicle; the weighted law regulates to the module's balanced
+    /// operating point at the nominal gap.
+    pub fn controllers(&self) -> Result<Vec<Controller>, String> {
+        let model = self
+            .module_model
+            .as_ref()
+            .map(|m| (m, m.balanced_point(m.nominal_gap, m.nominal_gap)));
+        self.vehicle
+            .carriers
+            .iter()
+            .map(|c| Controller::new(&self.law, c, model.as_ref().map(|(m, op)| (*m, op))))
+            .collect()
     }
 
     /// The controllers' gap reference at time `t`.

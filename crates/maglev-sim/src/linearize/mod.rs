@@ -303,10 +303,7 @@ impl VehicleModel {
             .iter()
             .map(|l| (point(l.carrier, l.at).0, l.force))
             .collect();
-        let controllers = crate::sim::controllers(setup).map_err(|e| match e {
-            crate::SimError::Setup(s) => LinearizeError::Law(s),
-            other => LinearizeError::Law(other.to_string()),
-        })?;
+        let controllers = setup.controllers().map_err(LinearizeError::Law)?;
         let drives = controllers
             .into_iter()
             .zip(&v.carriers)

@@ -1,0 +1,69 @@
+//! Building a run: the faults checked against the vehicle, the
+//! controllers, the rapier world, the magnets and the contact points.
+
+use super::bodies::{body_step, BodyStep};
+use super::contacts::world_contacts;
+use super::faults::check_faults;
+use super::magnets::Magnets;
+use super::{SimError, Simulation};
+use crate::fault::Schedule;
+use crate::setup::{Initial, Setup};
+use crate::summary::SummaryBuilder;
+use crate::world::WorldBuilder;
+
+impl Simulation {
+    /// A run of `setup` at its start, or why it cannot start: a fault on a
+    /// magnet the vehicle lacks, a law that does not fit the vehicle.
+    pub fn new(setup: Setup) -> Result<Self, SimError> {
+        check_faults(&setup)?;
+        let controllers = setup.controllers().map_err(SimError::Setup)?;
+        let v = &setup.vehicle;
+        let start_gap = match setup.initial {
+            Initial::Levitated => v.nominal_gap,
+            Initial::OnSkids { .. } => v.skid_gap,
+        };
+        let world = WorldBuilder::new(v)
+            .step(setup.steps.mechanical_dt)
+            .solver_substeps(setup.solver_substeps)
+            .start_gap(start_gap)
+            .build();
+        let current = match setup.initial {
+            Initial::Levitated => v.levitation_currents(),
+            Initial::OnSkids { current } => vec![current; v.magnet_count()],
+        };
+        let mut bodies: Vec<BodyStep> = world
+            .carriers
+            .iter()
+            .map(|c| body_step(&world, c.body))
+            .collect();
+        let car = world.car.map(|h| {
+            bodies.push(body_step(&world, h));
+            bodies.len() - 1
+        });
+        let mut summary = SummaryBuilder::new(&setup.name, v, setup.steps.duration);
+        let contacts = world_contacts(&world, &setup, &mut summary);
+        let max_magnets = v.carriers.iter().map(|c| c.magnet_x.len()).max();
+        Ok(Self {
+            magnets: Magnets::new(&setup, start_gap, current),
+            offsets: v.magnet_offsets(),
+            spring_forces: v.springs.iter().map(|s| s.preload).collect(),
+            springs: Vec::with_capacity(v.springs.len()),
+            schedule: Schedule::new(setup.faults.clone()),
+            layout: setup.layout(),
+            world,
+            controllers,
+            bodies,
+            car,
+            contacts,
+            summary,
+            step: 0,
+            readings: Vec::new(),
+            trips: Vec::new(),
+            outputs: vec![0.0; max_magnets.unwrap_or(0)],
+            scratch: Vec::new(),
+            motions: Vec::new(),
+            near_contact: true,
+            setup,
+        })
+    }
+}

@@ -1,0 +1,41 @@
+//! The controllers: the sensors sampled (healthy, stuck or noisy) and
+//! every carrier's law run, at the control rate, held in between.
+
+use super::Simulation;
+use crate::control::Reading;
+use crate::fault::SensorState;
+
+impl Simulation {
+    /// Samples the sensors and runs every controller.
+    pub(super) fn control(&mut self, t: f64) {
+        let reference = self.setup.reference_at(t);
+        let period = self.control_period() as f64 * self.setup.steps.dt;
+        for (c, carrier) in self.setup.vehicle.carriers.iter().enumerate() {
+            let off = self.offsets[c];
+            self.readings.clear();
+            for p in &carrier.points {
+                let g = off + p.sensor;
+                let (gap, rate) = (self.magnets.gap[g], self.magnets.rate[g]);
+                let reading = match self.magnets.channel[g].sensor {
+                    SensorState::Healthy => Reading { gap, rate },
+                    SensorState::Stuck { gap } => Reading { gap, rate: 0.0 },
+                    SensorState::Noisy { std_dev } => Reading {
+                        gap: gap + std_dev * self.magnets.noise[g].normal(),
+                        rate,
+                    },
+                };
+                self.readings.push(reading);
+            }
+            let n = carrier.magnet_x.len();
+            let out = &mut self.outputs[..n];
+            self.controllers[c].update(
+                &self.readings,
+                &self.magnets.current[off..off + n],
+                reference,
+                period,
+                out,
+            );
+            self.magnets.command[off..off + n].copy_from_slice(out);
+        }
+    }
+}

@@ -1,0 +1,151 @@
+//! One mechanical step, in the order [`Simulation`]'s doc gives: its
+//! start (bodies, magnets, rail, held forces, colliders), the electrical
+//! steps inside it, and its end (forces to rapier, rapier's step, contacts,
+//! divergence).
+
+use super::bodies::body_step;
+use super::error::Stop;
+use super::Simulation;
+use crate::feed::Feed;
+use crate::recorder::Sample;
+use crate::track::RailSpan;
+use rapier3d::math::Vector;
+
+/// A carrier whose gaps are all this far from the rail and from the skid
+/// gap cannot touch either within a rapier step (it would need 3 m/s): it
+/// needs no contact substeps, and on a non-flat track its colliders may lag
+/// the track's shape by up to [`COLLIDER_LAG`]; nearer, they follow it
+/// exactly (m).
+const NEAR_CONTACT: f64 = 3e-3;
+const COLLIDER_LAG: f64 = 5e-4;
+
+impl Simulation {
+    /// One mechanical step, its electrical steps inside (see [`Simulation`]).
+    pub(super) fn mechanical_step(&mut self, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
+        let h = self.setup.steps.dt;
+        let m = self.setup.steps.substeps();
+        self.begin_step();
+        for sub in 0..m {
+            let t = self.time();
+            let tau = sub as f64 * h;
+            self.update_gaps(tau);
+            self.strike_faults(t, feed)?;
+            if self.step.is_multiple_of(self.control_period()) {
+                self.control(t);
+            }
+            self.advance_coils(t, tau, h);
+            self.report_trips(t + h, feed)?;
+            self.summary.observe(t, &self.magnets.samples);
+            if feed.wants(t) {
+                let poses = self.poses(tau);
+                feed.sample(&Sample {
+                    time: t,
+                    magnets: &self.magnets.samples,
+                    spring_forces: &self.spring_forces,
+                    bodies: &poses,
+                })
+                .map_err(Stop::Recorder)?;
+            }
+            self.advance_motion(tau, h);
+            self.step += 1;
+        }
+        self.check_finite()?;
+        self.apply_forces();
+        self.motions.clear();
+        self.motions
+            .extend(self.bodies.iter().map(|b| (b.handle, b.motion)));
+        let touched = self.world.step(&self.motions, self.near_contact);
+        self.track_contacts(&touched, feed)?;
+        self.check_diverged()
+    }
+
+    /// Electrical steps per controller sample.
+    pub(super) fn control_period(&self) -> u64 {
+        self.setup.control_steps()
+    }
+
+    /// Reads the bodies and computes the held forces for a new step.
+    pub(super) fn begin_step(&mut self) {
+        for b in &mut self.bodies {
+            let a = (b.accel, b.alpha);
+            *b = body_step(&self.world, b.handle);
+            (b.accel, b.alpha) = a;
+        }
+        let v = &self.setup.vehicle;
+        let t0 = self.time();
+        let mut near = false;
+        for (c, carrier) in v.carriers.iter().enumerate() {
+            let st = self.bodies[c].state;
+            let mut carrier_near = false;
+            for (j, &x) in carrier.magnet_x.iter().enumerate() {
+                let g = self.offsets[c] + j;
+                let p = st.pose.transform_point(Vector::new(x, 0.0, 0.0));
+                let r = p - st.com;
+                self.magnets.point[g] = p;
+                self.magnets.lever[g] = r;
+                self.magnets.velocity[g] = st.linvel + st.angvel.cross(r);
+                self.magnets.impulse[g] = 0.0;
+                let rail =
+                    RailSpan::new(&self.setup.track, p.x, t0, self.setup.steps.mechanical_dt);
+                self.magnets.rail[g] = rail;
+                let a0 = rail.start_height() - p.z;
+                self.magnets.bounds[g] = (a0.min(0.0), a0.max(v.skid_gap));
+                carrier_near |= a0 < NEAR_CONTACT || a0 > v.skid_gap - NEAR_CONTACT;
+            }
+            self.world.watch(c, carrier_near);
+            near |= carrier_near;
+        }
+        self.near_contact = near || self.contacts.iter().any(|c| c.touching);
+        self.hold_forces();
+        if !self.setup.track.is_flat() {
+            self.shift_colliders();
+        }
+    }
+
+    /// Moves every carrier's colliders to the rail under them.
+    fn shift_colliders(&mut self) {
+        let t = self.time();
+        let v = &self.setup.vehicle;
+        for (c, carrier) in v.carriers.iter().enumerate() {
+            let st = self.bodies[c].state;
+            let under = |x: f64| {
+                let p = st.pose.transform_point(Vector::new(x, 0.0, 0.0));
+                (self.setup.track.under(p.x, t).0, p.z)
+            };
+            let (magnets, faces): (Vec<f64>, Vec<f64>) =
+                carrier.magnet_x.iter().map(|&x| under(x)).unzip();
+            let skids: Vec<f64> = carrier.skid_x.iter().map(|&x| under(x).0).collect();
+            let near = magnets.iter().zip(&faces).any(|(rail, face)| {
+                let gap = rail - face;
+                gap < NEAR_CONTACT || gap > v.skid_gap - NEAR_CONTACT
+            });
+            let lag = if near { 0.0 } else { COLLIDER_LAG };
+            self.world.shift_colliders(c, &magnets, &skids, lag);
+        }
+    }
+
+    /// Hands rapier the held forces and the step's mean magnet and spring
+    /// forces, at their points.
+    pub(super) fn apply_forces(&mut self) {
+        let mech = self.setup.steps.mechanical_dt;
+        self.world.reset_forces();
+        for b in &self.bodies {
+            // Held forces went in as (force, torque) about the centre.
+            self.world.add_force(b.handle, b.force, b.state.com);
+            let rb = &mut self.world.physics.bodies[b.handle];
+            rb.add_torque(b.torque, false);
+        }
+        for g in 0..self.magnets.gap.len() {
+            let c = self.magnets.owner[g].0;
+            let f = Vector::new(0.0, 0.0, self.magnets.impulse[g] / mech);
+            self.world
+                .add_force(self.bodies[c].handle, f, self.magnets.point[g]);
+        }
+        for sp in &self.springs {
+            let f = Vector::new(0.0, 0.0, sp.impulse / mech);
+            self.world
+                .add_force(self.bodies[sp.carrier].handle, -f, sp.at.0);
+            self.world.add_force(self.bodies[sp.car].handle, f, sp.at.1);
+        }
+    }
+}
