@@ -3,7 +3,9 @@
 //!
 //! Every configuration type of the program (parameter sets, controller files,
 //! scenarios) goes through [`parse`]: serde does the shape, [`Validate`]
-//! checks the values, and both report through one [`ConfigError`].
+//! checks the values, and both report through one [`ConfigError`]. Its line
+//! comes from [`find_line`], the one place that finds a field in the text
+//! (keys of `[[faults]]` entries included).
 
 use serde::de::DeserializeOwned;
 use std::fmt;
@@ -194,7 +196,8 @@ pub fn parse<T: DeserializeOwned + Validate>(text: &str, origin: &str) -> Result
     Ok(value)
 }
 
-/// Turns a field error into a file error, finding the field's line in `text`.
+/// Turns a field error into a file error, finding the field's line in `text`
+/// ([`find_line`]).
 pub fn locate(err: FieldError, text: &str, origin: &str) -> ConfigError {
     ConfigError {
         origin: origin.to_owned(),
@@ -228,9 +231,87 @@ fn quoted_field(message: &str) -> Option<String> {
     None
 }
 
-/// Best-effort line of a dotted field path: the last key assigned in the
-/// table (or array-of-tables entry) named by the path's prefix.
-fn find_line(text: &str, field: &str) -> Option<usize> {
+/// The 1-based line of the dotted field path `field` in the TOML `text`,
+/// best effort, for an error message: the line assigning the path's last
+/// key in the table its prefix names (`magnet.turns`: `turns` under
+/// `[magnet]`). An index names an entry of an array of tables: `faults[2]`
+/// is the third `[[faults]]` header, and `faults[2].magnet` the line
+/// assigning `magnet` in that entry (its header when the entry has no such
+/// key). A path naming a whole table (`track`) finds its `[track]` header.
+pub fn find_line(text: &str, field: &str) -> Option<usize> {
+    match entry_key(field) {
+        Some((name, index, key)) => entry_line(text, name, index, key),
+        None => table_line(text, field),
+    }
+}
+
+/// The key assigned on 1-based line `n` of `text` (unquoted), if that line
+/// is an assignment: the field of an error serde located by line only.
+pub fn key_on_line(text: &str, n: usize) -> Option<&str> {
+    match classify(text.lines().nth(n.checked_sub(1)?)?) {
+        Line::Assign(key) if !key.is_empty() && !key.starts_with('[') => Some(key),
+        _ => None,
+    }
+}
+
+/// A TOML line as the line finders see it.
+enum Line<'a> {
+    /// `[[name]]`: a new entry of the array of tables `name`.
+    Entry(&'a str),
+    /// `[name]`, or any other line that starts with `[`.
+    Table(&'a str),
+    /// `key = …`, the key trimmed and unquoted.
+    Assign(&'a str),
+    Other,
+}
+
+fn classify(raw: &str) -> Line<'_> {
+    let line = raw.trim();
+    if let Some(rest) = line.strip_prefix("[[") {
+        return Line::Entry(rest.split("]]").next().unwrap_or(rest).trim());
+    }
+    if let Some(rest) = line.strip_prefix('[') {
+        return Line::Table(rest.split(']').next().unwrap_or(rest).trim());
+    }
+    match line.split_once('=') {
+        Some((key, _)) => Line::Assign(key.trim().trim_matches('"')),
+        None => Line::Other,
+    }
+}
+
+/// `faults[2].magnet` -> (`faults`, 2, `magnet`): a key inside an entry of
+/// an array of tables.
+fn entry_key(field: &str) -> Option<(&str, usize, &str)> {
+    let (head, key) = field.split_once("].")?;
+    let (name, index) = head.split_once('[')?;
+    Some((name, index.parse().ok()?, key))
+}
+
+/// Line of `key` in the `index`-th `[[name]]` entry, or of that entry's
+/// header; the entry ends at the next table or entry header.
+fn entry_line(text: &str, name: &str, index: usize, key: &str) -> Option<usize> {
+    let mut seen = 0;
+    let mut header = None;
+    for (n, raw) in text.lines().enumerate() {
+        match classify(raw) {
+            Line::Entry(_) | Line::Table(_) if header.is_some() => break,
+            Line::Entry(entry) if entry == name => {
+                if seen == index {
+                    header = Some(n + 1);
+                }
+                seen += 1;
+            }
+            Line::Assign(k) if header.is_some() && k == key => return Some(n + 1),
+            _ => {}
+        }
+    }
+    header
+}
+
+/// Line of a field outside arrays of tables: the last key assigned in the
+/// table the path's prefix names, or the header of the `faults[2]` entry
+/// the whole path names, or the `[track]` header of a whole table.
+fn table_line(text: &str, field: &str) -> Option<usize> {
     let mut parts: Vec<&str> = field.split('.').collect();
     // Array indices such as `faults[2]` become the table name `faults`.
     let index = parts
@@ -243,32 +324,23 @@ fn find_line(text: &str, field: &str) -> Option<usize> {
         _ => (key.split('[').next().unwrap_or(key), None),
     };
     let table = parts.join(".");
-    let mut current = String::new();
+    let mut current = "";
     let mut seen_entries: usize = 0;
     let mut want_entry = None;
     for (n, raw) in text.lines().enumerate() {
-        let line = raw.trim();
-        if let Some(name) = line.strip_prefix("[[").and_then(|l| l.split("]]").next()) {
-            current = name.trim().to_owned();
-            if entry.is_some() && current == key {
-                if Some(seen_entries) == entry {
-                    want_entry = Some(n + 1);
+        match classify(raw) {
+            Line::Entry(name) => {
+                current = name;
+                if entry.is_some() && current == key {
+                    if Some(seen_entries) == entry {
+                        want_entry = Some(n + 1);
+                    }
+                    seen_entries += 1;
                 }
-                seen_entries += 1;
             }
-            continue;
-        }
-        if let Some(name) = line.strip_prefix('[').and_then(|l| l.split(']').next()) {
-            current = name.trim().to_owned();
-            continue;
-        }
-        let assigned = line
-            .split('=')
-            .next()
-            .map(|k| k.trim().trim_matches('"'))
-            .filter(|_| line.contains('='));
-        if current == table && assigned == Some(key) {
-            return Some(n + 1);
+            Line::Table(name) => current = name,
+            Line::Assign(assigned) if current == table && assigned == key => return Some(n + 1),
+            _ => {}
         }
     }
     want_entry.or_else(|| {
@@ -334,6 +406,21 @@ mod tests {
         );
         assert!(Range::closed(1.0, 4.0, "").count("bogies", 0).is_err());
         assert_eq!(Range::closed(1.0, 4.0, "").count("bogies", 4), Ok(4));
+    }
+
+    #[test]
+    fn array_entries_are_found_by_index_and_key() {
+        let text = "name = \"x\"\n[[faults]]\ntime = 1\nmagnet = 2\n\n[[faults]]\ntime = 3\n[output]\nmagnet = 4\n";
+        assert_eq!(find_line(text, "faults[0].magnet"), Some(4));
+        assert_eq!(find_line(text, "faults[1].time"), Some(7));
+        // An entry without the key: its header; no such entry: nothing.
+        assert_eq!(find_line(text, "faults[1].magnet"), Some(6));
+        assert_eq!(find_line(text, "faults[2].magnet"), None);
+        assert_eq!(find_line(text, "faults[1]"), Some(6));
+        assert_eq!(find_line(text, "output.magnet"), Some(9));
+        assert_eq!(key_on_line(text, 4), Some("magnet"));
+        assert_eq!(key_on_line(text, 2), None);
+        assert_eq!(key_on_line(text, 0), None);
     }
 
     #[test]

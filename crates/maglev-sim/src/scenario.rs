@@ -800,14 +800,12 @@ impl ScenarioFile {
     /// Parses and validates a scenario (`origin` names it in errors).
     pub fn parse(text: &str, origin: &str) -> Result<Self, ConfigError> {
         let scenario = config::parse::<Scenario>(text, origin).map_err(|mut e| {
-            if let Some(((name, idx), key)) = array_field(&e.field) {
-                e.line = entry_line(text, name, idx, key).or(e.line);
-            }
             if e.field.is_empty() {
                 // A value serde rejected (a type, a range): the key on its line.
                 e.field = e
                     .line
-                    .and_then(|n| key_on_line(text, n))
+                    .and_then(|n| config::key_on_line(text, n))
+                    .map(str::to_owned)
                     .unwrap_or_default();
             }
             e
@@ -932,8 +930,9 @@ impl ScenarioFile {
         RunCost::estimate(setup, self.trace_interval(), track_samples, 0)
     }
 
+    /// `e` in this file, at its field's line ([`config::find_line`]).
     fn locate(&self, e: FieldError) -> ConfigError {
-        locate(e, &self.text, &self.origin)
+        config::locate(e, &self.text, &self.origin)
     }
 
     fn read_file(
@@ -1298,59 +1297,6 @@ fn check_track(s: &Scenario) -> Result<(), FieldError> {
         ));
     }
     Ok(())
-}
-
-/// [`config::locate`], which finds `faults[2]`'s header but not its keys:
-/// this finds `faults[2].magnet` on its own line.
-fn locate(err: FieldError, text: &str, origin: &str) -> ConfigError {
-    let mut located = config::locate(err.clone(), text, origin);
-    if let Some((entry, key)) = array_field(&err.field) {
-        located.line = entry_line(text, entry.0, entry.1, key).or(located.line);
-    }
-    located
-}
-
-/// The key assigned on 1-based line `n`, if it is an assignment.
-fn key_on_line(text: &str, n: usize) -> Option<String> {
-    let line = text.lines().nth(n.checked_sub(1)?)?.trim();
-    let (key, _) = line.split_once('=')?;
-    let key = key.trim().trim_matches('"');
-    (!key.is_empty() && !key.starts_with('[')).then(|| key.to_owned())
-}
-
-/// `faults[2].magnet` -> (("faults", 2), "magnet").
-fn array_field(field: &str) -> Option<((&str, usize), &str)> {
-    let (head, key) = field.split_once("].")?;
-    let (name, idx) = head.split_once('[')?;
-    Some(((name, idx.parse().ok()?), key))
-}
-
-/// Line of `key` in the `idx`-th `[[name]]` entry (or the entry's header).
-fn entry_line(text: &str, name: &str, idx: usize, key: &str) -> Option<usize> {
-    let header = format!("[[{name}]]");
-    let mut seen = 0;
-    let mut inside = false;
-    let mut header_line = None;
-    for (n, raw) in text.lines().enumerate() {
-        let line = raw.trim();
-        if line.starts_with('[') {
-            if inside {
-                break;
-            }
-            if line == header {
-                if seen == idx {
-                    inside = true;
-                    header_line = Some(n + 1);
-                }
-                seen += 1;
-            }
-            continue;
-        }
-        if inside && line.split('=').next().map(str::trim) == Some(key) && line.contains('=') {
-            return Some(n + 1);
-        }
-    }
-    header_line
 }
 
 #[cfg(test)]
