@@ -4,7 +4,7 @@ use nalgebra::{Matrix4, Vector4};
 use std::fmt;
 use std::str::FromStr;
 
-/// One of the 16 actuator-failure modes of a module (DESIGN.md 3).
+/// One of the 16 actuator-failure modes of a module (docs/conventions.md).
 ///
 /// Bit `k` set means actuator `k + 1` (magnet and chopper) has failed: mode 0
 /// is healthy, mode 15 has lost all four. The seed's switch matrix is

@@ -1,4 +1,4 @@
-//! The reduced nonlinear model of the 4-magnet module (DESIGN.md 4.3) and
+//! The reduced nonlinear model of the 4-magnet module (docs/physics.md) and
 //! its linearization.
 //!
 //! A rigid uniform beam of mass `M_B` and length `4d` carries four magnets at
