@@ -73,6 +73,15 @@ pub enum Solver {
     Clarabel,
 }
 
+impl From<Solver> for PolytopeSolver {
+    fn from(solver: Solver) -> Self {
+        match solver {
+            Solver::Centers => PolytopeSolver::Centers,
+            Solver::Clarabel => PolytopeSolver::Clarabel,
+        }
+    }
+}
+
 pub fn run(args: Args) -> CmdResult {
     let inputs = [args.module.inputs(), args.gain.inputs()].concat();
     super::check_outputs(&inputs, &args.viewer.outputs())?;
@@ -81,10 +90,7 @@ pub fn run(args: Args) -> CmdResult {
     let model = ModuleModel::new(&params);
     let mut opts = CertifyOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;
-    opts.solver = match args.solver {
-        Solver::Centers => PolytopeSolver::Centers,
-        Solver::Clarabel => PolytopeSolver::Clarabel,
-    };
+    opts.solver = args.solver.into();
     let modes: Vec<FaultMode> = if args.modes.is_empty() {
         FaultMode::all().collect()
     } else {
@@ -409,10 +415,7 @@ fn footer(modes: &[ModeCertificate], opts: &CertifyOptions, alpha: f64) -> Strin
             modes.len(),
             opts.gaps.min.mm(),
             opts.gaps.max.mm(),
-            match opts.solver {
-                PolytopeSolver::Centers => "the method of centers",
-                PolytopeSolver::Clarabel => "clarabel",
-            },
+            opts.solver.describe(),
             if certified.is_empty() { "none".to_owned() } else { certified.join(",") }
         ),
         format!(

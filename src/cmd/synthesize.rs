@@ -7,7 +7,7 @@ use crate::output::{num, Format, Table};
 use maglev_control::file::ControllerFile;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
-use maglev_robust::certify::{CertifyOptions, PolytopeOutcome, PolytopeSolver};
+use maglev_robust::certify::{CertifyOptions, PolytopeOutcome};
 use maglev_robust::lmi::Backend;
 use maglev_robust::synthesis::{
     design, tolerable_modes, Candidate, Design, Method, SynthesisOptions,
@@ -72,6 +72,15 @@ pub enum Solver {
     Clarabel,
 }
 
+impl From<Solver> for Backend {
+    fn from(solver: Solver) -> Self {
+        match solver {
+            Solver::Dense => Backend::Dense,
+            Solver::Clarabel => Backend::Clarabel,
+        }
+    }
+}
+
 /// The gain `--method` selects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Pick {
@@ -93,10 +102,7 @@ pub fn run(args: Args) -> CmdResult {
     }
     let mut opts = SynthesisOptions::seed(&model);
     opts.gaps = gap_box(&model, args.gap_band)?;
-    opts.solver = match args.solver {
-        Solver::Dense => Backend::Dense,
-        Solver::Clarabel => Backend::Clarabel,
-    };
+    opts.solver = args.solver.into();
     if !args.modes.is_empty() {
         if let Some(m) = args.modes.iter().find(|m| m.loses_an_end()) {
             return Err(format!(
@@ -121,9 +127,7 @@ pub fn run(args: Args) -> CmdResult {
     };
     let mut certify = CertifyOptions::seed(&model);
     certify.gaps = opts.gaps;
-    if args.solver == Solver::Clarabel {
-        certify.solver = PolytopeSolver::Clarabel;
-    }
+    certify.solver = opts.solver.into();
     let d = design(&model, &opts, &certify)?;
     let pick = pick(&d, args.method).ok_or_else(|| {
         let free = format!(

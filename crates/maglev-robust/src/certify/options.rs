@@ -1,5 +1,6 @@
 //! What a certificate is computed for and how.
 
+use crate::lmi::Backend;
 use crate::polytope::GapBox;
 use crate::scaling::StateScaling;
 use maglev_control::seed001;
@@ -33,7 +34,8 @@ pub struct CertifyOptions {
 
 /// What finds the common Lyapunov matrix of the polytopic certificate (c).
 /// Either way the certificate is re-checked in f64; the two are independent
-/// routes to the same verdict, so one cross-checks the other.
+/// routes to the same verdict, so one cross-checks the other. (The CLI's
+/// `certify --solver centers|clarabel`.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PolytopeSolver {
     /// The dense method of centers (a mode's mirror image from its twin's
@@ -42,6 +44,28 @@ pub enum PolytopeSolver {
     Centers,
     /// The SDP decay-rate bisection on clarabel for every mode.
     Clarabel,
+}
+
+impl PolytopeSolver {
+    /// What a report says found `P`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            PolytopeSolver::Centers => "the method of centers",
+            PolytopeSolver::Clarabel => "clarabel",
+        }
+    }
+}
+
+impl From<Backend> for PolytopeSolver {
+    /// The search that goes with an SDP engine: the dense method of centers
+    /// with the dense engine, clarabel's bisection with clarabel (so that a
+    /// run on clarabel cross-checks a dense one throughout).
+    fn from(backend: Backend) -> Self {
+        match backend {
+            Backend::Dense => PolytopeSolver::Centers,
+            Backend::Clarabel => PolytopeSolver::Clarabel,
+        }
+    }
 }
 
 impl CertifyOptions {

@@ -84,7 +84,8 @@ pub(super) struct GeoMean {
     pub(super) w: Affine,
 }
 
-/// The solver a [`Problem`] is handed to.
+/// The solver a [`Problem`] is handed to. (The CLI's
+/// `synthesize --solver dense|clarabel`.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Backend {
