@@ -1,5 +1,6 @@
-//! The 16-mode certificate of seed 001's K' (DESIGN.md 4.3, 5), and an
-//! independent re-check of every certificate it returns.
+//! The 16-mode certificate of seed 001's K' (docs/physics.md, "The 4-magnet
+//! module"; docs/certificates.md), and an independent re-check of every
+//! certificate it returns.
 
 use maglev_control::{linear, seed001};
 use maglev_model::module::ModuleModel;
@@ -104,8 +105,9 @@ fn seed_lmi_15_is_infeasible_because_the_radius_is_far_below_one() {
             continue;
         }
         let r = m.seed_lmi.radius.expect("Hurwitz modes have a radius");
-        // DESIGN.md 5: about 1e-3 to 3e-3 in SI for the healthy loop; the
-        // faulty loops are weaker still. The bounds bracket it tightly.
+        // docs/certificates.md: about 1e-3 to 3e-3 in SI for the healthy
+        // loop; the faulty loops are weaker still. The bounds bracket it
+        // tightly.
         assert!(r.upper < 4e-3 && r.lower > 1e-4, "{}: {r:?}", m.mode());
         assert!(r.upper / r.lower < 1.001, "{r:?}");
     }

@@ -61,7 +61,8 @@ fn seed_grid_on_the_inferred_plant() {
     let g = grid_search(&p, &Grid::seed(), &StateScaling::identity(3));
     assert_eq!(g.points, 101 * 101);
     assert_eq!(g.stable_points, g.points);
-    // DESIGN.md 4.2: λmin(E) ≈ −1e7 everywhere, so the "≥ −1" test never passes.
+    // docs/physics.md, "The suspension point": λmin(E) ≈ −1e7 everywhere,
+    // so the "≥ −1" test never passes.
     assert!(!g.any_globally_stable);
     assert!(
         g.lambda_min_e_range[0] > -3e7 && g.lambda_min_e_range[1] < -3e6,

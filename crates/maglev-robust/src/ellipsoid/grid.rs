@@ -128,7 +128,8 @@ mod tests {
 
     #[test]
     fn grid_indices_of_the_seed_optimum() {
-        // DESIGN.md 4.2: 460 steps of α = 1000 from kp0; α = 1e4 puts it at i = 4.
+        // docs/physics.md, "The suspension point": 460 steps of α = 1000
+        // from kp0; α = 1e4 puts it at i = 4.
         let g = Grid::seed();
         let opt = DoubleLoopGains::SEED000_OPTIMIZED;
         let (i, j) = g.index_of(opt.kp, opt.kd);
