@@ -25,6 +25,9 @@
 //! Nothing returned here is trusted: the layer re-checks every constraint
 //! in f64 at the returned `y`.
 //!
+//! One algorithm (the iteration with its scaling, Newton system and step
+//! lengths) that reads best whole, so it stays one file.
+//!
 //! ```
 //! use maglev_robust::sdp::{Block, Sdp, Settings, Status};
 //! use nalgebra::{DMatrix, DVector};

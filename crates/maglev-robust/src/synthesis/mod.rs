@@ -7,9 +7,10 @@
 //! `A_v P + P A_vᵀ − α(B_v L Y + Yᵀ L B_vᵀ) + 2λP ≺ 0`, `P ≽ I`, and
 //! `[[κ² I, Y], [Yᵀ, P]] ≽ 0` bounds the gain (`KᵀK ≼ κ² P⁻¹ ≼ κ² I`, so
 //! `‖K_s‖₂ ≤ κ` in scaled coordinates). `λ` is maximized by
-//! [`search_rate`](crate::quadratic::search_rate); `K = Y P⁻¹`. The module, the gap box and the default
-//! tolerated modes are mirror-symmetric (magnets 1 ↔ 4, 2 ↔ 3), so `P` and
-//! `Y` are taken mirror-symmetric and one LMI per mirror orbit of
+//! [`search_rate`](crate::quadratic::search_rate); `K = Y P⁻¹`. The
+//! module, the gap box and the default tolerated modes are
+//! mirror-symmetric (magnets 1 ↔ 4, 2 ↔ 3), so `P` and `Y` are taken
+//! mirror-symmetric and one LMI per mirror orbit of
 //! `(vertex, mode)` is posed (21 instead of 36, 36 variables instead of 68);
 //! the rate is re-checked in f64 on all of them. These SDPs go to the dense
 //! interior-point method of [`crate::sdp`] (clarabel on request:

@@ -29,10 +29,12 @@ pub struct SynthesisOptions {
     /// steps): [`Backend::Dense`] (the default; a few dozen scalars and 8×8
     /// blocks are its home ground) or [`Backend::Clarabel`] as an
     /// independent cross-check. The per-mode X steps are certify's
-    /// polytopic certificates and follow [`CertifyOptions::solver`](crate::certify::CertifyOptions::solver).
+    /// polytopic certificates and follow
+    /// [`CertifyOptions::solver`](crate::certify::CertifyOptions::solver).
     pub solver: Backend,
-    /// The candidates [`design`](super::design()) makes ([`Method::FreeThenWeighted`] needs
-    /// the free gain, which is then made too).
+    /// The candidates [`design`](super::design()) makes
+    /// ([`Method::FreeThenWeighted`] needs the free gain, which is then made
+    /// too).
     pub methods: Vec<Method>,
 }
 
