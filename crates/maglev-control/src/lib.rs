@@ -15,16 +15,17 @@
 //! - the laws' own verdicts on the reduced models: the closed-loop
 //!   eigenvalues per mode ([`linear`]) and the time responses with their
 //!   step figures ([`response`]);
-//! - the controller file, the TOML form of a law's gains ([`file`]).
+//! - the controller file, the TOML form of a law's gains ([`file`](mod@file)).
 //!
 //! [`response`] is here, not in `maglev-sim`, because it is the laws'
 //! check on `maglev-model`'s reduced models (RK4 on the point and the ball
 //! rig under [`double_loop`] and [`place`]), as [`linear`] is their check
-//! on the linearization; the full simulation (rapier, recorders, scenarios)
-//! is a different job that only uses the laws. [`file`] is here because it
-//! is the serialized form of this crate's gains and checks what the laws
-//! need (4 rows of 8, a positive α); its users (`maglev-sim`'s scenarios,
-//! the program's `synthesize`) load and write it through these types.
+//! on the linearization; the full simulation (rapier, recorders,
+//! scenarios) is a different job that only uses the laws.
+//! [`file`](mod@file) is here because it is the serialized form of this
+//! crate's gains and checks what the laws need (4 rows of 8, a positive
+//! α); its users (`maglev-sim`'s scenarios, the program's `synthesize`)
+//! load and write it through these types.
 //!
 //! ```
 //! use maglev_control::{linear, seed001, FaultMode};

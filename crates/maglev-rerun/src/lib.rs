@@ -33,6 +33,12 @@
 //! `vehicle/springs/spring{k}` with `k` 1-based. [`SeriesLayout::PerModule`]
 //! is a cheaper alternative with one entity per module and quantity.
 //!
+//! ## Features
+//!
+//! `test-support` (off by default) adds the `readback` module: an `.rrd`
+//! read back with Rerun's own decoder, for the tests of this crate and of
+//! the program, which turn it on in their dev-dependencies.
+//!
 //! ## Cost
 //!
 //! Rerun's cost is per row and per chunk, and the documented scheme has a row
