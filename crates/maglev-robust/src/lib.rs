@@ -39,8 +39,10 @@ use maglev_lapack as _;
 pub mod centers;
 pub mod certify;
 pub mod ellipsoid;
+pub mod gap_band;
 pub mod lmi;
 pub mod lyapunov;
+pub mod mode_view;
 pub mod polytope;
 /// Sound verdicts about the nonlinear, voltage-limited module after a fault.
 pub mod proof;

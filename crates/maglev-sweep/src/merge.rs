@@ -5,41 +5,12 @@
 //! (same fingerprint, same shard count, every shard once) and names what is
 //! missing by shard, so the user resubmits exactly those tasks.
 
-use crate::{CaseResult, Shard, SimOutcome, SweepReport};
-use serde::{Deserialize, Serialize};
+use crate::agreement::SimOutcome;
+use crate::report::{CaseResult, SweepReport};
+use crate::shard::Shard;
 
-/// Where and how long one shard ran. Only shard reports carry it: the
-/// merged report leaves it out, so it equals the unsharded report byte for
-/// byte.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ShardRun {
-    /// The machine's host name (empty when it could not be read).
-    pub host: String,
-    /// Worker threads the shard ran on.
-    pub threads: usize,
-    /// Wall time of the cases, seconds (proofs included).
-    pub elapsed_s: f64,
-}
-
-impl ShardRun {
-    /// A shard that ran here on `threads` threads for `elapsed`.
-    pub fn here(threads: usize, elapsed: std::time::Duration) -> Self {
-        Self {
-            host: host_name(),
-            threads,
-            elapsed_s: elapsed.as_secs_f64(),
-        }
-    }
-}
-
-/// The host name, from the kernel (Linux) or `$HOSTNAME`; empty if neither.
-pub fn host_name() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .ok()
-        .or_else(|| std::env::var("HOSTNAME").ok())
-        .map(|h| h.trim().to_owned())
-        .unwrap_or_default()
-}
+// A shard report's own record, re-exported where it was first defined.
+pub use crate::report::{host_name, ShardRun};
 
 /// What one shard brought to a merge.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,7 +3,9 @@
 //! A sweep on a cluster has no terminal for a progress bar: its standard
 //! error goes to a file (`slurm-%A_%a.out`, `kubectl logs`). [`Progress`]
 //! counts the finished cases and formats one line of `key=value` fields
-//! that a person reads at a glance and `grep`/`awk` split without a parser:
+//! that a person reads at a glance and `grep`/`awk` split without a parser
+//! ([`start_line`] opens the log with the sweep's own; [`ProgressLog`]
+//! emits them from the workers, at most one per interval):
 //!
 //! ```text
 //! progress shard=1/4 done=12/60 levitated=10 down=2 disagree=0 rate=2.31/s elapsed=5s eta=21s
@@ -21,8 +23,11 @@
 //! );
 //! ```
 
-use crate::{CaseResult, Shard, SimOutcome};
-use std::time::Duration;
+use crate::agreement::SimOutcome;
+use crate::report::CaseResult;
+use crate::shard::Shard;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 /// Counts of the finished cases of one sweep (or shard).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -88,6 +93,59 @@ impl Progress {
             self.disagree,
             secs.round(),
         )
+    }
+}
+
+/// The line that opens a sweep's log: `sweep SCENARIO fingerprint=F
+/// cases=MINE/ALL[ shard=K/N] threads=T host=H`.
+pub fn start_line(
+    scenario: &str,
+    fingerprint: &str,
+    (mine, all): (usize, usize),
+    shard: Option<Shard>,
+    threads: usize,
+    host: &str,
+) -> String {
+    format!(
+        "sweep {scenario} fingerprint={fingerprint} cases={mine}/{all}{} threads={threads} host={host}",
+        shard.map_or(String::new(), |s| format!(" shard={s}")),
+    )
+}
+
+/// [`Progress`] lines from the workers of a running sweep: the first when
+/// it is made (made after the proofs, the rate leaves them out), then at
+/// most one per `every` and one when the last case finishes, from
+/// whichever worker finished a case. `emit` writes a line (e.g. to
+/// standard error), one at a time and in order.
+pub struct ProgressLog<E: Fn(&str)> {
+    state: Mutex<(Progress, Instant)>,
+    started: Instant,
+    every: Duration,
+    emit: E,
+}
+
+impl<E: Fn(&str)> ProgressLog<E> {
+    pub fn new(progress: Progress, every: Duration, emit: E) -> Self {
+        emit(&progress.line(Duration::ZERO));
+        Self {
+            state: Mutex::new((progress, Instant::now())),
+            started: Instant::now(),
+            every,
+            emit,
+        }
+    }
+
+    /// One more case finished; emits a line when one is due.
+    pub fn record(&self, case: &CaseResult) {
+        let Ok(mut state) = self.state.lock() else {
+            return;
+        };
+        let (progress, last) = &mut *state;
+        progress.record_case(case);
+        if progress.finished() || last.elapsed() >= self.every {
+            (self.emit)(&progress.line(self.started.elapsed()));
+            *last = Instant::now();
+        }
     }
 }
 

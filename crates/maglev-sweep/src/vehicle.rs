@@ -9,7 +9,7 @@
 //! the failed channels carrying no current, and its eigenvalues give the
 //! case's linear verdict. The lone module's verdict stays beside it.
 
-use crate::Fault;
+use crate::fault::Fault;
 use maglev_sim::linearize::{LinearizeError, MagnetId, VehicleModel};
 use maglev_sim::Setup;
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,82 @@
+//! The recorder each case runs with: it keeps only what a sweep row needs
+//! of the traces.
+
+use maglev_sim::recorder::{Event, EventKind, Layout, Recorder, RecorderError, Sample};
+
+/// The band (m) around its final value a gap must stay in to count as
+/// settled: 0.1 mm, about 1 % of the nominal gap (as `maglev run`'s summary).
+pub const SETTLE_BAND: f64 = maglev_sim::summary::SETTLE_BAND;
+
+/// A recorder that keeps only what a sweep row needs: the gaps after the
+/// fault at 1 kHz (for the largest deviation and the settling time) and the
+/// first contact.
+#[derive(Debug, Clone)]
+pub struct CaseWatch {
+    fault_time: f64,
+    nominal: f64,
+    /// `(t, gaps)` from the fault on.
+    history: Vec<(f64, Vec<f64>)>,
+    pub first_contact: Option<f64>,
+}
+
+impl CaseWatch {
+    pub fn new(fault_time: f64, nominal: f64) -> Self {
+        Self {
+            fault_time,
+            nominal,
+            history: Vec::new(),
+            first_contact: None,
+        }
+    }
+
+    /// Largest |gap − nominal| of any magnet after the fault (m).
+    pub fn max_deviation(&self) -> f64 {
+        self.history
+            .iter()
+            .flat_map(|(_, g)| g.iter().map(|a| (a - self.nominal).abs()))
+            .fold(0.0, f64::max)
+    }
+
+    /// Time after the fault from which every gap stays within
+    /// [`SETTLE_BAND`] of its final value; `None` if that is only the last
+    /// sample (still moving at the end).
+    pub fn settle_time(&self) -> Option<f64> {
+        let (_, last) = self.history.last()?;
+        let outside = |g: &Vec<f64>| g.iter().zip(last).any(|(a, f)| (a - f).abs() > SETTLE_BAND);
+        match self.history.iter().rposition(|(_, g)| outside(g)) {
+            None => Some(0.0),
+            Some(k) if k + 2 < self.history.len() => Some(self.history[k + 1].0 - self.fault_time),
+            Some(_) => None,
+        }
+    }
+}
+
+impl Recorder for CaseWatch {
+    fn begin(&mut self, _: &Layout) -> Result<(), RecorderError> {
+        Ok(())
+    }
+
+    fn sample_interval(&self) -> Option<f64> {
+        Some(1e-3)
+    }
+
+    fn sample(&mut self, s: &Sample<'_>) -> Result<(), RecorderError> {
+        if s.time >= self.fault_time {
+            self.history
+                .push((s.time, s.magnets.iter().map(|m| m.gap).collect()));
+        }
+        Ok(())
+    }
+
+    fn event(&mut self, e: &Event) -> Result<(), RecorderError> {
+        let contact = matches!(e.kind, EventKind::SkidContact | EventKind::RailContact);
+        if contact && e.time >= self.fault_time && self.first_contact.is_none() {
+            self.first_contact = Some(e.time);
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _: &str) -> Result<(), RecorderError> {
+        Ok(())
+    }
+}
