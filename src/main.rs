@@ -2,8 +2,12 @@
 //! simulator. Each subcommand lives in `cmd/`; this file only dispatches and
 //! turns errors into one-line messages and exit codes.
 
+mod args;
 mod cmd;
+mod files;
 mod output;
+mod recording;
+mod sweep_report;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -2,21 +2,22 @@
 //! eigenvalues, seed 001's LMI (15), quadratic stability over the gap
 //! polytope, and a structured norm-bounded margin.
 
-use super::viewer::ViewerArgs;
-use super::{CmdResult, GainArgs, ModuleArgs};
+use super::CmdResult;
+use crate::args::{FaultArgs, GainArgs, ModuleArgs, ViewerArgs};
+use crate::files::check_outputs;
 use crate::output::{num, print, Format, Table};
-use maglev_control::{linear, FaultMode};
-use maglev_model::module::{ModuleA, ModuleModel};
-use maglev_model::Gap;
-use maglev_rerun::analysis::{ModeAnalysis, ModeChart};
+use crate::recording;
+use maglev_control::FaultMode;
+use maglev_model::module::ModuleModel;
 use maglev_rerun::{MultiRunRecording, RerunConfig};
 use maglev_robust::certify::{
-    certify_modes, Certificate, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome,
-    PolytopeSolver,
+    certify_modes, CertifyOptions, Loop, ModeCertificate, PolytopeOutcome, PolytopeSolver,
 };
+use maglev_robust::mode_view::{self, failed_set, failure_reason, verdict};
 use maglev_robust::polytope::GapBox;
-use maglev_robust::proof::reach::ReachOptions;
-use maglev_robust::proof::{self, ProofCase, ProofOptions, ProofReport};
+use maglev_robust::proof::ProofReport;
+use maglev_robust::proof_batch;
+use maglev_sweep::mode_slug;
 use std::process::ExitCode;
 
 /// Certify a module gain in every fault mode: eigenvalues with and without
@@ -53,7 +54,7 @@ pub struct Args {
     pub prove_transient: bool,
     /// With --prove: the fault kinds and DC-link voltages proven.
     #[command(flatten)]
-    pub faults: super::FaultArgs,
+    pub faults: FaultArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -75,12 +76,13 @@ pub enum Solver {
 
 pub fn run(args: Args) -> CmdResult {
     let inputs = [args.module.inputs(), args.gain.inputs()].concat();
-    super::check_outputs(&inputs, &args.viewer.outputs())?;
+    check_outputs(&inputs, &args.viewer.outputs())?;
     let params = args.module.load()?;
     let (gain, alpha) = args.gain.load()?;
     let model = ModuleModel::new(&params);
     let mut opts = CertifyOptions::seed(&model);
-    opts.gaps = gap_box(&model, args.gap_band)?;
+    opts.gaps =
+        GapBox::around_nominal(&model, args.gap_band).map_err(|e| format!("--gap-band {e}"))?;
     opts.solver = match args.solver {
         Solver::Centers => PolytopeSolver::Centers,
         Solver::Clarabel => PolytopeSolver::Clarabel,
@@ -102,9 +104,14 @@ pub fn run(args: Args) -> CmdResult {
         .viewer
         .open(RerunConfig::default(), MultiRunRecording::from_stream)?;
     if let Some(recording) = recording {
-        let (analyses, charts) =
-            recording_analyses(&lp, &opts.delta_a, &report.modes, &mode_prefix);
-        recording.log_analyses(&analyses, &charts)?;
+        let views = mode_view::views(&lp, &opts.delta_a, &report.modes)
+            .into_iter()
+            .map(|v| (mode_slug(v.mode), v))
+            .collect();
+        recording.log_analyses(
+            &recording::mode_analyses(views),
+            &recording::mode_charts(mode_view::figures(&report.modes)),
+        )?;
         recording.log_report(&format!(
             "# maglev certify\n\n{}\n{}\n",
             table.to_markdown(),
@@ -115,9 +122,7 @@ pub fn run(args: Args) -> CmdResult {
     if args.prove {
         let proofs = prove(
             &args,
-            &model,
-            &gain,
-            alpha,
+            &lp,
             &modes,
             params.chopper.dc_voltage,
             &params.chopper.protection(),
@@ -145,36 +150,16 @@ pub fn run(args: Args) -> CmdResult {
 /// Every (mode, kind, U_dc) of the arguments, proven in parallel.
 fn prove(
     args: &Args,
-    model: &ModuleModel,
-    gain: &maglev_control::ModuleGain,
-    alpha: f64,
+    lp: &Loop,
     modes: &[FaultMode],
     default_udc: f64,
     protection: &maglev_model::params::Protection,
 ) -> Result<Vec<ProofReport>, Box<dyn std::error::Error>> {
-    use rayon::prelude::*;
     let kinds = args.faults.kinds()?;
     let voltages = args.faults.voltages()?.unwrap_or_else(|| vec![default_udc]);
-    let cases: Vec<ProofCase> = voltages
-        .iter()
-        .flat_map(|&dc_voltage| {
-            kinds.iter().flat_map(move |&kind| {
-                modes.iter().map(move |&mode| ProofCase {
-                    mode,
-                    kind,
-                    dc_voltage,
-                })
-            })
-        })
-        .collect();
-    let mut opts = ProofOptions::default();
-    if args.prove_transient {
-        opts.reach = Some(ReachOptions::default().protected_by(protection));
-    }
-    Ok(cases
-        .par_iter()
-        .map(|c| proof::prove(model, gain, alpha, c, &opts))
-        .collect::<Result<_, _>>()?)
+    let cases = proof_batch::cases(modes, &kinds, &voltages);
+    let transient = args.prove_transient.then_some(protection);
+    Ok(proof_batch::prove_all(lp, &cases, transient)?)
 }
 
 /// One row per proof: the case, the verdict, its reason.
@@ -201,132 +186,6 @@ fn proof_summary(proofs: &[ProofReport]) -> String {
         lev + lost,
         proofs.len()
     )
-}
-
-/// The subtree of a lone module's mode, as the sweep names its cases.
-pub fn mode_prefix(mode: FaultMode) -> String {
-    format!("mode{:02}", mode.index())
-}
-
-/// The modes' analyses as recording data: the eigenvalues at the nominal
-/// point (with and without `delta_a`), a markdown certificate per mode, and
-/// bar charts across the modes, each mode under `prefix(mode)`.
-pub fn recording_analyses(
-    lp: &Loop,
-    delta_a: &ModuleA,
-    modes: &[ModeCertificate],
-    prefix: &dyn Fn(FaultMode) -> String,
-) -> (Vec<ModeAnalysis>, Vec<ModeChart>) {
-    let (a, b) = lp.model.linearize(&lp.model.nominal_point());
-    let eig = |a: &ModuleA, mode| -> Vec<(f64, f64)> {
-        linear::eigenvalues(&linear::closed_loop(a, &b, mode, lp.alpha, lp.gain))
-            .iter()
-            .map(|l| (l.re, l.im))
-            .collect()
-    };
-    let analyses = modes
-        .iter()
-        .map(|m| ModeAnalysis {
-            prefix: prefix(m.mode()),
-            title: format!("mode {} {}", m.mode().index(), failed_set(m)),
-            eigenvalues: eig(&a, m.mode()),
-            eigenvalues_delta_a: eig(&(a + delta_a), m.mode()),
-            document: certificate_markdown(m),
-        })
-        .collect();
-    let chart = |name: &str, title: &str, f: &dyn Fn(&ModeCertificate) -> f64| ModeChart {
-        name: name.to_owned(),
-        title: title.to_owned(),
-        modes: modes.iter().map(|m| m.mode().index() as f64).collect(),
-        values: modes.iter().map(f).collect(),
-    };
-    let cert =
-        |m: &ModeCertificate, f: fn(&Certificate) -> f64| m.polytope.certificate().map_or(0.0, f);
-    let charts = vec![
-        chart("max_re", "max Re λ, nominal [1/s]", &|m| {
-            m.eigen.max_re_nominal
-        }),
-        chart("max_re_delta_a", "max Re λ with ΔA [1/s]", &|m| {
-            m.eigen.max_re_perturbed
-        }),
-        chart("decay_rate", "proven decay rate [1/s] (0: none)", &|m| {
-            cert(m, |c| c.decay_rate)
-        }),
-        chart("margin", "certificate margin (0: none)", &|m| {
-            cert(m, |c| c.margin)
-        }),
-    ];
-    (analyses, charts)
-}
-
-/// One mode's verdicts in all analyses, for a user reading it in the viewer.
-fn certificate_markdown(m: &ModeCertificate) -> String {
-    let e = &m.eigen;
-    let mut doc = format!(
-        "# Mode {} {}{}\n\n**{}**\n\n",
-        m.mode().index(),
-        failed_set(m),
-        e.seed_name
-            .map_or(String::new(), |n| format!(" (seed 001: {n})")),
-        verdict(&m.polytope),
-    );
-    doc.push_str(&format!(
-        "- (a) eigenvalues: max Re {:.4} 1/s nominal, {:.4} 1/s with seed 001's ΔA: {}\n",
-        e.max_re_nominal,
-        e.max_re_perturbed,
-        if e.stable { "stable" } else { "unstable" }
-    ));
-    doc.push_str(&format!(
-        "- (b) seed 001's LMI (15), D = F = I: {}; {}\n",
-        if m.seed_lmi.feasible {
-            "feasible"
-        } else {
-            "infeasible"
-        },
-        m.seed_lmi.reason
-    ));
-    let polytope = match &m.polytope {
-        PolytopeOutcome::Certified(c) => format!(
-            "quadratically stable over the gap box, margin {:.4}, decay rate {:.4} 1/s \
-             (cond P = {:.3e}; interior-grid margin {:.4}), re-checked in f64",
-            c.margin, c.decay_rate, c.p_condition, c.interior_margin
-        ),
-        PolytopeOutcome::UncontrollableEnd { reason, .. } => reason.clone(),
-        other => failure_reason(other).unwrap_or_default(),
-    };
-    doc.push_str(&format!("- (c) polytope: {polytope}\n"));
-    if let Some(s) = &m.structured {
-        doc.push_str(&format!(
-            "- (d) structured ΔA: δ = {} (frequency domain {:.4}); {}\n",
-            s.delta.map_or("-".to_owned(), |d| format!("{d:.4}")),
-            s.radius.upper,
-            if s.covers_seed_delta_a {
-                "covers seed 001's ΔA"
-            } else {
-                "does not cover seed 001's ΔA"
-            }
-        ));
-    }
-    doc
-}
-
-/// `a0 ± band` (mm), checked to stay between the rail and the skids.
-pub fn gap_box(model: &ModuleModel, band: f64) -> Result<GapBox, String> {
-    let a0 = model.nominal_gap.mm();
-    if !(band.is_finite() && band > 0.0 && band < a0) {
-        return Err(format!(
-            "--gap-band must be in (0, {a0}) mm (the nominal gap), got {band}"
-        ));
-    }
-    Ok(GapBox {
-        min: Gap::from_mm(a0 - band),
-        max: Gap::from_mm(a0 + band),
-    })
-}
-
-fn failed_set(m: &ModeCertificate) -> String {
-    let f: Vec<String> = m.eigen.failed.iter().map(|k| k.to_string()).collect();
-    format!("{{{}}}", f.join(","))
 }
 
 fn table(modes: &[ModeCertificate]) -> Table {
@@ -366,31 +225,6 @@ fn table(modes: &[ModeCertificate]) -> Table {
         ]);
     }
     t
-}
-
-fn verdict(p: &PolytopeOutcome) -> String {
-    match p {
-        PolytopeOutcome::Certified(_) => "certified".to_owned(),
-        PolytopeOutcome::UncontrollableEnd { end, .. } => format!("uncontrollable end {end}"),
-        PolytopeOutcome::VertexUnstable { .. } => "vertex unstable".to_owned(),
-        PolytopeOutcome::NotCertified { .. } => "not certified".to_owned(),
-    }
-}
-
-/// Why a controllable mode is not certified (`None` when it is, or when
-/// it loses an end: its callers say that in their own words).
-fn failure_reason(p: &PolytopeOutcome) -> Option<String> {
-    match p {
-        PolytopeOutcome::VertexUnstable { corner_mm, max_re } => Some(format!(
-            "the closed loop at gaps ({:.1}, {:.1}) mm has max Re {max_re:.4} 1/s",
-            corner_mm[0], corner_mm[1]
-        )),
-        PolytopeOutcome::NotCertified {
-            reason,
-            solver_status,
-        } => Some(format!("{reason} (clarabel: {solver_status})")),
-        PolytopeOutcome::Certified(_) | PolytopeOutcome::UncontrollableEnd { .. } => None,
-    }
 }
 
 fn footer(modes: &[ModeCertificate], opts: &CertifyOptions, alpha: f64) -> String {

@@ -2,7 +2,9 @@
 //! saturation, its grid search over (kp, kd), and the largest invariant
 //! ellipsoid by LMI.
 
-use super::{load_or, CmdResult};
+use super::CmdResult;
+use crate::args::flag_value;
+use crate::files::load_or;
 use crate::output::{num, print, Format, Table};
 use maglev_control::double_loop::DoubleLoopGains;
 use maglev_model::config::Range;
@@ -10,6 +12,7 @@ use maglev_model::contact::RUNAWAY_GAP;
 use maglev_model::point::PointModel;
 use maglev_model::PointParams;
 use maglev_robust::ellipsoid::{report, Case, Grid, Report, SaturatedPlant};
+use maglev_robust::ellipsoid_bounds;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -82,15 +85,12 @@ pub fn run(args: Args) -> CmdResult {
     if grid.n == 0 || grid.n > 2000 {
         return Err(format!("--n must be in 1..=2000, got {}", grid.n).into());
     }
-    super::flag_value("--kc", grid.kc, Range::FINITE)?;
+    flag_value("--kc", grid.kc, Range::FINITE)?;
     let gap_bound = match args.gap_bound {
-        Some(mm) => {
-            super::flag_value("--gap-bound", mm, Range::positive(1e3 * RUNAWAY_GAP, "mm"))? * 1e-3
-        }
+        Some(mm) => flag_value("--gap-bound", mm, Range::positive(1e3 * RUNAWAY_GAP, "mm"))? * 1e-3,
         None => params.nominal_gap,
     };
-    // |Δz| up to the rail/skids, the current cannot reverse (Δi >= -i_e).
-    let bounds = [Some(gap_bound), None, Some(model.nominal_current)];
+    let bounds = ellipsoid_bounds::physical(&model, gap_bound);
     let plant = SaturatedPlant::point(&model, u_max);
     let r = report(&plant, &grid, &bounds)?;
     print(args.format, &r, &table(&r))?;

@@ -1,7 +1,9 @@
 //! `maglev merge`: joins the shards of a sweep into the unsharded report.
 
-use super::{read_text, CmdResult};
+use super::CmdResult;
+use crate::files::{check_outputs, read_text};
 use crate::output::{num, Format, Table};
+use crate::sweep_report::{exit_code, print_report};
 use maglev_sweep::merge::Contribution;
 use maglev_sweep::{self as sweep, SweepReport};
 use std::path::PathBuf;
@@ -33,7 +35,7 @@ pub fn run(args: Args) -> CmdResult {
         .collect();
     let outputs: Vec<(&'static str, &std::path::Path)> =
         args.out.iter().map(|p| ("--out", p.as_path())).collect();
-    super::check_outputs(&inputs, &outputs)?;
+    check_outputs(&inputs, &outputs)?;
     let mut shards = Vec::new();
     for path in &args.shards {
         let name = path.display().to_string();
@@ -51,8 +53,8 @@ pub fn run(args: Args) -> CmdResult {
     }
     // On standard error, so that stdout stays the report in its format.
     eprint!("{}", contribution_table(&contributions).to_text());
-    super::sweep::print_report(args.format, &report)?;
-    Ok(super::sweep::exit_code(&report))
+    print_report(args.format, &report)?;
+    Ok(exit_code(&report))
 }
 
 /// One row per shard: what it brought, where and how fast it ran.

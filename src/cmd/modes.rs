@@ -1,6 +1,7 @@
 //! `maglev modes`: the closed-loop eigenvalue verdict of all 16 fault modes.
 
-use super::{CmdResult, GainArgs, ModuleArgs};
+use super::CmdResult;
+use crate::args::{GainArgs, ModuleArgs};
 use crate::output::{num, print, Format, Table};
 use maglev_control::{linear, seed001};
 use maglev_model::module::ModuleModel;

@@ -1,6 +1,7 @@
 //! `maglev place`: PI state feedback by pole placement (seed 002).
 
-use super::{load_or, CmdResult};
+use super::CmdResult;
+use crate::files::load_or;
 use crate::output::{num, print, Format, Table};
 use maglev_control::place::{self, PiGains};
 use maglev_model::ball_rig::BallRigModel;

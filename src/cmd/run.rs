@@ -1,16 +1,18 @@
 //! `maglev run`: simulate a scenario file on the rapier model.
 
-use super::viewer::ViewerArgs;
-use super::{load_scenario, CmdResult};
+use super::CmdResult;
+use crate::args::{LimitArgs, ViewerArgs};
+use crate::files::{check_outputs, load_scenario, Scenario};
 use crate::output::{num, print, progress_bar, Format, Table};
-use maglev_rerun::{RerunConfig, RerunRecorder};
+use maglev_rerun::scenario::{config_for, recorded_bytes};
+use maglev_rerun::RerunRecorder;
 use maglev_sim::atomic::AtomicFile;
 use maglev_sim::csv::CsvRecorder;
 use maglev_sim::memory::MemoryRecorder;
 use maglev_sim::recorder::{Event, EventLevel, Tee};
 use maglev_sim::scenario::Overrides;
 use maglev_sim::summary::Outcome;
-use maglev_sim::{RunControl, ScenarioFile, SimError, Simulation, Summary};
+use maglev_sim::{RunControl, SimError, Simulation, Summary};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -43,7 +45,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
     #[command(flatten)]
-    pub limits: super::LimitArgs,
+    pub limits: LimitArgs,
     #[command(flatten)]
     pub viewer: ViewerArgs,
 }
@@ -95,10 +97,10 @@ pub fn run(args: Args) -> CmdResult {
         )
     }));
     outputs.extend(args.viewer.outputs());
-    super::check_outputs(&scenario.inputs(), &outputs)?;
-    let super::Scenario { file, setup, .. } = scenario;
+    check_outputs(&scenario.inputs(), &outputs)?;
+    let Scenario { file, setup, .. } = scenario;
     if args.viewer.recording() {
-        let held = super::recorded_bytes(&setup, &rerun_config(&file));
+        let held = recorded_bytes(&setup, &config_for(&file));
         file.check_cost(&file.cost(&setup).holding(held), &overrides.limits)?;
     }
     let duration = setup.steps.duration;
@@ -110,7 +112,7 @@ pub fn run(args: Args) -> CmdResult {
     };
     let mut recording = args
         .viewer
-        .open(rerun_config(&file), RerunRecorder::from_stream)?;
+        .open(config_for(&file), RerunRecorder::from_stream)?;
     // Keeps the events for the report; one sample per run is enough.
     let mut log = MemoryRecorder::every(f64::MAX);
     let mut tee = Tee::new();
@@ -184,15 +186,6 @@ fn save(
     csv?;
     rrd?;
     Ok(())
-}
-
-/// The Rerun settings of a scenario: its trace rate, if it sets one.
-pub fn rerun_config(file: &ScenarioFile) -> RerunConfig {
-    let mut cfg = RerunConfig::default();
-    if let Some(dt) = file.trace_interval() {
-        cfg.trace_rate_hz = Some(1.0 / dt);
-    }
-    cfg
 }
 
 fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), serde_json::Error> {

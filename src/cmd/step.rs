@@ -1,6 +1,7 @@
 //! `maglev step`: time responses of the reduced single-point models.
 
-use super::{load_or, CmdResult};
+use super::CmdResult;
+use crate::files::load_or;
 use crate::output::{num, print, Format, Table};
 use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::place;

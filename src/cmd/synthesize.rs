@@ -1,17 +1,20 @@
 //! `maglev synthesize`: fault-tolerant gain synthesis by LMI over the gap
-//! polytope, seed 001's weighting, and the certificate of the result.
+//! polytope, seed 001's weighting, and the certificate of the result; with
+//! `--prove`, the weighted gain the proof certifies best ([`proof`]).
 
-use super::{CmdResult, ModuleArgs};
-use crate::cmd::certify::gap_box;
+mod proof;
+
+use super::CmdResult;
+use crate::args::ModuleArgs;
+use crate::files::{check_outputs, flag_path};
 use crate::output::{num, Format, Table};
-use maglev_control::file::ControllerFile;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
 use maglev_robust::certify::{CertifyOptions, PolytopeOutcome, PolytopeSolver};
 use maglev_robust::lmi::Backend;
-use maglev_robust::synthesis::{
-    design, tolerable_modes, Candidate, Design, Method, SynthesisOptions,
-};
+use maglev_robust::polytope::GapBox;
+use maglev_robust::synthesis::{design, Candidate, Design, Method, SynthesisOptions};
+use maglev_robust::synthesis_pick::{self, list};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -59,7 +62,7 @@ pub struct Args {
     #[arg(long)]
     pub prove: bool,
     #[command(flatten)]
-    pub proof: super::synthesize_proof::ProofArgs,
+    pub proof: proof::ProofArgs,
 }
 
 /// `--solver`.
@@ -84,28 +87,42 @@ pub enum Pick {
     Weighted,
 }
 
+impl Pick {
+    /// The method of the one gain to make; `None`: make all, write the
+    /// design's choice.
+    fn method(self) -> Option<Method> {
+        match self {
+            Pick::Auto => None,
+            Pick::Free => Some(Method::Free),
+            Pick::FreeWeighted => Some(Method::FreeThenWeighted),
+            Pick::Weighted => Some(Method::WeightedIteration),
+        }
+    }
+}
+
 pub fn run(args: Args) -> CmdResult {
-    super::check_outputs(&args.module.inputs(), &super::flag_path("--out", &args.out))?;
+    check_outputs(&args.module.inputs(), &flag_path("--out", &args.out))?;
     let params = args.module.load()?;
     let model = ModuleModel::new(&params);
     if args.prove {
-        return super::synthesize_proof::run(&args, &model);
+        return proof::run(
+            &args.proof,
+            &args.modes,
+            args.out.as_deref(),
+            args.format,
+            &model,
+        );
     }
     let mut opts = SynthesisOptions::seed(&model);
-    opts.gaps = gap_box(&model, args.gap_band)?;
+    opts.gaps =
+        GapBox::around_nominal(&model, args.gap_band).map_err(|e| format!("--gap-band {e}"))?;
     opts.solver = match args.solver {
         Solver::Dense => Backend::Dense,
         Solver::Clarabel => Backend::Clarabel,
     };
     if !args.modes.is_empty() {
-        if let Some(m) = args.modes.iter().find(|m| m.loses_an_end()) {
-            return Err(format!(
-                "--modes: {m} loses both magnets of one end; no gain can tolerate it (tolerable: {})",
-                list(&tolerable_modes())
-            )
-            .into());
-        }
-        opts.tolerated = args.modes.clone();
+        let modes = synthesis_pick::tolerable(&args.modes).map_err(|e| format!("--modes: {e}"))?;
+        opts.tolerated = modes.to_vec();
     }
     if let Some(k) = args.max_gain {
         if !(k.is_finite() && k > 0.0) {
@@ -113,19 +130,16 @@ pub fn run(args: Args) -> CmdResult {
         }
         opts.max_gain = k;
     }
-    opts.methods = match args.method {
-        Pick::Auto => opts.methods,
-        Pick::Free => vec![Method::Free],
-        Pick::FreeWeighted => vec![Method::FreeThenWeighted],
-        Pick::Weighted => vec![Method::WeightedIteration],
-    };
+    if let Some(method) = args.method.method() {
+        opts.methods = vec![method];
+    }
     let mut certify = CertifyOptions::seed(&model);
     certify.gaps = opts.gaps;
     if args.solver == Solver::Clarabel {
         certify.solver = PolytopeSolver::Clarabel;
     }
     let d = design(&model, &opts, &certify)?;
-    let pick = pick(&d, args.method).ok_or_else(|| {
+    let pick = synthesis_pick::pick(&d, args.method.method()).ok_or_else(|| {
         let free = format!(
             "no common Lyapunov matrix with |K_s| <= {:.3} was verified, not even at decay rate 0 \
              (a narrower --gap-band or a larger --max-gain may help)",
@@ -146,14 +160,7 @@ pub fn run(args: Args) -> CmdResult {
         )
     })?;
     let chosen = &d.candidates[pick];
-    let mut shipped = d.clone();
-    shipped.chosen = Some(pick);
-    let file = ControllerFile::weighted(
-        format!("synthesized: {}", chosen.method.describe()),
-        d.alpha,
-        &chosen.module_gain(),
-        Some(shipped.notes()),
-    );
+    let file = synthesis_pick::controller_file(&d, pick);
     let report = render(args.format, &d, pick)?;
     match &args.out {
         Some(path) => {
@@ -177,24 +184,6 @@ pub fn run(args: Args) -> CmdResult {
         );
         Ok(ExitCode::from(1))
     }
-}
-
-fn pick(d: &Design, p: Pick) -> Option<usize> {
-    let method = match p {
-        Pick::Auto => return d.chosen,
-        Pick::Free => Method::Free,
-        Pick::FreeWeighted => Method::FreeThenWeighted,
-        Pick::Weighted => Method::WeightedIteration,
-    };
-    d.candidates.iter().position(|c| c.method == method)
-}
-
-pub(super) fn list(modes: &[FaultMode]) -> String {
-    modes
-        .iter()
-        .map(|m| m.index().to_string())
-        .collect::<Vec<_>>()
-        .join(",")
 }
 
 fn short(m: Method) -> &'static str {

@@ -86,6 +86,7 @@ pub mod paths;
 pub mod pose;
 pub mod readback;
 mod recorder;
+pub mod scenario;
 mod sink;
 
 pub use error::RerunError;

@@ -39,6 +39,7 @@ use maglev_lapack as _;
 pub mod centers;
 pub mod certify;
 pub mod ellipsoid;
+pub mod ellipsoid_bounds;
 pub mod gap_band;
 pub mod lmi;
 pub mod lyapunov;
@@ -46,11 +47,13 @@ pub mod mode_view;
 pub mod polytope;
 /// Sound verdicts about the nonlinear, voltage-limited module after a fault.
 pub mod proof;
+pub mod proof_batch;
 pub mod quadratic;
 pub mod radius;
 pub mod scaling;
 pub mod sdp;
 pub mod synthesis;
+pub mod synthesis_pick;
 
 pub use certify::{Certificate, ModeCertificate, ModuleCertificate};
 pub use lmi::{Affine, LmiError, Problem, Solution};

@@ -3,7 +3,9 @@
 
 mod vehicle;
 
-use super::{load_or, CmdResult};
+use super::CmdResult;
+use crate::args::flag_value;
+use crate::files::load_or;
 use crate::output::{num, Format, Table};
 use maglev_model::ball_rig::BallRigModel;
 use maglev_model::module::ModuleModel;
@@ -123,8 +125,8 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
                 Some([c1, c2]) => {
                     let gap = maglev_model::contact::NOMINAL_GAP;
                     let mm = maglev_model::config::Range::above(gap.min * 1e3, gap.max * 1e3, "mm");
-                    let c1 = super::flag_value("--gaps", *c1, mm)?;
-                    let c2 = super::flag_value("--gaps", *c2, mm)?;
+                    let c1 = flag_value("--gaps", *c1, mm)?;
+                    let c2 = flag_value("--gaps", *c2, mm)?;
                     m.balanced_point(Gap::from_mm(c1), Gap::from_mm(c2))
                 }
                 _ => m.nominal_point(),

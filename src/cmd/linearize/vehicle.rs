@@ -5,7 +5,8 @@
 //! vehicle and a coil break (magnet open) of each magnet in turn.
 
 use super::{rows, Args};
-use crate::cmd::{load_or, load_scenario, CmdResult};
+use crate::cmd::CmdResult;
+use crate::files::{load_or, load_scenario};
 use crate::output::{num, print, Format, Table};
 use maglev_model::ModuleParams;
 use maglev_sim::linearize::{Analysis, MagnetId, Mode, State, VehicleModel};

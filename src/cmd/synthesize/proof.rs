@@ -2,18 +2,19 @@
 //! best under the harshest fault kinds, and the free-gain relaxation that
 //! bounds what any gain can certify.
 
-use super::synthesize::{list, Args};
-use super::CmdResult;
+use crate::args::mode_kinds;
+use crate::cmd::CmdResult;
 use crate::output::{num, print, Format, Table};
 use maglev_control::chopper::FaultKind;
 use maglev_control::file::ControllerFile;
-use maglev_control::{seed001, FaultMode};
+use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
-use maglev_robust::proof::synthesis::{relax, search, Bound, Relaxation, Search};
-use maglev_robust::proof::{ProofCase, ProofOptions, ProofReport};
+use maglev_robust::proof::synthesis::{Bound, Relaxation};
+use maglev_robust::proof::ProofReport;
+use maglev_robust::proof_batch::{design_at, AtVoltage};
 use maglev_robust::synthesis::tolerable_modes;
-use rayon::prelude::*;
-use serde::Serialize;
+use maglev_robust::synthesis_pick::list;
+use std::path::Path;
 use std::process::ExitCode;
 
 /// The cases `synthesize --prove` designs for.
@@ -43,61 +44,39 @@ pub struct ProofArgs {
     pub evaluations: usize,
 }
 
-/// The outcome at one voltage.
-#[derive(Debug, Serialize)]
-struct AtVoltage {
-    dc_voltage: f64,
-    relaxations: Vec<Relaxation>,
-    /// Starts from K' (`search.start`).
-    search: Search,
-}
-
-pub fn run(args: &Args, model: &ModuleModel) -> CmdResult {
-    let kinds = super::mode_kinds(&args.proof.proof_kinds)?;
+/// `synthesize --prove` for `modes` (none: the tolerable ones), writing
+/// the gain to `out` (none: standard error) and the report in `format`.
+pub fn run(
+    args: &ProofArgs,
+    modes: &[FaultMode],
+    out: Option<&Path>,
+    format: Format,
+    model: &ModuleModel,
+) -> CmdResult {
+    let kinds = mode_kinds(&args.proof_kinds)?;
     if let Some(u) = args
-        .proof
         .proof_udc
         .iter()
         .find(|u| !(u.is_finite() && **u > 0.0))
     {
         return Err(format!("--proof-udc: {u} V is not a positive DC-link voltage").into());
     }
-    if args.proof.evaluations == 0 {
+    if args.evaluations == 0 {
         return Err("--evaluations must be at least 1".into());
     }
-    let modes = if args.modes.is_empty() {
+    let modes = if modes.is_empty() {
         tolerable_modes()
     } else {
-        args.modes.clone()
+        modes.to_vec()
     };
-    let base = seed001::k_prime();
-    let alpha = seed001::ALPHA;
-    let opts = ProofOptions::default();
-    let mut outcomes = Vec::new();
-    for &u in &args.proof.proof_udc {
-        let cases = cases(&modes, &kinds, u);
-        let relaxations: Vec<Relaxation> = cases
-            .par_iter()
-            .map(|c| relax(model, &base, alpha, c, &opts))
-            .collect::<Result<_, _>>()?;
-        let search = search(
-            model,
-            &base,
-            alpha,
-            &cases,
-            &opts,
-            2.0,
-            args.proof.evaluations,
-        )?;
-        outcomes.push(AtVoltage {
-            dc_voltage: u,
-            relaxations,
-            search,
-        });
-    }
+    let outcomes = args
+        .proof_udc
+        .iter()
+        .map(|&u| design_at(model, &modes, &kinds, u, args.evaluations))
+        .collect::<Result<Vec<_>, _>>()?;
     let first = &outcomes[0];
     let best = &first.search.best;
-    let gain = best.scales.apply(&base);
+    let (gain, alpha) = first.best_gain();
     let file = ControllerFile::weighted(
         format!(
             "seed 001's K' scaled for the proof at {} V (gaps x{}, rates x{}, currents x{})",
@@ -119,12 +98,12 @@ pub fn run(args: &Args, model: &ModuleModel) -> CmdResult {
             summary(o)
         ));
     }
-    if args.format == Format::Table {
+    if format == Format::Table {
         print!("{text}");
     } else {
-        print(args.format, &outcomes, &table(first))?;
+        print(format, &outcomes, &table(first))?;
     }
-    match &args.out {
+    match out {
         Some(path) => {
             maglev_sim::atomic::write_atomic(path, file.to_toml().as_bytes())?;
             eprintln!("wrote {}", path.display());
@@ -141,19 +120,6 @@ pub fn run(args: &Args, model: &ModuleModel) -> CmdResult {
         );
         Ok(ExitCode::from(1))
     }
-}
-
-fn cases(modes: &[FaultMode], kinds: &[FaultKind], dc_voltage: f64) -> Vec<ProofCase> {
-    kinds
-        .iter()
-        .flat_map(|&kind| {
-            modes.iter().map(move |&mode| ProofCase {
-                mode,
-                kind,
-                dc_voltage,
-            })
-        })
-        .collect()
 }
 
 /// `proven`, `lost` or the factor outside the certified set.
