@@ -93,6 +93,7 @@ pub mod pose;
 #[cfg(feature = "test-support")]
 pub mod readback;
 mod recorder;
+pub mod scenario;
 mod sink;
 mod style;
 
