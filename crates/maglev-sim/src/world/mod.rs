@@ -28,6 +28,8 @@
 //! share ([`BodyState`], [`Motion`], [`Mobility`]), `builder.rs` the
 //! construction of the bodies and colliders ([`WorldBuilder`]), and
 //! `sim_world.rs` the world a run drives and its step ([`SimWorld`]).
+//!
+//! [`Vehicle`]: crate::vehicle::Vehicle
 
 mod builder;
 mod motion;
