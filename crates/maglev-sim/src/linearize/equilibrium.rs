@@ -1,7 +1,8 @@
 //! The levitated equilibrium: Newton's method on the reduced right-hand
 //! side (rates zero, so the unknowns are the positions and the currents).
 
-use super::{LinearizeError, VehicleModel};
+use super::error::LinearizeError;
+use super::model::VehicleModel;
 use maglev_model::{Gap, G};
 use nalgebra::DVector;
 

@@ -9,7 +9,8 @@
 //! kinetic energy, `m_d Σ_k |V_dk|²` over an orthonormal basis `V` of the
 //! eigenspace's velocity rows (the same for every such basis).
 
-use super::{Dof, LinearizeError};
+use super::error::LinearizeError;
+use super::state::Dof;
 use crate::rng::SplitMix64;
 use nalgebra::{Complex, DMatrix};
 
