@@ -49,7 +49,6 @@ mod feed;
 pub mod linearize;
 pub mod memory;
 pub mod recorder;
-pub mod rng;
 pub mod scenario;
 pub mod setup;
 pub mod sim;

@@ -5,7 +5,7 @@ use super::bodies::BodyStep;
 use super::Simulation;
 use crate::fault::Channel;
 use crate::recorder::{MagnetHealth, MagnetSample};
-use crate::rng::SplitMix64;
+use maglev_model::rng::SplitMix64;
 use crate::setup::Setup;
 use crate::track::RailSpan;
 use rapier3d::math::Vector;
