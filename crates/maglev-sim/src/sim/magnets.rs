@@ -5,9 +5,9 @@ use super::bodies::BodyStep;
 use super::Simulation;
 use crate::fault::Channel;
 use crate::recorder::{MagnetHealth, MagnetSample};
-use maglev_model::rng::SplitMix64;
 use crate::setup::Setup;
 use crate::track::RailSpan;
+use maglev_model::rng::SplitMix64;
 use rapier3d::math::Vector;
 
 /// Per-magnet state and the quantities of the current electrical step.
