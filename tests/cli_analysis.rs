@@ -119,6 +119,23 @@ fn linearize_prints_the_module_matrices() {
     assert!(v["eigenvalues"][0][0].as_f64().unwrap() > 0.0);
 }
 
+/// The README's `--gaps 7,9` and the spaced `--gaps 7 9` name the same
+/// operating point: the same output, byte for byte, and not the nominal one.
+#[test]
+fn linearize_takes_the_gaps_comma_separated_or_spaced() {
+    let comma = stdout(&maglev(&["linearize", "module", "--gaps", "7,9", "--json"]));
+    let spaced = stdout(&maglev(&[
+        "linearize",
+        "module",
+        "--gaps",
+        "7",
+        "9",
+        "--json",
+    ]));
+    assert_eq!(comma, spaced);
+    assert!(comma.contains("c = (7.000, 9.000) mm"), "{comma}");
+}
+
 #[test]
 fn bad_parameter_file_gives_one_line_with_file_line_and_field() {
     let dir = Scratch::new("bad-params");

@@ -343,6 +343,8 @@ fn non_finite_flags_are_refused_before_the_analyses() {
     flag_refused(&maglev(&["ellipsoid", "--kc", "NaN"]), "--kc");
     flag_refused(&maglev(&["ellipsoid", "--gap-bound", "NaN"]), "--gap-bound");
     flag_refused(&maglev(&["linearize", "--gaps", "NaN", "8"]), "--gaps");
+    // One gap is not an operating point: refused, not silently the nominal.
+    flag_refused(&maglev(&["linearize", "--gaps", "7"]), "--gaps");
 }
 
 #[test]

@@ -26,9 +26,10 @@ pub struct Args {
     /// Parameter file [default: the shipped file of the model].
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Module only: end gaps c1,c2 in mm of the operating point, each magnet
-    /// carrying a quarter of the load [default: the seed's a0 = 8 mm, i0 = 26 A].
-    #[arg(long, value_name = "C1,C2", value_delimiter = ',', num_args = 2)]
+    /// Module only: end gaps c1,c2 in mm of the operating point (`--gaps
+    /// 7,9`), each magnet carrying a quarter of the load [default: the
+    /// seed's a0 = 8 mm, i0 = 26 A].
+    #[arg(long, value_name = "C1,C2", value_delimiter = ',', num_args = 1..=2)]
     pub gaps: Option<Vec<f64>>,
     /// Vehicle only: the scenario whose vehicle, law and gap reference are
     /// linearised [default: the 20-point vehicle of --params under seed
@@ -129,7 +130,13 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
                     let c2 = flag_value("--gaps", *c2, mm)?;
                     m.balanced_point(Gap::from_mm(c1), Gap::from_mm(c2))
                 }
-                _ => m.nominal_point(),
+                Some(one) => {
+                    let n = one.len();
+                    return Err(
+                        format!("--gaps: two end gaps C1,C2 in mm expected, got {n}").into(),
+                    );
+                }
+                None => m.nominal_point(),
             };
             let (a, b) = m.linearize(&op);
             let name = format!(
