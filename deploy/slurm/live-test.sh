@@ -56,9 +56,9 @@ fi
 # --- the binary --------------------------------------------------------
 cd "$repo"
 if [ -z "${MAGLEV:-}" ]; then
-    say "building maglev (cargo test --workspace --release --locked --no-run)"
-    cargo test --workspace --release --locked --no-run --quiet 2>/dev/null
-    MAGLEV="${CARGO_TARGET_DIR:-$repo/target}/release/maglev"
+    say "building maglev (cargo test --workspace --locked --no-run)"
+    cargo test --workspace --locked --no-run --quiet 2>/dev/null
+    MAGLEV="${CARGO_TARGET_DIR:-$repo/target}/debug/maglev"
 fi
 [ -x "$MAGLEV" ] || fail "$MAGLEV: not an executable"
 
