@@ -3,8 +3,8 @@
 //! encloses them all (for a proof that covers every sample).
 
 use crate::spec::Spread;
-use maglev_robust::proof;
 use maglev_model::rng::SplitMix64;
+use maglev_robust::proof;
 use maglev_sim::Setup;
 
 /// Perturbs the plant (not the controller, which keeps the nominal model)
