@@ -36,6 +36,7 @@
 //! let report = prove(&model, &seed001::k_prime(), seed001::ALPHA, &case, &ProofOptions::default()).unwrap();
 //! // Magnets 1 and 2 lost: the front end has no lift.
 //! assert!(report.verdict.is_lost());
+//! ```
 //!
 //! [`prove`] runs the stages, each in its own file: the case is posed
 //! (`pose`: the moment argument, the pre-fault enclosure, the post-fault
