@@ -43,7 +43,7 @@ pub struct Steps {
 }
 
 impl Steps {
-    /// Default: `h` = 0.1 ms (the 10 kHz of DESIGN.md 6), `H` = 1 ms.
+    /// Default: `h` = 0.1 ms (the 10 kHz of docs/simulation.md), `H` = 1 ms.
     pub const DEFAULT: Steps = Steps {
         dt: 1e-4,
         mechanical_dt: 1e-3,

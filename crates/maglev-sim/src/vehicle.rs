@@ -224,7 +224,7 @@ impl Vehicle {
     }
 
     /// The 20-point vehicle: bogies × (left, right) modules under one car
-    /// body on two air springs per module (DESIGN.md 4.4).
+    /// body on two air springs per module (docs/physics.md, "The vehicle").
     pub fn train(p: &ModuleParams) -> Self {
         let mut v = Self::empty(p);
         let veh = p.vehicle();

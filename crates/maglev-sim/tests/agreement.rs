@@ -1,4 +1,5 @@
-//! The rapier module against maglev-model's reduced ODE (DESIGN.md 4.3, 6).
+//! The rapier module against maglev-model's reduced ODE (docs/physics.md,
+//! "The 4-magnet module"; docs/simulation.md).
 //!
 //! Both run seed 001's weighted law sampled at 10 kHz with a zero-order
 //! hold; the reduced model is integrated by RK4 at 20 µs, the simulation at
