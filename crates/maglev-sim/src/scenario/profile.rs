@@ -64,7 +64,7 @@ pub(super) fn random_spec(s: &Scenario, v: &Vehicle) -> Option<(RandomSpec, f64,
         wavelength_min: t.wavelength_min.unwrap_or(RandomSpec::WAVELENGTH_MIN),
         wavelength_max: t.wavelength_max.unwrap_or(RandomSpec::WAVELENGTH_MAX),
         components: t.components.unwrap_or(RandomSpec::COMPONENTS),
-        seed: t.seed.unwrap_or(RandomSpec::RNG_SEED),
+        rng_seed: t.rng_seed.unwrap_or(RandomSpec::RNG_SEED),
         start,
         taper: t.taper.unwrap_or(RandomSpec::TAPER),
     };

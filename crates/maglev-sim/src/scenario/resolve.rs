@@ -260,14 +260,14 @@ impl ScenarioFile {
                 .fault_module(s, f, v)
                 .map_err(|e| self.locate(e.within(&format!("faults[{k}]"))))?;
             let kind = fault_kind(f);
-            let seed = f.seed.unwrap_or(1 + k as u64);
+            let rng_seed = f.rng_seed.unwrap_or(1 + k as u64);
             match (f.magnet, f.mode) {
                 (Some(m), _) => out.push(ScheduledFault {
                     time: f.time,
                     module,
                     magnet: m - 1,
                     kind,
-                    seed,
+                    seed: rng_seed,
                 }),
                 (None, Some(mode)) => out.extend(ScheduledFault::mode(f.time, module, mode, kind)),
                 (None, None) => {}

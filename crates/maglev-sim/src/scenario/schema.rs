@@ -233,7 +233,9 @@ pub struct TrackSection {
     pub wavelength_min: Option<f64>,
     pub wavelength_max: Option<f64>,
     pub components: Option<usize>,
-    pub seed: Option<u64>,
+    /// The random generator's seed (`seed` in the file).
+    #[serde(rename = "seed")]
+    pub rng_seed: Option<u64>,
     pub taper: Option<f64>,
 }
 
@@ -282,9 +284,10 @@ pub struct FaultEntry {
     /// sensor_noise: standard deviation (m), in [`NOISE`].
     #[serde(default)]
     pub std_dev: Option<f64>,
-    /// sensor_noise: seed of the noise.
-    #[serde(default)]
-    pub seed: Option<u64>,
+    /// sensor_noise: the seed of the noise's random generator (`seed` in
+    /// the file).
+    #[serde(default, rename = "seed")]
+    pub rng_seed: Option<u64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]

@@ -289,7 +289,7 @@ impl TrackSection {
             ("wavelength_min", self.wavelength_min.is_some()),
             ("wavelength_max", self.wavelength_max.is_some()),
             ("components", self.components.is_some()),
-            ("seed", self.seed.is_some()),
+            ("seed", self.rng_seed.is_some()),
             ("taper", self.taper.is_some()),
         ]
     }

@@ -62,9 +62,9 @@ impl Magnets {
         let v = &setup.vehicle;
         let n = v.magnet_count();
         let offsets = v.magnet_offsets();
-        let mut seeds = vec![0u64; n];
+        let mut rng_seeds = vec![0u64; n];
         for f in &setup.faults {
-            seeds[offsets[f.module] + f.magnet] = f.seed;
+            rng_seeds[offsets[f.module] + f.magnet] = f.seed;
         }
         let owner = v
             .carriers
@@ -84,7 +84,7 @@ impl Magnets {
             current,
             command: vec![0.0; n],
             channel: vec![Channel::default(); n],
-            noise: seeds.into_iter().map(SplitMix64::new).collect(),
+            noise: rng_seeds.into_iter().map(SplitMix64::new).collect(),
             owner,
             point: vec![Vector::ZERO; n],
             lever: vec![Vector::ZERO; n],

@@ -43,7 +43,8 @@ impl Psd {
     }
 }
 
-/// How to synthesize a random profile: the PSD, its band, and the seed.
+/// How to synthesize a random profile: the PSD, its band, and the seed of
+/// its random generator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RandomSpec {
     pub psd: Psd,
@@ -52,7 +53,7 @@ pub struct RandomSpec {
     pub wavelength_max: f64,
     /// Number of sinusoids (log-spaced frequency bins).
     pub components: usize,
-    pub seed: u64,
+    pub rng_seed: u64,
     /// The profile is zero before `start` and fades in over `taper` (m), so
     /// a run starts from a flat track under the vehicle.
     pub start: f64,
@@ -183,7 +184,7 @@ impl Table {
 }
 
 fn components(spec: &RandomSpec) -> Vec<Component> {
-    let mut rng = SplitMix64::new(spec.seed);
+    let mut rng = SplitMix64::new(spec.rng_seed);
     let lo = TAU / spec.wavelength_max;
     let hi = TAU / spec.wavelength_min;
     let n = spec.components.max(1);
@@ -236,7 +237,7 @@ mod tests {
             wavelength_min: 0.5,
             wavelength_max: 50.0,
             components: 200,
-            seed: 3,
+            rng_seed: 3,
             start: 0.0,
             taper: 1.0,
         }
