@@ -227,10 +227,10 @@ fn runs_stay_within_their_cost_estimate() {
 /// Seed 000's lift-off 16 -> 8 mm on the inferred NUDT plant. What the
 /// simulation finds: unsaturated, the original gains settle with a small
 /// overshoot; at ±280 V both gain sets settle too, the original ones
-/// swinging closer to the rail than the optimized ones. (docs/physics.md,
-/// "The suspension point", expects the original gains to strike the rail
-/// at ±280 V; neither this simulation nor maglev-model's reduced ODE does,
-/// see docs/sources.md.)
+/// swinging closer to the rail than the optimized ones. (The source paper
+/// has the original gains strike the rail at ±280 V; neither this
+/// simulation nor maglev-model's reduced ODE does with a two-quadrant
+/// chopper: docs/sources.md.)
 #[test]
 fn seed_000_lift_offs() {
     let run = |name: &str, dc: Option<f64>| {
