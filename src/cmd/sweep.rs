@@ -306,10 +306,10 @@ pub fn run(args: Args) -> CmdResult {
         )?;
     }
     if let Some(recording) = recording {
-        if let Some((views, figures)) = analyses.as_ref().and_then(|a| a.views(&base, &mine)) {
+        if let Some(views) = analyses.as_ref().and_then(|a| a.views(&base, &mine)) {
             recording.log_analyses(
-                &recording::mode_analyses(views),
-                &recording::mode_charts(figures),
+                &recording::mode_analyses(views.modes),
+                &recording::mode_charts(views.figures),
             )?;
         }
         if let Some(matrix) = pair_matrix(&base, &report.cases) {

@@ -130,11 +130,7 @@ impl Analyses {
     /// (the subtree of that case's traces), and the figures across them;
     /// `None` when no mode is swept or `base`'s law is not the module's
     /// weighted one.
-    pub fn views(
-        &self,
-        base: &Setup,
-        cases: &[Case],
-    ) -> Option<(Vec<(String, ModeView)>, Vec<ModeFigure>)> {
+    pub fn views(&self, base: &Setup, cases: &[Case]) -> Option<SweptViews> {
         let lp = module_loop(base)?;
         let slug_of = |mode: FaultMode| {
             cases
@@ -154,12 +150,24 @@ impl Analyses {
         if swept.is_empty() {
             return None;
         }
-        let views = mode_view::views(&lp, &seed001::delta_a(), &swept)
+        let modes = mode_view::views(&lp, &seed001::delta_a(), &swept)
             .into_iter()
             .map(|v| (slug_of(v.mode).unwrap_or_default(), v))
             .collect();
-        Some((views, mode_view::figures(&swept)))
+        Some(SweptViews {
+            modes,
+            figures: mode_view::figures(&swept),
+        })
     }
+}
+
+/// The swept modes' analyses as a viewer shows them ([`Analyses::views`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweptViews {
+    /// Each mode's view, with the slug of its first nominal case.
+    pub modes: Vec<(String, ModeView)>,
+    /// The figures across the swept modes.
+    pub figures: Vec<ModeFigure>,
 }
 
 /// How a sweep proves its mode cases about the nonlinear, voltage-limited

@@ -59,7 +59,7 @@ pub mod vehicle;
 pub mod watch;
 
 pub use agreement::{agreement, SimOutcome};
-pub use analyses::{module_loop, Analyses, Proving};
+pub use analyses::{module_loop, Analyses, Proving, SweptViews};
 pub use cases::{case_setup, cases, cases_on, Case};
 pub use fault::Fault;
 pub use fingerprint::{fingerprint, fingerprint_of, sweep_fingerprint};

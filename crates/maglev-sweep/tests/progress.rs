@@ -29,7 +29,6 @@ fn the_log_opens_and_closes_the_run() {
             330.0,
         ));
     }
-    drop(log);
     let lines = lines.into_inner().unwrap();
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert!(lines[0].starts_with("progress done=0/2 levitated=0"));
