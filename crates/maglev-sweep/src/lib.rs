@@ -9,7 +9,7 @@
 //!    [`fault`], under each DC-link voltage and Monte Carlo sample), which
 //!    [`names`] labels and slugs.
 //! 3. [`shard`]: a batch task runs the cases of its [`Shard`] only;
-//!    [`fingerprint`] names the sweep its shards share.
+//!    [`mod@fingerprint`] names the sweep its shards share.
 //! 4. [`analyses`]: the eigenvalues and certificates of the base gain in
 //!    every mode, once, and the proofs of the mode cases when asked for.
 //! 5. [`run`]: each case is simulated on the rapier model ([`run_case`], in

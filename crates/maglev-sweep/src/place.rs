@@ -1,5 +1,6 @@
 //! Where the two failed channels of a double failure sit on the vehicle,
-//! nearest first: the places [`crate::pairs`] sums the pairs up by.
+//! nearest first: the places the double-failure summary (`pairs`) sums
+//! the pairs up by.
 
 use crate::fault::Fault;
 use maglev_sim::Setup;

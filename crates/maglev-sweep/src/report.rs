@@ -1,6 +1,6 @@
 //! What a sweep reports: a [`CaseResult`] per case, and the [`SweepReport`]
 //! a sweep or one shard of it writes (`maglev merge` joins the shards'
-//! with [`crate::merge()`]).
+//! with `merge::merge`).
 
 use crate::agreement::SimOutcome;
 use crate::cases::Case;
