@@ -344,7 +344,10 @@ fn non_finite_flags_are_refused_before_the_analyses() {
     flag_refused(&maglev(&["ellipsoid", "--gap-bound", "NaN"]), "--gap-bound");
     flag_refused(&maglev(&["linearize", "--gaps", "NaN", "8"]), "--gaps");
     // One gap is not an operating point: refused, not silently the nominal.
-    flag_refused(&maglev(&["linearize", "--gaps", "7"]), "--gaps");
+    let one = maglev(&["linearize", "--gaps", "7"]);
+    let err = String::from_utf8_lossy(&one.stderr);
+    assert_eq!(one.status.code(), Some(2), "{err}");
+    assert!(err.starts_with("error: --gaps: two end gaps"), "{err}");
 }
 
 #[test]
