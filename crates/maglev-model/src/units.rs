@@ -17,7 +17,8 @@
 //! use maglev_model::units::{Current, Gap};
 //! let a = Gap::from_mm(8.0);
 //! assert_eq!(a.m(), 8e-3);
-//! assert_eq!((a - Gap::from_mm(7.0)).mm(), 1.0000000000000009);
+//! // 8 mm − 7 mm is 1 mm to within the rounding of the two conversions.
+//! assert!(((a - Gap::from_mm(7.0)).mm() - 1.0).abs() < 1e-12);
 //! let i = Current::from_a(26.0) * 1.5;
 //! assert_eq!(format!("{i}"), "39 A");
 //! // Files keep the bare SI number.
