@@ -206,3 +206,21 @@ fn svd_passes_lapack_ratios_on_clarabels_own_matrices() {
     let nalgebra = ratio(&cases[0], &nalgebra_svd(&cases[0]));
     assert!(nalgebra > 1e6 * THRESHOLD, "nalgebra's ratio {nalgebra}");
 }
+
+#[test]
+fn svd_keeps_its_accuracy_near_overflow_and_underflow() {
+    // Exact scalings by 2^k: the singular values scale by 2^k, U and V not.
+    // An SVD that does not scale A first fails here: faer's alone does not
+    // converge at 2^1000 and loses the singular values at 2^-990.
+    let b = SplitMix64::new(39).matrix(8, 8);
+    for k in [1000, -990] {
+        let p = 2f64.powi(k);
+        let f = dgesdd(&(&b * p));
+        let back = Factors {
+            s: f.s.iter().map(|s| s / p).collect(),
+            ..f
+        };
+        let r = ratio(&b, &back);
+        assert!(r <= THRESHOLD, "2^{k}: ratio {r}");
+    }
+}
