@@ -284,7 +284,12 @@ fn thin_svd(a: DMatrix<f64>) -> Option<(Vec<f64>, DMatrix<f64>, DMatrix<f64>)> {
 ///
 /// nalgebra 0.35's own SVD is not used: its reconstruction error reaches
 /// 1e-4 for clustered singular values (dimforge/nalgebra#1172), which is
-/// exactly what clarabel's PSD scaling produces near convergence.
+/// exactly what clarabel's PSD scaling produces near convergence. faer's
+/// SVD (in the tree through clarabel) is accurate there too, but not more:
+/// on LAPACK's SVD test ratios this Jacobi scores at worst 1.75 and faer's
+/// 2.61 (`jacobi_svd_is_no_less_accurate_than_faers` in
+/// tests/lapack/svd_accuracy.rs), and a different SVD would move every
+/// `--solver clarabel` result in its last digits. So this one stays.
 fn jacobi(mut w: DMatrix<f64>) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
     let n = w.ncols();
     let mut v = DMatrix::identity(n, n);

@@ -114,18 +114,51 @@ fn with_values(rng: &mut SplitMix64, m: usize, n: usize, sigma: &[f64]) -> DMatr
     &q1 * d * q2.transpose()
 }
 
-/// Panics unless `dgesdd_` passes on every matrix; returns the worst ratio.
-fn check(name: &str, cases: &[DMatrix<f64>]) -> f64 {
-    let worst = cases
-        .iter()
-        .map(|a| ratio(a, &dgesdd(a)))
-        .fold(0.0, f64::max);
+/// faer 0.21's thin SVD of `A / max|A|`, scaled back: the candidate
+/// replacement for this crate's Jacobi SVD. faer does not scale `A` itself
+/// (unscaled it fails near overflow and underflow), so the scaling here is
+/// what a faer-based `dgesdd_` would have to do.
+fn faer_svd(a: &DMatrix<f64>) -> Factors {
+    let (m, n) = a.shape();
+    let scale = a.amax();
+    let f = faer::Mat::<f64>::from_fn(m, n, |i, j| a[(i, j)] / scale)
+        .thin_svd()
+        .expect("faer's SVD converges");
+    let k = m.min(n);
+    let s = f.S().column_vector();
+    Factors {
+        s: (0..k).map(|i| s[i] * scale).collect(),
+        u: DMatrix::from_fn(m, k, |i, j| f.U()[(i, j)]),
+        vt: DMatrix::from_fn(k, n, |i, j| f.V()[(j, i)]),
+    }
+}
+
+/// Worst ratios of this crate's `dgesdd_` and of faer's SVD on one family.
+#[derive(Clone, Copy, Debug)]
+struct Worst {
+    jacobi: f64,
+    faer: f64,
+}
+
+/// Panics unless `dgesdd_` passes on every matrix, and faer's SVD too;
+/// returns both worst ratios so the tests can compare them.
+fn check(name: &str, cases: &[DMatrix<f64>]) -> Worst {
+    let worst = |svd: fn(&DMatrix<f64>) -> Factors| {
+        cases.iter().map(|a| ratio(a, &svd(a))).fold(0.0, f64::max)
+    };
+    let w = Worst {
+        jacobi: worst(dgesdd),
+        faer: worst(faer_svd),
+    };
     println!(
-        "{name}: worst ratio {worst:.2} over {} matrices",
+        "{name}: worst ratio {:.2} (faer {:.2}) over {} matrices",
+        w.jacobi,
+        w.faer,
         cases.len()
     );
-    assert!(worst <= THRESHOLD, "{name}: ratio {worst}");
-    worst
+    assert!(w.jacobi <= THRESHOLD, "{name}: ratio {}", w.jacobi);
+    assert!(w.faer <= THRESHOLD, "{name}: faer's ratio {}", w.faer);
+    w
 }
 
 /// `count` matrices `m x n` whose singular values `values` draws.
@@ -159,29 +192,28 @@ fn captured() -> Vec<DMatrix<f64>> {
         .collect()
 }
 
-#[test]
-fn svd_passes_lapack_ratios_on_clustered_singular_values() {
+/// A named family of test matrices.
+type Family = (&'static str, Vec<DMatrix<f64>>);
+
+/// Clustered singular values, the inputs clarabel's PSD scaling produces
+/// near convergence.
+fn clustered() -> Vec<Family> {
     let near_one = |spread: f64| move |r: &mut SplitMix64, _| 1.0 + spread * r.signed();
-    check("1 +- 5e-3, 8x8", &family(30, 100, (8, 8), near_one(5e-3)));
-    check(
-        "1 +- 5e-3, 16x16",
-        &family(31, 20, (16, 16), near_one(5e-3)),
-    );
-    check("1 +- 5e-3, 7x4", &family(32, 50, (7, 4), near_one(5e-3)));
-    check("1 +- 5e-3, 4x7", &family(33, 50, (4, 7), near_one(5e-3)));
-    check("1 +- 1e-8, 8x8", &family(34, 50, (8, 8), near_one(1e-8)));
-    check("all 1, 8x8", &family(35, 20, (8, 8), |_, _| 1.0));
     let two = |r: &mut SplitMix64, i| if i < 4 { 1.0 } else { 1e-6 } * (1.0 + 1e-3 * r.signed());
-    check("1 and 1e-6, 8x8", &family(36, 50, (8, 8), two));
+    vec![
+        ("1 +- 5e-3, 8x8", family(30, 100, (8, 8), near_one(5e-3))),
+        ("1 +- 5e-3, 16x16", family(31, 20, (16, 16), near_one(5e-3))),
+        ("1 +- 5e-3, 7x4", family(32, 50, (7, 4), near_one(5e-3))),
+        ("1 +- 5e-3, 4x7", family(33, 50, (4, 7), near_one(5e-3))),
+        ("1 +- 1e-8, 8x8", family(34, 50, (8, 8), near_one(1e-8))),
+        ("all 1, 8x8", family(35, 20, (8, 8), |_, _| 1.0)),
+        ("1 and 1e-6, 8x8", family(36, 50, (8, 8), two)),
+    ]
 }
 
-#[test]
-fn svd_passes_lapack_ratios_on_ill_conditioned_matrices() {
+/// Log-spaced singular values down to 1e-12, and graded columns.
+fn ill_conditioned() -> Vec<Family> {
     let spaced = |_: &mut SplitMix64, i| 10f64.powf(-12.0 * i as f64 / 7.0);
-    check(
-        "1 .. 1e-12 log-spaced, 8x8",
-        &family(37, 50, (8, 8), spaced),
-    );
     // B D with D = diag(2^-4j): exact column scaling, condition above 1e8.
     let mut rng = SplitMix64::new(38);
     let graded: Vec<_> = (0..50)
@@ -193,7 +225,48 @@ fn svd_passes_lapack_ratios_on_ill_conditioned_matrices() {
             b
         })
         .collect();
-    check("graded 2^-4j columns, 8x8", &graded);
+    vec![
+        ("1 .. 1e-12 log-spaced, 8x8", family(37, 50, (8, 8), spaced)),
+        ("graded 2^-4j columns, 8x8", graded),
+    ]
+}
+
+#[test]
+fn svd_passes_lapack_ratios_on_clustered_singular_values() {
+    for (name, cases) in clustered() {
+        check(name, &cases);
+    }
+}
+
+#[test]
+fn svd_passes_lapack_ratios_on_ill_conditioned_matrices() {
+    for (name, cases) in ill_conditioned() {
+        check(name, &cases);
+    }
+}
+
+/// Why the crate keeps its Jacobi SVD rather than faer's, which is in the
+/// tree already: both pass LAPACK's ratios, but Jacobi's worst ratio is the
+/// smaller one over all the families here (1.75 against faer's 2.61 when this
+/// was decided), and changing the SVD would move clarabel's iterates in
+/// the last digits and with them every `--solver clarabel` output. If faer
+/// ever does better, this test fails and the choice should be revisited.
+#[test]
+fn jacobi_svd_is_no_less_accurate_than_faers() {
+    let mut families = clustered();
+    families.extend(ill_conditioned());
+    families.push(("captured from clarabel", captured()));
+    let worst = families
+        .iter()
+        .map(|(name, cases)| check(name, cases))
+        .fold((0.0f64, 0.0f64), |(j, f), w| {
+            (j.max(w.jacobi), f.max(w.faer))
+        });
+    println!(
+        "overall worst ratio: Jacobi {:.2}, faer {:.2}",
+        worst.0, worst.1
+    );
+    assert!(worst.0 <= worst.1, "Jacobi {} > faer {}", worst.0, worst.1);
 }
 
 #[test]
