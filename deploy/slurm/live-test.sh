@@ -15,7 +15,7 @@
 # 6. stops every daemon it started, by pid (also on failure or Ctrl-C).
 #
 # Environment: MAGLEV (the binary; default: the one the test build makes,
-# `cargo test --workspace --no-run`, so that after the test suite nothing
+# `cargo test --release --workspace --no-run`, so that after the test suite nothing
 # is rebuilt),
 # MAGLEV_SCENARIO (default scenarios/vehicle-fault-sweep.toml),
 # MAGLEV_SLURM_PORT (slurmctld's port, slurmd's is the next; default 16817),
@@ -56,9 +56,9 @@ fi
 # --- the binary --------------------------------------------------------
 cd "$repo"
 if [ -z "${MAGLEV:-}" ]; then
-    say "building maglev (cargo test --workspace --locked --no-run)"
-    cargo test --workspace --locked --no-run --quiet 2>/dev/null
-    MAGLEV="${CARGO_TARGET_DIR:-$repo/target}/debug/maglev"
+    say "building maglev (cargo test --release --workspace --locked --no-run)"
+    cargo test --release --workspace --locked --no-run --quiet 2>/dev/null
+    MAGLEV="${CARGO_TARGET_DIR:-$repo/target}/release/maglev"
 fi
 [ -x "$MAGLEV" ] || fail "$MAGLEV: not an executable"
 
