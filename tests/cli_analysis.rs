@@ -2,24 +2,14 @@
 
 mod common;
 
-use common::{maglev, Scratch};
-use std::process::Output;
-
-fn stdout(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
+use common::*;
 
 /// The whole 16-row verdict of docs/physics.md ("The 4-magnet module")
 /// through the command line: seed 001's L1..L5 stable, and exactly the 7 modes that lose an end or
 /// three magnets unstable.
 #[test]
 fn modes_json_gives_the_sixteen_mode_verdict() {
-    let text = stdout(&maglev(&["modes", "--format", "json"]));
+    let text = stdout(&maglev_ok(&["modes", "--format", "json"]));
     let rows: serde_json::Value = serde_json::from_str(&text).unwrap();
     let rows = rows.as_array().unwrap();
     assert_eq!(rows.len(), 16);
@@ -42,7 +32,7 @@ fn modes_json_gives_the_sixteen_mode_verdict() {
 
 #[test]
 fn modes_csv_has_a_header_and_sixteen_rows() {
-    let text = stdout(&maglev(&["modes", "--format", "csv"]));
+    let text = stdout(&maglev_ok(&["modes", "--format", "csv"]));
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 17);
     assert!(lines[0].starts_with("mode,failed,seed"));
@@ -51,7 +41,7 @@ fn modes_csv_has_a_header_and_sixteen_rows() {
 
 #[test]
 fn place_reproduces_seed002() {
-    let text = stdout(&maglev(&["place", "--format", "json"]));
+    let text = stdout(&maglev_ok(&["place", "--format", "json"]));
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let k = v["gains"]["k"].as_array().unwrap();
     // 0.2 %: see maglev-control's seeds test for why (mass from 4-digit data).
@@ -64,7 +54,7 @@ fn place_reproduces_seed002() {
 
 #[test]
 fn step_reports_each_case() {
-    let text = stdout(&maglev(&["step", "--format", "json", "--dt", "2e-5"]));
+    let text = stdout(&maglev_ok(&["step", "--format", "json", "--dt", "2e-5"]));
     let cases: serde_json::Value = serde_json::from_str(&text).unwrap();
     let cases = cases.as_array().unwrap();
     assert_eq!(cases.len(), 5);
@@ -83,7 +73,7 @@ fn step_reports_each_case() {
 
 #[test]
 fn four_quadrant_chopper_lets_the_original_gains_strike_the_rail() {
-    let text = stdout(&maglev(&[
+    let text = stdout(&maglev_ok(&[
         "step",
         "point",
         "--chopper",
@@ -107,7 +97,7 @@ fn four_quadrant_chopper_lets_the_original_gains_strike_the_rail() {
 
 #[test]
 fn linearize_prints_the_module_matrices() {
-    let text = stdout(&maglev(&["linearize", "module", "--json"]));
+    let text = stdout(&maglev_ok(&["linearize", "module", "--json"]));
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     // Row-major 8×8; row 3 is c̈1, whose c1 entry is the seed's t1 > 0.
     let a = v["a"].as_array().unwrap();
@@ -123,8 +113,14 @@ fn linearize_prints_the_module_matrices() {
 /// operating point: the same output, byte for byte, and not the nominal one.
 #[test]
 fn linearize_takes_the_gaps_comma_separated_or_spaced() {
-    let comma = stdout(&maglev(&["linearize", "module", "--gaps", "7,9", "--json"]));
-    let spaced = stdout(&maglev(&[
+    let comma = stdout(&maglev_ok(&[
+        "linearize",
+        "module",
+        "--gaps",
+        "7,9",
+        "--json",
+    ]));
+    let spaced = stdout(&maglev_ok(&[
         "linearize",
         "module",
         "--gaps",
@@ -144,8 +140,7 @@ fn bad_parameter_file_gives_one_line_with_file_line_and_field() {
         .replace("turns = 324.0", "turns = -324.0");
     let path = dir.write("bad.toml", &text);
     let out = maglev(&["modes", "--params", &path]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = assert_refused(&out);
     let line = text.lines().position(|l| l.starts_with("turns")).unwrap() + 1;
     assert_eq!(
         err.trim(),
@@ -165,8 +160,7 @@ fn controller_file_with_the_wrong_law_is_rejected() {
         "name = \"x\"\nlaw = \"double_loop\"\n[gains]\nkp = 1.0\nkd = 1.0\nki = 0.0\nkc = 1.0\n",
     );
     let out = maglev(&["modes", "--controller", &path]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = assert_refused(&out);
     assert!(err.contains("field `law`"), "{err}");
 }
 
@@ -175,14 +169,14 @@ fn controller_file_with_the_wrong_law_is_rejected() {
 /// detail carries its Jacobian; an unknown case is one line, exit 2.
 #[test]
 fn linearize_vehicle_lists_every_single_coil_break() {
-    let text = stdout(&maglev(&["linearize", "vehicle", "--format", "json"]));
+    let text = stdout(&maglev_ok(&["linearize", "vehicle", "--format", "json"]));
     let cases: serde_json::Value = serde_json::from_str(&text).unwrap();
     let cases = cases.as_array().unwrap();
     assert_eq!(cases.len(), 41);
     assert_eq!(cases[0]["case"], "healthy");
     assert_eq!(cases[40]["case"], "b4_right:4");
     assert!(cases.iter().all(|c| c["verdict"] == "stable"), "{text}");
-    let text = stdout(&maglev(&[
+    let text = stdout(&maglev_ok(&[
         "linearize",
         "vehicle",
         "--case",
@@ -194,6 +188,6 @@ fn linearize_vehicle_lists_every_single_coil_break() {
     // 23 degrees of freedom, their rates and the 39 coils still intact.
     assert_eq!(one[0]["a"].as_array().unwrap().len(), 2 * 23 + 39);
     let out = maglev(&["linearize", "vehicle", "--case", "b9_left:1"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--case b9_left:1: no such case"));
+    let err = assert_refused(&out);
+    assert!(err.contains("--case b9_left:1: no such case"), "{err}");
 }

@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::maglev;
+use common::*;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use yaml_rust2::{Yaml, YamlLoader};
@@ -74,11 +74,7 @@ fn assert_shell_parses(script: &str, what: &str) {
         .args(["-n", "-c", script])
         .output()
         .expect("sh runs");
-    assert!(
-        out.status.success(),
-        "{what}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{what}: {}", stderr(&out));
 }
 
 fn shell_step(job: &Yaml) -> &str {
@@ -161,12 +157,7 @@ fn the_manifests_sweep_is_a_valid_sweep() {
     argv.extend(args.split_whitespace());
     argv.push("--print-fingerprint");
     let out = maglev(&argv);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let fingerprint = String::from_utf8(out.stdout).unwrap();
     assert_eq!(fingerprint.trim().len(), 16, "a 64-bit hex fingerprint");
 }
@@ -206,11 +197,7 @@ fn the_slurm_scripts_parse_and_the_readme_gives_their_commands() {
             .arg(repo(script))
             .output()
             .expect("bash runs");
-        assert!(
-            out.status.success(),
-            "{script}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "{script}: {}", stderr(&out));
     }
     let readme = read("README.md");
     let live = read("deploy/slurm/live-test.sh");

@@ -12,25 +12,10 @@
 
 mod common;
 
-use common::{maglev, Scratch};
+use common::*;
 use maglev_rerun::readback::{read_rrd, Readback};
 use maglev_rerun::rerun::{Scalars, TextLog};
 use std::path::Path;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn ok(args: &[&str]) -> Vec<u8> {
-    let out = maglev(args);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out.stdout
-}
 
 /// An entity path, its scalar rows (f64 bits) and its text rows.
 type Traces = (
@@ -78,7 +63,7 @@ fn a_run_repeats_bit_for_bit() {
     let mut outputs = Vec::new();
     for k in 0..2 {
         let (csv, rrd) = (dir.path(&format!("{k}.csv")), dir.path(&format!("{k}.rrd")));
-        let json = ok(&[
+        let json = maglev_ok(&[
             "run",
             "scenarios/module-magnet1-failure.toml",
             "--duration",
@@ -86,10 +71,11 @@ fn a_run_repeats_bit_for_bit() {
             "--format",
             "json",
             "--csv",
-            s(&csv),
+            arg(&csv),
             "--rrd",
-            s(&rrd),
-        ]);
+            arg(&rrd),
+        ])
+        .stdout;
         outputs.push((json, std::fs::read(&csv).unwrap(), rrd));
     }
     let ((j0, c0, r0), (j1, c1, r1)) = (&outputs[0], &outputs[1]);
@@ -106,7 +92,7 @@ fn a_sweep_does_not_depend_on_the_thread_count() {
     let dir = Scratch::new("determinism-sweep");
     let run = |jobs: &str| {
         let rrd = dir.path(&format!("j{jobs}.rrd"));
-        let json = ok(&[
+        let json = maglev_ok(&[
             "sweep",
             "scenarios/module-fault-sweep.toml",
             "--modes",
@@ -120,8 +106,9 @@ fn a_sweep_does_not_depend_on_the_thread_count() {
             "-j",
             jobs,
             "--rrd",
-            s(&rrd),
-        ]);
+            arg(&rrd),
+        ])
+        .stdout;
         (json, rrd)
     };
     let (j1, r1) = run("1");

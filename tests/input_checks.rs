@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{maglev, Scratch};
+use common::*;
 use std::process::Output;
 
 const MODULE: &str = "name = \"m\"\nduration = 0.5\n\n[vehicle]\nkind = \"module\"\n";
@@ -22,9 +22,7 @@ fn line_of(text: &str, key: &str) -> usize {
 /// `out` is a refusal: exit 2, no panic, stderr starting with
 /// `error: {origin}:{line}: field `{field}`:` and containing `reason`.
 fn refused(out: &Output, origin: &str, line: usize, field: &str, reason: &str) {
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    let err = assert_refused(out);
     let head = format!("error: {origin}:{line}: field `{field}`: ");
     assert!(err.starts_with(&head), "want `{head}...`, got `{err}`");
     assert!(err.contains(reason), "want `{reason}` in `{err}`");
@@ -306,9 +304,7 @@ fn vehicle_fault_must_name_its_bogie_and_side() {
 
 /// `out` is a one-line refusal of `flag`, exit 2, no panic.
 fn flag_refused(out: &Output, flag: &str) {
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    let err = assert_refused(out);
     assert!(
         err.starts_with("error: ") && err.contains(flag),
         "{flag}: {err}"
@@ -345,7 +341,7 @@ fn non_finite_flags_are_refused_before_the_analyses() {
     flag_refused(&maglev(&["linearize", "--gaps", "NaN", "8"]), "--gaps");
     // One gap is not an operating point: refused, not silently the nominal.
     let one = maglev(&["linearize", "--gaps", "7"]);
-    let err = String::from_utf8_lossy(&one.stderr);
+    let err = stderr(&one);
     assert_eq!(one.status.code(), Some(2), "{err}");
     assert!(err.starts_with("error: --gaps: two end gaps"), "{err}");
 }

@@ -6,25 +6,15 @@
 
 mod common;
 
-use common::{maglev, Scratch};
+use common::*;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// Exit code 2, no panic, and `error: ...` lines that contain every one of
 /// `words` (one line says it all, except that a run stopped by a failed
 /// output also says how far it got).
 fn assert_io_error(out: &Output, words: &[&str]) {
-    let err = stderr(out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    let err = assert_refused(out);
     let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error: ")).collect();
     assert!(!lines.is_empty(), "no error line: {err}");
     for w in words {
@@ -43,6 +33,14 @@ fn entries(dir: &Path) -> Vec<String> {
 }
 
 const RUN: [&str; 4] = ["run", "scenarios/default.toml", "--duration", "0.05"];
+const SWEEP: [&str; 6] = [
+    "sweep",
+    "scenarios/module-fault-sweep.toml",
+    "--modes",
+    "0",
+    "--duration",
+    "0.2",
+];
 
 fn has_dev_full() -> bool {
     let there = Path::new("/dev/full").exists();
@@ -67,15 +65,7 @@ fn a_full_device_is_an_error_for_every_kind_of_output() {
         &["recording file /dev/full", "No space left on device"],
     );
     // A report.
-    let sweep = [
-        "sweep",
-        "scenarios/module-fault-sweep.toml",
-        "--modes",
-        "0",
-        "--duration",
-        "0.2",
-    ];
-    let out = maglev(&[&sweep[..], &["--out", "/dev/full"]].concat());
+    let out = maglev(&[&SWEEP[..], &["--out", "/dev/full"]].concat());
     assert_io_error(&out, &["cannot write /dev/full", "No space left on device"]);
     assert!(Path::new("/dev/full").exists(), "the device stays");
     // Standard output.
@@ -96,23 +86,14 @@ fn an_unwritable_directory_is_an_error_and_leaves_nothing() {
     let plain = dir.path("somefile");
     std::fs::write(&plain, "x").unwrap();
     let csv = plain.join("out.csv");
-    let out = maglev(&[&RUN[..], &["--csv", s(&csv)]].concat());
-    assert_io_error(&out, &[s(&csv), "Not a directory"]);
+    let out = maglev(&[&RUN[..], &["--csv", arg(&csv)]].concat());
+    assert_io_error(&out, &[arg(&csv), "Not a directory"]);
     let json = plain.join("out.json");
-    let out = maglev(&[
-        "sweep",
-        "scenarios/module-fault-sweep.toml",
-        "--modes",
-        "0",
-        "--duration",
-        "0.2",
-        "--out",
-        s(&json),
-    ]);
-    assert_io_error(&out, &[s(&json), "Not a directory"]);
+    let out = maglev(&[&SWEEP[..], &["--out", arg(&json)]].concat());
+    assert_io_error(&out, &[arg(&json), "Not a directory"]);
     let rrd = plain.join("out.rrd");
-    let out = maglev(&["certify", "--rrd", s(&rrd)]);
-    assert_io_error(&out, &[s(&rrd), "Not a directory"]);
+    let out = maglev(&["certify", "--rrd", arg(&rrd)]);
+    assert_io_error(&out, &[arg(&rrd), "Not a directory"]);
     assert_eq!(std::fs::read(&plain).unwrap(), b"x");
 
     // A read-only directory (permission bits do not stop root).
@@ -124,12 +105,12 @@ fn an_unwritable_directory_is_an_error_and_leaves_nothing() {
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
         let root = std::fs::write(ro.join("probe"), "").is_ok();
         let csv = ro.join("out.csv");
-        let out = maglev(&[&RUN[..], &["--csv", s(&csv)]].concat());
+        let out = maglev(&[&RUN[..], &["--csv", arg(&csv)]].concat());
         std::fs::remove_file(ro.join("probe")).ok();
         if root {
             eprintln!("skipped the read-only directory assertion: running as root");
         } else {
-            assert_io_error(&out, &[s(&csv), "Permission denied"]);
+            assert_io_error(&out, &[arg(&csv), "Permission denied"]);
             assert!(entries(&ro).is_empty(), "{:?}", entries(&ro));
         }
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
@@ -156,7 +137,7 @@ fn an_output_naming_an_input_is_refused() {
     let dotted = dir.dir().join(".").join("scenario.toml");
     for (flag, path) in [
         ("--csv", scenario.as_str()),
-        ("--csv", s(&dotted)),
+        ("--csv", arg(&dotted)),
         ("--rrd", scenario.as_str()),
         ("--csv", params.as_str()),
     ] {
@@ -171,7 +152,7 @@ fn an_output_naming_an_input_is_refused() {
     assert_io_error(&out, &["--out", "is also an input, --params"]);
     // Two outputs in one file.
     let both = dir.path("both");
-    let out = maglev(&[&RUN[..], &["--csv", s(&both), "--rrd", s(&both)]].concat());
+    let out = maglev(&[&RUN[..], &["--csv", arg(&both), "--rrd", arg(&both)]].concat());
     assert_io_error(&out, &["--rrd", "is also the output of --csv"]);
     assert!(!both.exists());
     assert_eq!(std::fs::read(&scenario).unwrap(), before, "untouched");
@@ -187,11 +168,11 @@ fn an_output_naming_an_input_is_refused() {
         "--shard",
         "0/2",
         "--out",
-        s(&shard),
+        arg(&shard),
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let shard_text = std::fs::read(&shard).unwrap();
-    let out = maglev(&["merge", s(&shard), "--out", s(&shard)]);
+    let out = maglev(&["merge", arg(&shard), "--out", arg(&shard)]);
     assert_io_error(&out, &["--out", "is also an input, a shard"]);
     assert_eq!(std::fs::read(&shard).unwrap(), shard_text);
 }
@@ -227,31 +208,34 @@ fn a_failed_write_never_leaves_a_truncated_file() {
     // The complete report, well over the limit below (1 block: at most
     // 1 KiB whatever the shell's unit).
     let report = dir.path("report.json");
-    let out = maglev(&[&sweep[..], &["--out", s(&report)]].concat());
+    let out = maglev(&[&sweep[..], &["--out", arg(&report)]].concat());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let complete = std::fs::read(&report).unwrap();
     assert!(complete.len() > 2048, "{} bytes", complete.len());
     serde_json::from_slice::<serde_json::Value>(&complete).expect("complete JSON");
 
-    let out = maglev_limited(1, &[&sweep[..], &["--out", s(&report)]].concat());
-    assert_io_error(&out, &[s(&report), "File too large"]);
+    let out = maglev_limited(1, &[&sweep[..], &["--out", arg(&report)]].concat());
+    assert_io_error(&out, &[arg(&report), "File too large"]);
     assert_eq!(std::fs::read(&report).unwrap(), complete, "the old report");
     assert_eq!(entries(dir.dir()), ["report.json"], "no temporary left");
 
     // The CSV trace: the same, as the run stops on the failed row.
     let csv = dir.path("trace.csv");
     std::fs::write(&csv, "old,complete\n").unwrap();
-    let out = maglev_limited(1, &["run", "scenarios/default.toml", "--csv", s(&csv)]);
+    let out = maglev_limited(1, &["run", "scenarios/default.toml", "--csv", arg(&csv)]);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("File too large"), "{err}");
-    assert!(err.contains(s(&csv)), "{err}");
+    assert!(err.contains(arg(&csv)), "{err}");
     assert_eq!(std::fs::read(&csv).unwrap(), b"old,complete\n");
     assert_eq!(entries(dir.dir()), ["report.json", "trace.csv"]);
 
     // The recording is streamed: it holds what was written and says that
     // the footer is missing.
     let rrd = dir.path("run.rrd");
-    let out = maglev_limited(20, &["run", "scenarios/default.toml", "--rrd", s(&rrd)]);
-    assert_io_error(&out, &[s(&rrd), "File too large", "without an RRD footer"]);
+    let out = maglev_limited(20, &["run", "scenarios/default.toml", "--rrd", arg(&rrd)]);
+    assert_io_error(
+        &out,
+        &[arg(&rrd), "File too large", "without an RRD footer"],
+    );
 }

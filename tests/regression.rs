@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::maglev;
+use common::*;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -32,7 +32,7 @@ fn sweep(args: &[&str]) -> serde_json::Value {
     assert!(
         out.status.code() == Some(0) || out.status.code() == Some(1),
         "sweep failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+        stderr(&out)
     );
     serde_json::from_slice(&out.stdout).expect("sweep prints JSON")
 }

@@ -3,29 +3,20 @@
 
 mod common;
 
-use common::{maglev, Scratch};
-use std::process::Output;
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::*;
 
 #[test]
 fn certify_reports_nine_certified_modes_in_every_format() {
     let table = maglev(&["certify"]);
-    assert!(table.status.success(), "{}", stderr(&table));
+    assert_ok(&table);
     let text = stdout(&table);
     assert!(text.contains("9 of 16 modes certified"), "{text}");
     assert!(text.contains("uncontrollable end"), "{text}");
     assert!(text.contains("LMI (15) with D = F = I"), "{text}");
 
-    let json = maglev(&["certify", "--format", "json", "--modes", "0,3,9"]);
-    assert!(json.status.success(), "{}", stderr(&json));
-    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let out = maglev(&["certify", "--format", "json", "--modes", "0,3,9"]);
+    assert_ok(&out);
+    let v = json(&out);
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 3);
     let verdicts: Vec<&str> = modes
@@ -54,8 +45,7 @@ fn malformed_controller_file_is_rejected_with_file_line_field_reason() {
     )
     .unwrap();
     let out = maglev(&["certify", "--controller", path.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = assert_refused(&out);
     let expect = format!(
         "{}:4: field `gain`: row 2 must have 8 columns (c1, c2, c1', c2', i1..i4), got 7",
         path.display()
@@ -75,7 +65,7 @@ fn synthesize_writes_a_certified_controller_file() {
         "--out",
         path.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ok(&out);
     let report = stdout(&out);
     assert!(report.contains("free+weighting"), "{report}");
     assert!(stderr(&out).contains("wrote"), "{}", stderr(&out));
@@ -85,7 +75,7 @@ fn synthesize_writes_a_certified_controller_file() {
         text.contains("weighted_state_feedback") && text.contains("notes"),
         "{text}"
     );
-    let json = maglev(&[
+    let out = maglev(&[
         "certify",
         "--controller",
         path.to_str().unwrap(),
@@ -94,8 +84,8 @@ fn synthesize_writes_a_certified_controller_file() {
         "--format",
         "json",
     ]);
-    assert!(json.status.success(), "{}", stderr(&json));
-    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_ok(&out);
+    let v = json(&out);
     for m in v["modes"].as_array().unwrap() {
         assert_eq!(m["polytope"]["verdict"], "certified", "{m}");
     }
@@ -105,7 +95,7 @@ fn synthesize_writes_a_certified_controller_file() {
 #[test]
 fn synthesize_to_stdout_keeps_stdout_a_toml_file() {
     let out = maglev(&["synthesize", "--modes", "0", "--method", "free"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ok(&out);
     let text = stdout(&out);
     let value: toml::Value = toml::from_str(&text).expect("stdout is the controller file");
     assert_eq!(value["law"].as_str(), Some("weighted_state_feedback"));
@@ -129,7 +119,7 @@ fn synthesize_solvers_cross_check() {
             "--format",
             "json",
         ]);
-        assert!(out.status.success(), "{}", stderr(&out));
+        assert_ok(&out);
         // stdout is the controller file; the JSON report goes to stderr.
         let v: serde_json::Value = serde_json::from_str(&stderr(&out)).unwrap();
         assert_eq!(v["solver"], solver);
@@ -151,7 +141,7 @@ fn synthesize_solvers_cross_check() {
 #[test]
 fn shipped_gain_is_what_synthesize_makes() {
     let out = maglev(&["synthesize"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ok(&out);
     let made: toml::Value = toml::from_str(&stdout(&out)).unwrap();
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -181,8 +171,7 @@ fn shipped_gain_is_what_synthesize_makes() {
 #[test]
 fn synthesize_explains_an_infeasible_design() {
     let out = maglev(&["synthesize", "--gap-band", "2", "--method", "free"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = assert_refused(&out);
     assert!(
         err.contains("no gain was synthesized for modes 0,1,2,4,5,6,8,9,10 over gaps 6.0..10.0 mm")
             && err.contains("not even at decay rate 0"),
@@ -194,7 +183,7 @@ fn synthesize_explains_an_infeasible_design() {
 #[test]
 fn synthesize_refuses_a_mode_that_loses_an_end() {
     let out = maglev(&["synthesize", "--modes", "0,3"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_refused(&out);
     assert!(
         stderr(&out).contains("mode 3 {1,2} loses both magnets of one end"),
         "{}",
@@ -205,7 +194,7 @@ fn synthesize_refuses_a_mode_that_loses_an_end() {
 #[test]
 fn ellipsoid_reports_the_grid_the_lmi_and_the_seed_differences() {
     let out = maglev(&["ellipsoid"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ok(&out);
     let text = stdout(&out);
     for needle in [
         "seed 000 original",
@@ -216,7 +205,7 @@ fn ellipsoid_reports_the_grid_the_lmi_and_the_seed_differences() {
     ] {
         assert!(text.contains(needle), "missing `{needle}` in\n{text}");
     }
-    let json = maglev(&[
+    let out = maglev(&[
         "ellipsoid",
         "--format",
         "json",
@@ -225,13 +214,13 @@ fn ellipsoid_reports_the_grid_the_lmi_and_the_seed_differences() {
         "--alpha",
         "1e4",
     ]);
-    assert!(json.status.success(), "{}", stderr(&json));
-    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_ok(&out);
+    let v = json(&out);
     assert_eq!(v["grid_si"]["points"], 121);
     // With α = 1e4 and n = 10 the seed's optimum (i = 5 − 46) is still off the grid.
     assert_eq!(v["seed_optimum_on_grid"], false);
     let bad = maglev(&["ellipsoid", "--alpha", "-1"]);
-    assert_eq!(bad.status.code(), Some(2));
+    assert_refused(&bad);
 }
 
 /// `certify --rrd`: one subtree per mode with its eigenvalues (8 states,
@@ -245,7 +234,7 @@ fn certify_recording_has_every_mode() {
     let dir = Scratch::new("certify-rrd");
     let rrd = dir.path("certify.rrd");
     let out = maglev(&["certify", "--rrd", rrd.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    assert_ok(&out);
     let back = read_rrd(&rrd).unwrap();
     let labels = Points2D::descriptor_labels().component;
     let text = TextDocument::descriptor_text().component;
@@ -291,8 +280,8 @@ fn certify_recording_has_every_mode() {
 fn both_solvers_certify_the_same_modes_at_the_same_rates() {
     let run = |solver: &str| -> serde_json::Value {
         let out = maglev(&["certify", "--solver", solver, "--format", "json"]);
-        assert!(out.status.success(), "{}", stderr(&out));
-        serde_json::from_slice(&out.stdout).unwrap()
+        assert_ok(&out);
+        json(&out)
     };
     let (centers, clarabel) = (run("centers"), run("clarabel"));
     let pairs = centers["modes"]
@@ -342,13 +331,8 @@ fn certify_prove_gives_the_proofs_per_kind_and_voltage() {
         "--format",
         "json",
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_ok(&out);
+    let v = json(&out);
     let proofs = v["proofs"].as_array().unwrap();
     assert_eq!(proofs.len(), 4, "2 modes x 1 kind x 2 voltages");
     let verdicts: Vec<&str> = proofs
@@ -366,7 +350,7 @@ fn certify_prove_gives_the_proofs_per_kind_and_voltage() {
     );
     assert_eq!(v["certificates"]["modes"].as_array().unwrap().len(), 2);
     let out = maglev(&["certify", "--prove", "--mode-kind", "chopper-off"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_refused(&out);
 }
 
 /// `synthesize --prove` on a lost end (magnets 1 and 2, mode 3): no
@@ -394,7 +378,7 @@ fn synthesize_prove_writes_the_gain_the_proof_judged() {
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(stderr(&out).contains("proven levitated in 0 of 1 cases"));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&out);
     let at = &v[0];
     assert_eq!(at["dc_voltage"], 330.0);
     let reports = at["search"]["best"]["reports"].as_array().unwrap();
@@ -408,5 +392,5 @@ fn synthesize_prove_writes_the_gain_the_proof_judged() {
         "--modes",
         "0",
     ]);
-    assert!(certify.status.success(), "{}", stderr(&certify));
+    assert_ok(&certify);
 }

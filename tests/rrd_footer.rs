@@ -5,24 +5,9 @@
 
 mod common;
 
-use common::{maglev, Scratch};
+use common::*;
 use maglev_rerun::readback::read_rrd;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn assert_ok(out: &Output) {
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 /// The footer is there, with a manifest for every store of the file.
 fn assert_footer(rrd: &Path) {
@@ -46,7 +31,7 @@ fn run_sweep_and_certify_recordings_have_the_footer() {
         "--duration",
         "0.3",
         "--rrd",
-        s(&run),
+        arg(&run),
     ]));
     assert_footer(&run);
 
@@ -59,12 +44,12 @@ fn run_sweep_and_certify_recordings_have_the_footer() {
         "--duration",
         "0.2",
         "--rrd",
-        s(&sweep),
+        arg(&sweep),
     ]));
     assert_footer(&sweep);
 
     let certify = dir.path("certify.rrd");
-    assert_ok(&maglev(&["certify", "--rrd", s(&certify)]));
+    assert_ok(&maglev(&["certify", "--rrd", arg(&certify)]));
     assert_footer(&certify);
 
     // The switch leaves it out; the recording is as readable.
@@ -75,7 +60,7 @@ fn run_sweep_and_certify_recordings_have_the_footer() {
         "--duration",
         "0.3",
         "--rrd",
-        s(&bare),
+        arg(&bare),
         "--no-rrd-footer",
     ]));
     let back = read_rrd(&bare).unwrap();
@@ -83,42 +68,25 @@ fn run_sweep_and_certify_recordings_have_the_footer() {
     assert!(back.has("summary"));
     // It only means something with a file.
     let out = maglev(&["run", "scenarios/default.toml", "--no-rrd-footer"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_refused(&out);
 }
 
-/// Starts `maglev ARGS`, waits until `rrd` holds `bytes`, sends SIGINT and
-/// returns what the program did.
-fn interrupt(args: &[&str], rrd: &Path, bytes: u64) -> Output {
-    let child = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while std::fs::metadata(rrd).map_or(0, |m| m.len()) < bytes {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no traces written"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    child.wait_with_output().unwrap()
+/// Exit code 130 (SIGINT) and a word of it on stderr.
+fn assert_interrupted(out: &std::process::Output) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
 }
 
-/// Ctrl-C stops a run and a sweep cleanly: exit code 130, and the
-/// recording up to there is finished with its footer.
+/// Ctrl-C stops a run and a sweep cleanly: exit code 130, no sweep report,
+/// and the recording up to there is readable by Rerun's decoder and
+/// finished with its footer.
 #[test]
 fn interrupted_recordings_have_the_footer() {
     let dir = Scratch::new("rrd-footer-interrupt");
     let run = dir.path("run.rrd");
-    // 60 s of the 20-point vehicle: far longer than the wait.
+    // 60 s of the 20-point vehicle, and 160 cases x 4 samples of it: far
+    // longer than the waits.
     let out = interrupt(
         &[
             "run",
@@ -126,14 +94,12 @@ fn interrupted_recordings_have_the_footer() {
             "--duration",
             "60",
             "--rrd",
-            s(&run),
+            arg(&run),
         ],
         &run,
         200_000,
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert_interrupted(&out);
     assert_footer(&run);
 
     let sweep = dir.path("sweep.rrd");
@@ -144,14 +110,15 @@ fn interrupted_recordings_have_the_footer() {
             "--monte-carlo",
             "3",
             "--rrd",
-            s(&sweep),
+            arg(&sweep),
         ],
         &sweep,
         1_000_000,
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert_interrupted(&out);
+    assert!(out.stdout.is_empty(), "no report on stdout");
     assert_footer(&sweep);
     let back = read_rrd(&sweep).unwrap();
-    assert!(back.recording.keys().any(|p| p.ends_with("/summary")));
+    let cases = back.recording.keys().filter(|p| p.ends_with("/summary"));
+    assert!(cases.count() >= 1, "at least one finished case");
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{maglev, Scratch};
+use common::*;
 
 #[test]
 fn csv_and_overrides() {
@@ -20,12 +20,8 @@ fn csv_and_overrides() {
         "--format",
         "json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = json(&out);
     assert_eq!(report["time_s"].as_f64().unwrap(), 0.2);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -43,8 +39,7 @@ fn malformed_scenarios_fail_with_file_line_field_reason() {
         "name = \"bad\"\nduration = 0.5\n\n[vehicle]\nkind = \"module\"\n\n[[faults]]\ntime = 0.1\nmagnet = 7\nkind = \"switch_open\"\n",
     );
     let out = maglev(&["run", &bad]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = assert_refused(&out);
     assert!(
         err.contains(&format!(
             "error: {bad}:9: field `faults[0].magnet`: unknown magnet 7"
@@ -56,12 +51,11 @@ fn malformed_scenarios_fail_with_file_line_field_reason() {
         "name = \"t\"\nduration = 0.5\n[vehicle]\nkind = \"modul\"\n",
     );
     let out = maglev(&["run", &typo]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = assert_refused(&out);
     assert!(err.contains(&format!("{typo}:4: field `kind`")), "{err}");
     let out = maglev(&["run", "scenarios/no-such-file.toml"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-file.toml"));
+    let err = assert_refused(&out);
+    assert!(err.contains("no-such-file.toml"), "{err}");
 }
 
 #[test]
@@ -78,18 +72,13 @@ fn divergence_exits_non_zero_with_the_partial_summary() {
         "name = \"diverging point\"\nduration = 0.5\n[vehicle]\nkind = \"point\"\n[controller]\nfile = \"wild.toml\"\n[chopper]\ndc_voltage = 1e308\n",
     );
     let out = maglev(&["run", &scenario, "--format", "json"]);
-    assert_eq!(
-        out.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let err = stderr(&out);
     assert!(
         err.contains("diverged at t = ") && err.contains("module 0 (b0_left) magnet 1"),
         "{err}"
     );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = json(&out);
     assert_eq!(report["outcome"], "diverged");
     assert_eq!(report["points"][0]["verdict"], "diverged");
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::maglev;
+use common::*;
 
 /// Runs a scenario with `--format json` and returns the report.
 fn run_json(scenario: &str, extra: &[&str]) -> serde_json::Value {
@@ -11,11 +11,7 @@ fn run_json(scenario: &str, extra: &[&str]) -> serde_json::Value {
     let mut args = vec!["run", path.as_str(), "--format", "json"];
     args.extend_from_slice(extra);
     let out = maglev(&args);
-    assert!(
-        out.status.success(),
-        "{scenario}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{scenario}: {}", stderr(&out));
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{scenario}: {e}"))
 }
 
@@ -31,11 +27,7 @@ fn verdicts(report: &serde_json::Value) -> Vec<String> {
 #[test]
 fn default_scenario_prints_a_table_and_levitates() {
     let out = maglev(&["run", "scenarios/default.toml", "--duration", "0.4"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("magnet open on magnet 1"), "{text}");
     assert_eq!(text.matches(" levitated").count(), 2, "{text}");

@@ -2,12 +2,7 @@
 
 mod common;
 
-use common::{maglev, Scratch};
-use std::path::Path;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::*;
 
 /// Three shards merged give the unsharded report exactly (the same cases in
 /// the same order with the same figures), whatever the thread count.
@@ -23,13 +18,8 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
         "csv",
     ];
     let whole = dir.path("whole.json");
-    let out = maglev(&[&base[..], &["--out", s(&whole), "-j", "2"]].concat());
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = maglev(&[&base[..], &["--out", arg(&whole), "-j", "2"]].concat());
+    assert_ok(&out);
     let mut shards = Vec::new();
     for k in 0..3 {
         let path = dir.path(&format!("shard{k}.json"));
@@ -37,23 +27,15 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
         let out = maglev(
             &[
                 &base[..],
-                &["--shard", &shard, "--out", s(&path), "-j", "1"],
+                &["--shard", &shard, "--out", arg(&path), "-j", "1"],
             ]
             .concat(),
         );
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert_ok(&out);
         // Not a terminal: progress comes as log lines, the last one complete.
         let cases = [6, 5, 5][k];
         let last = format!("progress shard={k}/3 done={cases}/{cases} ");
-        assert!(
-            String::from_utf8_lossy(&out.stderr).contains(&last),
-            "{last}"
-        );
+        assert!(stderr(&out).contains(&last), "{last}");
         shards.push(path);
     }
     // The fingerprint a batch script names the shard directory by is the
@@ -67,27 +49,22 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
     // Shards in a scrambled order: merge sorts by case.
     let out = maglev(&[
         "merge",
-        s(&shards[2]),
-        s(&shards[0]),
-        s(&shards[1]),
+        arg(&shards[2]),
+        arg(&shards[0]),
+        arg(&shards[1]),
         "--out",
-        s(&merged),
+        arg(&merged),
         "--format",
         "csv",
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     assert_eq!(
         std::fs::read_to_string(&whole).unwrap(),
         std::fs::read_to_string(&merged).unwrap()
     );
 
     // What each shard brought, on standard error (stdout is the CSV).
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = stderr(&out);
     let rows: Vec<&str> = stderr.lines().filter(|l| l.contains("shard")).collect();
     assert_eq!(rows.len(), 4, "a header and one row per shard: {stderr}");
     assert!(rows[1].starts_with("0/3") && rows[3].starts_with("2/3"));
@@ -99,15 +76,14 @@ fn sharded_and_unsharded_sweeps_merge_to_the_same_report() {
         .contains("\"run\""));
 
     // A missing shard is refused, by name of the shard to rerun.
-    let out = maglev(&["merge", s(&shards[0]), s(&shards[1])]);
-    assert_eq!(out.status.code(), Some(2));
+    let out = maglev(&["merge", arg(&shards[0]), arg(&shards[1])]);
     assert_eq!(
-        String::from_utf8_lossy(&out.stderr).trim(),
+        assert_refused(&out).trim(),
         "error: incomplete: shard(s) 2 of 3 missing (5 cases); rerun them (--shard 2/3)"
     );
     // A whole sweep is not a shard.
-    let out = maglev(&["merge", s(&whole)]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not a shard"));
+    let out = maglev(&["merge", arg(&whole)]);
+    assert!(assert_refused(&out).contains("not a shard"));
 }
 
 #[test]
@@ -118,17 +94,17 @@ fn bad_sweep_arguments_are_one_line_errors() {
         "--shard",
         "3/3",
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not K/N"));
+    let err = assert_refused(&out);
+    assert!(err.contains("not K/N"), "{err}");
     let out = maglev(&[
         "sweep",
         "scenarios/module-fault-sweep.toml",
         "--module",
         "4",
     ]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_refused(&out);
     assert_eq!(
-        String::from_utf8_lossy(&out.stderr).trim(),
+        stderr(&out).trim(),
         "error: --module 4: the scenario has 1 module(s), 0..0"
     );
     let out = maglev(&[
@@ -137,8 +113,8 @@ fn bad_sweep_arguments_are_one_line_errors() {
         "--fault-time",
         "5",
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--fault-time 5 s"));
+    let err = assert_refused(&out);
+    assert!(err.contains("--fault-time 5 s"), "{err}");
 }
 
 /// A Monte Carlo sweep is reproducible from its seed and differs with it.
@@ -161,13 +137,8 @@ fn monte_carlo_depends_on_the_seed_only() {
             "--format",
             "json",
         ]);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_ok(&out);
+        let v = json(&out);
         v["cases"]
             .as_array()
             .unwrap()
@@ -204,13 +175,8 @@ fn sweep_recording_has_one_subtree_per_mode() {
         "json",
     ];
     let plain = maglev(&base);
-    let logged = maglev(&[&base[..], &["--rrd", s(&rrd)]].concat());
-    assert_eq!(
-        logged.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&logged.stderr)
-    );
+    let logged = maglev(&[&base[..], &["--rrd", arg(&rrd)]].concat());
+    assert_ok(&logged);
     assert_eq!(plain.stdout, logged.stdout, "logging changes no figure");
 
     let back = read_rrd(&rrd).unwrap();
@@ -248,54 +214,6 @@ fn sweep_recording_has_one_subtree_per_mode() {
     );
 }
 
-/// Ctrl-C stops a sweep: exit code 130, no report, and the recording holds
-/// the cases that ran, readable by Rerun's decoder.
-#[test]
-fn interrupted_sweep_leaves_a_readable_recording() {
-    use std::process::{Command, Stdio};
-    use std::time::{Duration, Instant};
-
-    let dir = Scratch::new("sweep-interrupt");
-    let rrd = dir.path("sweep.rrd");
-    // 160 cases x 4 samples of 1 s of the 20-point vehicle: far longer than
-    // the wait below.
-    let child = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(["sweep", "scenarios/vehicle-fault-sweep.toml"])
-        .args(["--monte-carlo", "3", "--rrd", s(&rrd)])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait until traces are being written, then interrupt.
-    let start = Instant::now();
-    while std::fs::metadata(&rrd).map_or(0, |m| m.len()) < 1_000_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no traces written"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted"), "{stderr}");
-    assert!(out.stdout.is_empty(), "no report on stdout");
-
-    let back = maglev_rerun::readback::read_rrd(&rrd).expect("readable recording");
-    let cases = back
-        .recording
-        .keys()
-        .filter(|p| p.ends_with("/summary"))
-        .count();
-    assert!(cases >= 1, "at least one finished case");
-}
-
 /// A renamed `--mode-kind` is refused with its successor's name; a list of
 /// What a batch task needs: `--skip-done` leaves a shard whose finished
 /// report of the same sweep is already at `--out` alone (a resubmitted or
@@ -323,7 +241,7 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
             "csv",
         ]
     };
-    let batch = ["--shard", "0/1", "--out", s(&out_path)];
+    let batch = ["--shard", "0/1", "--out", arg(&out_path)];
     let sweep = |udc: &'static str| {
         maglev(
             &[
@@ -336,7 +254,7 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
     };
 
     let out = sweep("330");
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let err = stderr(&out);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(err.contains("progress shard=0/1 done=1/1"), "{err}");
     let first = std::fs::read_to_string(&out_path).unwrap();
@@ -345,17 +263,17 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
     assert_eq!(report["cases"][0]["dc_voltage"], 330.0, "{first}");
     // A shard of a sweep with its own voltages merges (its report reads
     // back: one key per field).
-    let merged = maglev(&["merge", s(&out_path), "--format", "csv"]);
+    let merged = maglev(&["merge", arg(&out_path), "--format", "csv"]);
     assert_eq!(
         merged.status.code(),
         Some(1),
         "merged, with the disagreement: {}",
-        String::from_utf8_lossy(&merged.stderr)
+        stderr(&merged)
     );
 
     // Done: not run again, the report untouched.
     let out = sweep("330");
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let err = stderr(&out);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(err.contains("shard 0/1: already done in"), "{err}");
     assert!(!err.contains("progress"), "{err}");
@@ -363,14 +281,14 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
 
     // Another sweep's report (here: another voltage) is redone.
     let out = sweep("400");
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let err = stderr(&out);
     assert!(err.contains("progress shard=0/1 done=1/1"), "{err}");
     assert_ne!(std::fs::read_to_string(&out_path).unwrap(), first);
 
     // So is a file that is not a report.
     std::fs::write(&out_path, "{").unwrap();
     let out = sweep("330");
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let err = stderr(&out);
     assert!(err.contains("progress shard=0/1 done=1/1"), "{err}");
     let again: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
@@ -382,7 +300,7 @@ fn a_batch_task_skips_a_finished_shard_and_writes_disagreements() {
     assert_eq!(out.status.code(), Some(1));
     // --skip-done needs the file it would skip.
     let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--skip-done"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_refused(&out);
 }
 
 /// kinds and voltages multiplies the cases.
@@ -394,14 +312,13 @@ fn mode_kinds_and_voltages() {
         "--mode-kind",
         "chopper-off",
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = assert_refused(&out);
     assert!(
         err.contains("--mode-kind chopper-off was renamed: use switch-open"),
         "{err}"
     );
     let out = maglev(&["sweep", "scenarios/module-fault-sweep.toml", "--udc", "-5"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_refused(&out);
     let out = maglev(&[
         "sweep",
         "scenarios/module-fault-sweep.toml",
@@ -414,7 +331,7 @@ fn mode_kinds_and_voltages() {
         "--duration",
         "0.6",
     ]);
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     // Coil breaks of mode 5 strike the rail at 330 V, not at 400 V.
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(
@@ -460,7 +377,7 @@ fn prove_gives_three_verdicts_and_the_coverage() {
         "--duration",
         "0.4",
     ]);
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(
         text.contains(
@@ -492,7 +409,7 @@ fn robust_proofs_stand_for_every_sample() {
         "json",
     ]);
     assert_eq!(out.status.code(), Some(0));
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = json(&out);
     let cases = report["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 4, "the nominal plant and three samples");
     for c in cases {
@@ -525,14 +442,10 @@ fn pair_sweep_logs_a_verdict_matrix_with_links() {
         "--duration",
         "0.15",
         "--rrd",
-        s(&rrd),
+        arg(&rrd),
     ]);
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(matches!(out.status.code(), Some(0 | 1)), "{}", stderr(&out));
+    let stdout = stdout(&out);
     assert!(stdout.contains("Double failures by where the two channels sit"));
     assert!(stdout.contains("bogies far apart"));
 

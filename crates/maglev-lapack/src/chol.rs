@@ -4,7 +4,7 @@ use std::ffi::{c_char, c_int};
 
 use nalgebra::{Cholesky, DMatrix};
 
-use crate::strided::{dim, flag, ld, symmetric, view, view_mut, Trans, Uplo};
+use crate::strided::{checked, dim, flag, ld, symmetric, view, view_mut, Trans, Uplo};
 
 /// Factors the symmetric positive definite `n x n` matrix `A`, stored in its
 /// `uplo` triangle, as `A = U^T U` (`U`) or `A = L L^T` (`L`) in place; the
@@ -89,17 +89,12 @@ pub unsafe extern "C" fn dpotrs_(
     ldb: *const c_int,
     info: *mut c_int,
 ) {
-    let parsed: Result<_, c_int> = (|| {
+    let Some((uplo, n, nrhs, lda, ldb)) = checked(info, || {
         let uplo = Uplo::parse(flag(uplo)).ok_or(1)?;
         let (n, nrhs) = (dim(n, 2)?, dim(nrhs, 3)?);
         Ok((uplo, n, nrhs, ld(lda, n, 5)?, ld(ldb, n, 7)?))
-    })();
-    let (uplo, n, nrhs, lda, ldb) = match parsed {
-        Ok(args) => args,
-        Err(arg) => {
-            *info = -arg;
-            return;
-        }
+    }) else {
+        return;
     };
     *info = 0;
     if n == 0 || nrhs == 0 {

@@ -5,7 +5,9 @@ use std::ffi::{c_char, c_int};
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
-use crate::strided::{check, dim, flag, ld, set_work, symmetric, view, view_mut, Trans, Uplo};
+use crate::strided::{
+    check, checked, dim, flag, ld, set_work, symmetric, view, view_mut, Trans, Uplo,
+};
 
 /// Which eigenvalues `dsyevr_` returns.
 #[derive(Clone, Copy)]
@@ -65,12 +67,10 @@ pub unsafe extern "C" fn dsyevr_(
     liwork: *const c_int,
     info: *mut c_int,
 ) {
-    let args = match parse(jobz, range, uplo, n, lda, vl, vu, il, iu, ldz) {
-        Ok(args) => args,
-        Err(arg) => {
-            *info = -arg;
-            return;
-        }
+    let Some(args) = checked(info, || {
+        parse(jobz, range, uplo, n, lda, vl, vu, il, iu, ldz)
+    }) else {
+        return;
     };
     let (lwmin, liwmin) = ((26 * args.n).max(1), (10 * args.n).max(1));
     set_work(work, lwmin);

@@ -15,6 +15,16 @@ pub(crate) unsafe fn flag(p: *const c_char) -> u8 {
     (*p as u8).to_ascii_uppercase()
 }
 
+/// The argument checks of a LAPACK routine: their result, or on the first
+/// illegal argument `k` the routine's `info = -k` and `None` (the routine
+/// then returns without touching its outputs).
+pub(crate) unsafe fn checked<T>(
+    info: *mut c_int,
+    parse: impl FnOnce() -> Result<T, c_int>,
+) -> Option<T> {
+    parse().map_err(|arg| *info = -arg).ok()
+}
+
 /// A leading dimension: at least `max(1, rows)`, else illegal argument `arg`.
 pub(crate) unsafe fn ld(p: *const c_int, rows: usize, arg: c_int) -> Result<usize, c_int> {
     let v = usize::try_from(*p).map_err(|_| arg)?;

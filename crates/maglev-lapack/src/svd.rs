@@ -10,7 +10,7 @@ use std::ffi::{c_char, c_int};
 
 use nalgebra::DMatrix;
 
-use crate::strided::{check, dim, flag, ld, set_work, view, view_mut, Trans};
+use crate::strided::{check, checked, dim, flag, ld, set_work, view, view_mut, Trans};
 
 /// Which singular vectors a job asks for (`A`ll, `S`ome = the first
 /// `min(m, n)`, `O`verwrite `A` with the first `min(m, n)`, `N`one).
@@ -68,7 +68,7 @@ pub unsafe extern "C" fn dgesdd_(
     _iwork: *mut c_int,
     info: *mut c_int,
 ) {
-    let parsed: Result<_, c_int> = (|| {
+    let Some((job, m, n, lda, ldu, ldvt)) = checked(info, || {
         let job = Job::parse(flag(jobz)).ok_or(1)?;
         let (m, n) = (dim(m, 2)?, dim(n, 3)?);
         let lda = ld(lda, m, 5)?;
@@ -82,13 +82,8 @@ pub unsafe extern "C" fn dgesdd_(
             _ => 1,
         };
         Ok((job, m, n, lda, ldu, ld(ldvt, vt_rows, 10)?))
-    })();
-    let (job, m, n, lda, ldu, ldvt) = match parsed {
-        Ok(args) => args,
-        Err(arg) => {
-            *info = -arg;
-            return;
-        }
+    }) else {
+        return;
     };
     *info = match lwork_check(work, lwork, gesdd_lwork(job, m, n), 12) {
         Some(code) => code,
@@ -134,7 +129,7 @@ pub unsafe extern "C" fn dgesvd_(
     lwork: *const c_int,
     info: *mut c_int,
 ) {
-    let parsed: Result<_, c_int> = (|| {
+    let Some((ju, jv, m, n, lda, ldu, ldvt)) = checked(info, || {
         let ju = Job::parse(flag(jobu)).ok_or(1)?;
         let jv = Job::parse(flag(jobvt)).ok_or(2)?;
         check(!(ju == Job::Over && jv == Job::Over), 2)?;
@@ -159,13 +154,8 @@ pub unsafe extern "C" fn dgesvd_(
             ld(ldu, u_rows, 9)?,
             ld(ldvt, vt_rows, 11)?,
         ))
-    })();
-    let (ju, jv, m, n, lda, ldu, ldvt) = match parsed {
-        Ok(args) => args,
-        Err(arg) => {
-            *info = -arg;
-            return;
-        }
+    }) else {
+        return;
     };
     let mn = m.min(n);
     let min_lwork = if mn == 0 {

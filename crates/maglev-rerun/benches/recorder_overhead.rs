@@ -29,6 +29,9 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_model::ModuleParams;
 use maglev_rerun::{RerunConfig, RerunRecorder, SeriesLayout, Sink};
@@ -43,55 +46,13 @@ const DT: f64 = 1e-4;
 const STEPS: usize = 10_000;
 
 /// `bogies` bogies of a left and a right module each (10 → 20 modules, 80
-/// magnets; 5 → the 10-module, 40-magnet vehicle of the program).
+/// magnets; 5 → the 10-module, 40-magnet vehicle of the program), with
+/// their bodies: the tests' synthetic layout.
 fn vehicle_layout(bogies: usize) -> Layout {
-    let mut modules = Vec::new();
-    for bogie in 0..bogies {
-        for side in [Side::Left, Side::Right] {
-            let x0 = bogie as f64 * 2.5;
-            modules.push(ModuleInfo {
-                bogie,
-                side,
-                magnets: 4,
-                magnet_x: vec![x0 - 0.9, x0 - 0.3, x0 + 0.3, x0 + 0.9],
-            });
-        }
-    }
-    let mut bodies = vec![
-        BodyInfo {
-            name: "track".into(),
-            kind: BodyKind::Track,
-            half_extents: [30.0, 1.2, 0.05],
-        },
-        BodyInfo {
-            name: "car body".into(),
-            kind: BodyKind::CarBody,
-            half_extents: [13.0, 1.5, 1.2],
-        },
-    ];
-    for i in 0..modules.len() {
-        bodies.push(BodyInfo {
-            name: format!("beam {i}"),
-            kind: BodyKind::Beam(i),
-            half_extents: [1.2, 0.1, 0.1],
-        });
-        for k in 0..4 {
-            bodies.push(BodyInfo {
-                name: format!("magnet {i}.{k}"),
-                kind: BodyKind::Magnet(i, k),
-                half_extents: [0.28, 0.1, 0.05],
-            });
-        }
-    }
-    Layout {
-        name: "bench vehicle".into(),
-        scenario_text: Some("name = \"bench vehicle\"\n".into()),
-        springs: 2 * modules.len(),
-        modules,
-        bodies,
-        dt: DT,
-        duration: 1.0,
-    }
+    let modules: Vec<(usize, Side)> = (0..bogies)
+        .flat_map(|bogie| [(bogie, Side::Left), (bogie, Side::Right)])
+        .collect();
+    common::layout("bench vehicle", &modules, true)
 }
 
 /// Synthetic samples, cheap to make (a sine table, no trigonometry per

@@ -8,7 +8,7 @@ use rerun::{MediaType, RecordingStream, TextDocument};
 use super::config::RerunConfig;
 use super::registry::{lock, RunRegistry};
 use super::rerun_recorder::RerunRecorder;
-use super::stream::{open_stream, open_stream_strict, OpenedStream};
+use super::stream::{open_stream_strict, OpenedStream};
 use crate::analysis::{self, ModeAnalysis, ModeChart};
 use crate::blueprint;
 use crate::error::RerunError;
@@ -27,24 +27,15 @@ pub struct MultiRunRecording {
 }
 
 impl MultiRunRecording {
-    /// Open all sinks; any failure is an error.
+    /// Open all sinks; any failure is an error. (To go on without a viewer
+    /// that failed, open the stream with [`open_stream`](crate::open_stream) and use
+    /// [`Self::from_stream`], as the program does.)
     pub fn open(sinks: &[Sink], cfg: RerunConfig) -> Result<Self, RerunError> {
-        let rec = open_stream_strict(sinks, &cfg)?;
-        Ok(Self::from_stream(rec, cfg))
-    }
-
-    /// Open the sinks; viewer failures are returned beside the recording as
-    /// long as at least one sink (e.g. the `.rrd` file) opened.
-    pub fn open_lenient(
-        sinks: &[Sink],
-        cfg: RerunConfig,
-    ) -> Result<(Self, Vec<RerunError>), RerunError> {
-        let (rec, failures) = open_stream(sinks, &cfg, true)?;
-        Ok((Self::from_stream(rec, cfg), failures))
+        Ok(Self::from_stream(open_stream_strict(sinks, &cfg)?, cfg))
     }
 
     /// Use an existing stream (a [`RecordingStream`] or what
-    /// [`open_stream`] opened).
+    /// [`open_stream`](crate::open_stream) opened).
     pub fn from_stream(stream: impl Into<OpenedStream>, cfg: RerunConfig) -> Self {
         let stream = stream.into();
         Self {
