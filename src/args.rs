@@ -2,7 +2,7 @@
 //! analysed, the cost limits, the fault kinds and voltages, and where a
 //! Rerun recording goes; and the checks of their values.
 
-use crate::files::{flag_path, load_or, read_text};
+use crate::files::{flag_path, load_params, read_text};
 use maglev_control::chopper::{FaultKind, RENAMED_KINDS};
 use maglev_rerun::{open_stream, OpenedStream, RerunConfig, RerunError, Sink};
 use std::path::{Path, PathBuf};
@@ -25,11 +25,7 @@ impl ModuleArgs {
     /// The parameters from `--params`, or the shipped CMS-3 module.
     pub fn load(&self) -> Result<maglev_model::ModuleParams, Box<dyn std::error::Error>> {
         use maglev_model::ModuleParams;
-        load_or(
-            self.params.as_deref(),
-            ModuleParams::cms3,
-            ModuleParams::from_toml,
-        )
+        load_params::<ModuleParams>(self.params.as_deref())
     }
 }
 

@@ -2,6 +2,7 @@
 //! whole and named in their errors, scenarios with every file they name, and
 //! the refusal of an output that would overwrite an input or another output.
 
+use maglev_model::params::ParamFile;
 use std::path::{Path, PathBuf};
 
 /// A file that could not be read.
@@ -21,15 +22,11 @@ pub fn read_text(path: &Path) -> Result<String, ReadError> {
     })
 }
 
-/// Loads a parameter set of type `T` from `path`, or the shipped default.
-pub fn load_or<T>(
-    path: Option<&Path>,
-    default: impl FnOnce() -> T,
-    parse: impl FnOnce(&str, &str) -> Result<T, maglev_model::ConfigError>,
-) -> Result<T, Box<dyn std::error::Error>> {
+/// The parameter file at `path`, or the shipped set of its kind.
+pub fn load_params<P: ParamFile>(path: Option<&Path>) -> Result<P, Box<dyn std::error::Error>> {
     match path {
-        Some(p) => Ok(parse(&read_text(p)?, &p.display().to_string())?),
-        None => Ok(default()),
+        Some(p) => Ok(P::parse(&read_text(p)?, &p.display().to_string())?),
+        None => Ok(P::shipped()),
     }
 }
 

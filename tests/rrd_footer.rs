@@ -24,15 +24,13 @@ fn assert_footer(rrd: &Path) {
 #[test]
 fn run_sweep_and_certify_recordings_have_the_footer() {
     let dir = Scratch::new("rrd-footer");
+    // A short run of the default scenario, recorded to `rrd`, with `extra`.
+    let run_to = |rrd: &Path, extra: &[&str]| {
+        let run = ["run", "scenarios/default.toml", "--duration", "0.3"];
+        assert_ok(&maglev(&[&run[..], &["--rrd", arg(rrd)], extra].concat()));
+    };
     let run = dir.path("run.rrd");
-    assert_ok(&maglev(&[
-        "run",
-        "scenarios/default.toml",
-        "--duration",
-        "0.3",
-        "--rrd",
-        arg(&run),
-    ]));
+    run_to(&run, &[]);
     assert_footer(&run);
 
     let sweep = dir.path("sweep.rrd");
@@ -54,15 +52,7 @@ fn run_sweep_and_certify_recordings_have_the_footer() {
 
     // The switch leaves it out; the recording is as readable.
     let bare = dir.path("bare.rrd");
-    assert_ok(&maglev(&[
-        "run",
-        "scenarios/default.toml",
-        "--duration",
-        "0.3",
-        "--rrd",
-        arg(&bare),
-        "--no-rrd-footer",
-    ]));
+    run_to(&bare, &["--no-rrd-footer"]);
     let back = read_rrd(&bare).unwrap();
     assert!(!back.has_footer());
     assert!(back.has("summary"));

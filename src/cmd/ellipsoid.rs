@@ -4,7 +4,7 @@
 
 use super::CmdResult;
 use crate::args::flag_value;
-use crate::files::load_or;
+use crate::files::load_params;
 use crate::output::{num, print, Format, Table};
 use maglev_control::double_loop::DoubleLoopGains;
 use maglev_model::config::Range;
@@ -57,11 +57,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CmdResult {
-    let params = load_or(
-        args.params.as_deref(),
-        PointParams::nudt,
-        PointParams::from_toml,
-    )?;
+    let params = load_params::<PointParams>(args.params.as_deref())?;
     let model = PointModel::new(&params);
     let u_max = args.u_max.unwrap_or(params.dc_voltage);
     let seed = DoubleLoopGains::SEED000_ORIGINAL;

@@ -1,7 +1,7 @@
 //! `maglev place`: PI state feedback by pole placement (seed 002).
 
 use super::CmdResult;
-use crate::files::load_or;
+use crate::files::load_params;
 use crate::output::{num, print, Format, Table};
 use maglev_control::place::{self, PiGains};
 use maglev_model::ball_rig::BallRigModel;
@@ -111,11 +111,7 @@ type PlantData = (String, f64, Matrix3<f64>, Vector3<f64>, Option<String>);
 fn plant(args: &Args) -> Result<PlantData, Box<dyn std::error::Error>> {
     match args.plant {
         Plant::BallRig => {
-            let p = load_or(
-                args.params.as_deref(),
-                BallRigParams::seed002,
-                BallRigParams::from_toml,
-            )?;
+            let p = load_params::<BallRigParams>(args.params.as_deref())?;
             let mass = if args.printed_mass {
                 p.printed_mass
             } else {
@@ -133,11 +129,7 @@ fn plant(args: &Args) -> Result<PlantData, Box<dyn std::error::Error>> {
             Ok((p.name, mass, model.a, model.b, Some(note)))
         }
         Plant::Point => {
-            let p = load_or(
-                args.params.as_deref(),
-                PointParams::nudt,
-                PointParams::from_toml,
-            )?;
+            let p = load_params::<PointParams>(args.params.as_deref())?;
             let model = PointModel::new(&p);
             let (a, b) = model.linearize();
             Ok((p.name.clone(), p.mass, a, b, None))

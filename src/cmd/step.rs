@@ -1,7 +1,7 @@
 //! `maglev step`: time responses of the reduced single-point models.
 
 use super::CmdResult;
-use crate::files::load_or;
+use crate::files::load_params;
 use crate::output::{num, print, Format, Table};
 use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::place;
@@ -113,11 +113,7 @@ pub fn run(args: Args) -> CmdResult {
 }
 
 fn ball_rig_case(args: &Args) -> Result<Case, Box<dyn std::error::Error>> {
-    let p = load_or(
-        args.ball_params.as_deref(),
-        BallRigParams::seed002,
-        BallRigParams::from_toml,
-    )?;
+    let p = load_params::<BallRigParams>(args.ball_params.as_deref())?;
     let model = BallRigModel::corrected(&p);
     let gains = place::place_pi(&model.a, &model.b, &place::seed002_poles())?;
     let (_, metrics) = ball_rig_step(&model, &gains, 1e-3, args.duration, args.dt);
@@ -135,11 +131,7 @@ fn ball_rig_case(args: &Args) -> Result<Case, Box<dyn std::error::Error>> {
 }
 
 fn point_cases(args: &Args) -> Result<Vec<Case>, Box<dyn std::error::Error>> {
-    let p = load_or(
-        args.point_params.as_deref(),
-        PointParams::nudt,
-        PointParams::from_toml,
-    )?;
+    let p = load_params::<PointParams>(args.point_params.as_deref())?;
     let model = PointModel {
         current_reverses: args.chopper == Chopper::FourQuadrant,
         ..PointModel::new(&p)

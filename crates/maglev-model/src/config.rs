@@ -179,6 +179,14 @@ pub fn positive(field: &str, value: f64) -> Result<(), FieldError> {
     Range::POSITIVE.check(field, value).map(drop)
 }
 
+/// Every value must be finite and positive; the first that is not is the
+/// error (the fields in the order a file lists them).
+pub fn all_positive(fields: &[(&str, f64)]) -> Result<(), FieldError> {
+    fields
+        .iter()
+        .try_for_each(|&(field, value)| positive(field, value))
+}
+
 /// `value` must be finite and not negative.
 pub fn non_negative(field: &str, value: f64) -> Result<(), FieldError> {
     Range::NON_NEGATIVE.check(field, value).map(drop)

@@ -5,7 +5,9 @@
 //! seed 001), the NUDT single point ([`PointParams`], seed 000, mostly
 //! inferred) and the laboratory ball rig ([`BallRigParams`], seed 002).
 
-use crate::config::{self, non_negative, positive, ConfigError, FieldError, Range, Validate};
+use crate::config::{
+    self, all_positive, non_negative, positive, ConfigError, FieldError, Range, Validate,
+};
 use crate::contact::{NOMINAL_GAP, SKID_GAP};
 use crate::magnet::{saturation_force, Magnet, ELECTRICAL_STEEL_SATURATION, G, MU0};
 use crate::units::Gap;
@@ -245,9 +247,11 @@ pub struct ModuleBody {
 
 impl Validate for ModuleBody {
     fn validate(&self) -> Result<(), FieldError> {
-        positive("beam_mass", self.beam_mass)?;
-        positive("car_mass", self.car_mass)?;
-        positive("magnet_spacing", self.magnet_spacing)?;
+        all_positive(&[
+            ("beam_mass", self.beam_mass),
+            ("car_mass", self.car_mass),
+            ("magnet_spacing", self.magnet_spacing),
+        ])?;
         NOMINAL_GAP.check("nominal_gap", self.nominal_gap)?;
         positive("nominal_current", self.nominal_current)?;
         SKID_GAP.check("skid_gap", self.skid_gap)?;
@@ -288,10 +292,12 @@ pub struct VehicleParams {
 impl Validate for VehicleParams {
     fn validate(&self) -> Result<(), FieldError> {
         BOGIES.count("bogies", self.bogies)?;
-        positive("bogie_pitch", self.bogie_pitch)?;
-        positive("track_gauge", self.track_gauge)?;
-        positive("car_pitch_inertia", self.car_pitch_inertia)?;
-        positive("car_roll_inertia", self.car_roll_inertia)
+        all_positive(&[
+            ("bogie_pitch", self.bogie_pitch),
+            ("track_gauge", self.track_gauge),
+            ("car_pitch_inertia", self.car_pitch_inertia),
+            ("car_roll_inertia", self.car_roll_inertia),
+        ])
     }
 }
 
@@ -322,6 +328,48 @@ impl Validate for ModuleParams {
     }
 }
 
+/// A kind of parameter file: parsed and validated from TOML, with the set
+/// the project ships in `assets/params` as the default when none is given.
+///
+/// ```
+/// use maglev_model::{params::ParamFile, PointParams};
+///
+/// let shipped = PointParams::shipped();
+/// let text = std::fs::read_to_string(concat!(
+///     env!("CARGO_MANIFEST_DIR"),
+///     "/../../assets/params/nudt-point.toml"
+/// ))
+/// .unwrap();
+/// assert_eq!(PointParams::parse(&text, "nudt-point.toml").unwrap(), shipped);
+/// ```
+pub trait ParamFile: Sized {
+    /// Parses and validates a parameter file; `origin` names it in errors.
+    fn parse(text: &str, origin: &str) -> Result<Self, ConfigError>;
+    /// The shipped parameter set of this kind.
+    fn shipped() -> Self;
+}
+
+macro_rules! param_file {
+    ($($t:ty => $shipped:ident),* $(,)?) => {$(
+        impl ParamFile for $t {
+            fn parse(text: &str, origin: &str) -> Result<Self, ConfigError> {
+                Self::from_toml(text, origin)
+            }
+            fn shipped() -> Self {
+                Self::$shipped()
+            }
+        }
+    )*};
+}
+
+param_file!(ModuleParams => cms3, PointParams => nudt, BallRigParams => seed002);
+
+/// A parameter file shipped in `assets/params` (embedded at build time; the
+/// tests parse every one, so this cannot fail on a released build).
+fn shipped<T: serde::de::DeserializeOwned + Validate>(text: &str, path: &str) -> T {
+    config::parse(text, path).unwrap_or_else(|e| panic!("the shipped {path} is invalid: {e}"))
+}
+
 impl ModuleParams {
     /// Parses and validates a module parameter file.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
@@ -330,8 +378,7 @@ impl ModuleParams {
 
     /// The CMS-3 module of seed 001, as shipped in `assets/params/cms3-module.toml`.
     pub fn cms3() -> Self {
-        Self::from_toml(CMS3_TOML, "assets/params/cms3-module.toml")
-            .expect("the shipped CMS-3 parameter file is valid")
+        shipped(CMS3_TOML, "assets/params/cms3-module.toml")
     }
 
     pub fn magnet(&self) -> Magnet {
@@ -445,8 +492,7 @@ impl PointParams {
 
     /// The inferred NUDT plant (docs/physics.md, "The suspension point").
     pub fn nudt() -> Self {
-        Self::from_toml(NUDT_POINT_TOML, "assets/params/nudt-point.toml")
-            .expect("the shipped NUDT parameter file is valid")
+        shipped(NUDT_POINT_TOML, "assets/params/nudt-point.toml")
     }
 
     pub fn magnet(&self) -> Magnet {
@@ -492,11 +538,13 @@ impl Validate for BallRigParams {
         if self.k_x == 0.0 {
             return Err(FieldError::new("k_x", "must be non-zero"));
         }
-        positive("resistance", self.resistance)?;
-        positive("inductance", self.inductance)?;
-        positive("current", self.current)?;
-        positive("gap", self.gap)?;
-        positive("printed_mass", self.printed_mass)
+        all_positive(&[
+            ("resistance", self.resistance),
+            ("inductance", self.inductance),
+            ("current", self.current),
+            ("gap", self.gap),
+            ("printed_mass", self.printed_mass),
+        ])
     }
 }
 
@@ -506,8 +554,7 @@ impl BallRigParams {
     }
 
     pub fn seed002() -> Self {
-        Self::from_toml(BALL_RIG_TOML, "assets/params/ball-rig.toml")
-            .expect("the shipped ball-rig parameter file is valid")
+        shipped(BALL_RIG_TOML, "assets/params/ball-rig.toml")
     }
 
     /// The mass that the equilibrium `m g = k_i i0 / 2` implies (kg).

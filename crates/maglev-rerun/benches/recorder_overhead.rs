@@ -35,10 +35,8 @@ mod common;
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_model::ModuleParams;
 use maglev_rerun::{RerunConfig, RerunRecorder, SeriesLayout, Sink};
-use maglev_sim::recorder::Tee;
 use maglev_sim::recorder::{
-    BodyInfo, BodyKind, BodyPose, Layout, MagnetHealth, MagnetSample, ModuleInfo, Recorder, Sample,
-    Side,
+    BodyPose, Layout, MagnetHealth, MagnetSample, Recorder, Sample, Side, Tee,
 };
 use maglev_sim::{setup::Setup, RunControl, Simulation};
 
@@ -79,13 +77,7 @@ impl Gen {
                 layout.magnet_count()
             ],
             springs: vec![0.0; layout.springs],
-            bodies: vec![
-                BodyPose {
-                    translation: [0.0; 3],
-                    rotation: [0.0, 0.0, 0.0, 1.0],
-                };
-                layout.bodies.len()
-            ],
+            bodies: vec![BodyPose::IDENTITY; layout.bodies.len()],
             table: (0..1024)
                 .map(|i| (i as f64 * std::f64::consts::TAU / 1024.0).sin())
                 .collect(),

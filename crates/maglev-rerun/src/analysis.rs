@@ -109,21 +109,19 @@ pub(crate) fn log(
                 FAILED_COLOR
             }
         });
+        let points = |eigs: &[(f64, f64)], radius: f32| {
+            Points2D::new(plane_points(eigs))
+                .with_radii([radius])
+                .with_labels(eigs.iter().map(label))
+                .with_show_labels(false)
+        };
         rec.log_static(
             entity(&m.path("eigenvalues")),
-            &Points2D::new(plane_points(&m.eigenvalues))
-                .with_colors(colors)
-                .with_radii([0.14f32])
-                .with_labels(m.eigenvalues.iter().map(label))
-                .with_show_labels(false),
+            &points(&m.eigenvalues, 0.14).with_colors(colors),
         )?;
         rec.log_static(
             entity(&m.path("eigenvalues_delta_a")),
-            &Points2D::new(plane_points(&m.eigenvalues_delta_a))
-                .with_colors([[150u8, 150, 150]])
-                .with_radii([0.08f32])
-                .with_labels(m.eigenvalues_delta_a.iter().map(label))
-                .with_show_labels(false),
+            &points(&m.eigenvalues_delta_a, 0.08).with_colors([[150u8, 150, 150]]),
         )?;
         rec.log_static(
             entity(&m.path("imaginary_axis")),

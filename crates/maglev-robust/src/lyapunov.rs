@@ -2,6 +2,7 @@
 
 use crate::lmi::{max_eigenvalue, min_eigenvalue};
 use nalgebra::{Const, DMatrix, DimMin, SMatrix, SVector};
+use std::ops::{Index, IndexMut};
 
 /// `AᵀP + PA + Q = 0` has no unique solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -21,14 +22,7 @@ pub fn lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, Sing
     balance_factors(n, |i, j| a[(i, j)], &mut d);
     let mut k = DMatrix::zeros(m, m);
     let mut rhs = DMatrix::zeros(m, 1);
-    assemble(
-        n,
-        |i, j| a[(i, j)],
-        |i, j| q[(i, j)],
-        &d,
-        |r, c, v| k[(r, c)] += v,
-        |r, v| rhs[r] = v,
-    );
+    assemble(n, a, q, &d, &mut k, &mut rhs);
     let sol = k.lu().solve(&rhs).ok_or(SingularLyapunov)?;
     finite(sol.as_slice())?;
     Ok(DMatrix::from_fn(n, n, |i, j| {
@@ -50,14 +44,7 @@ where
     balance_factors(N, |i, j| a[(i, j)], &mut d);
     let mut k = SMatrix::<f64, M, M>::zeros();
     let mut rhs = SVector::<f64, M>::zeros();
-    assemble(
-        N,
-        |i, j| a[(i, j)],
-        |i, j| q[(i, j)],
-        &d,
-        |r, c, v| k[(r, c)] += v,
-        |r, v| rhs[r] = v,
-    );
+    assemble(N, a, q, &d, &mut k, &mut rhs);
     let sol = k.lu().solve(&rhs).ok_or(SingularLyapunov)?;
     finite(sol.as_slice())?;
     Ok(SMatrix::from_fn(|i, j| {
@@ -83,22 +70,21 @@ fn finite(v: &[f64]) -> Result<(), SingularLyapunov> {
 /// balanced system `A_b = D⁻¹ A D`: with `(AᵀP)_ij = Σ_l A_li P_lj` and
 /// `(PA)_ij = Σ_l P_il A_lj`, the coefficient `A_li` multiplies `p_lj` and
 /// `A_lj` multiplies `p_il`.
-fn assemble(
-    n: usize,
-    a: impl Fn(usize, usize) -> f64,
-    q: impl Fn(usize, usize) -> f64,
-    d: &[f64],
-    mut add: impl FnMut(usize, usize, f64),
-    mut rhs: impl FnMut(usize, f64),
-) {
-    let ab = |i: usize, j: usize| a(i, j) * d[j] / d[i];
+/// Dense or static matrices alike: `k` and `rhs` start at zero.
+fn assemble<M, K, R>(n: usize, a: &M, q: &M, d: &[f64], k: &mut K, rhs: &mut R)
+where
+    M: Index<(usize, usize), Output = f64>,
+    K: IndexMut<(usize, usize), Output = f64>,
+    R: IndexMut<usize, Output = f64>,
+{
+    let ab = |i: usize, j: usize| a[(i, j)] * d[j] / d[i];
     for j in 0..n {
         for i in 0..=j {
             let row = sym_index(i, j);
-            rhs(row, -q(i, j) * d[i] * d[j]);
+            rhs[row] = -q[(i, j)] * d[i] * d[j];
             for l in 0..n {
-                add(row, sym_index(l, j), ab(l, i));
-                add(row, sym_index(i, l), ab(l, j));
+                k[(row, sym_index(l, j))] += ab(l, i);
+                k[(row, sym_index(i, l))] += ab(l, j);
             }
         }
     }

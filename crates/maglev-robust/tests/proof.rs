@@ -7,7 +7,9 @@ use maglev_control::{seed001, FaultMode};
 use maglev_model::module::{ModuleCarState, ModuleInput, ModuleModel};
 use maglev_model::ModuleParams;
 use maglev_robust::proof::check::{check, neg_psi, Certificate, Transient};
-use maglev_robust::proof::enclosure::{enclose, BoxShape, Centre, Factor, LawData, Layout};
+use maglev_robust::proof::enclosure::{
+    enclose, BoxShape, Centre, Factor, LawData, Layout, Voltages,
+};
 use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
 use maglev_robust::proof::interval::Interval;
 use maglev_robust::proof::spd::is_spd;
@@ -55,7 +57,17 @@ fn healthy_system() -> (maglev_robust::proof::enclosure::UncertainSystem, Transi
     let layout = Layout { working };
     let (centre, law) = centre_and_law(&m, &k, &layout, &post);
     let bx = healthy().proof_box.clone().unwrap();
-    let sys = enclose(&m, &law, &layout, &centre, &bx, 330.0, &Default::default()).unwrap();
+    let sys = enclose(
+        &m,
+        &law,
+        &layout,
+        &centre,
+        &bx,
+        330.0,
+        &Default::default(),
+        Voltages::Commanded,
+    )
+    .unwrap();
     let tr = Transient {
         fault_state: vec![Interval::point(0.0); layout.n()],
         lift: vec![],
@@ -204,7 +216,17 @@ fn enclosure_holds_on(
 ) {
     let working = layout.working.clone();
     let bx = layout.boxed(shape, None);
-    let sys = enclose(m, law, layout, centre, &bx, 330.0, &Default::default()).unwrap();
+    let sys = enclose(
+        m,
+        law,
+        layout,
+        centre,
+        &bx,
+        330.0,
+        &Default::default(),
+        Voltages::Commanded,
+    )
+    .unwrap();
     let t: Vec<f64> = sys.scaling.diagonal().iter().copied().collect();
     let wl = maglev_control::law::WeightedLaw::new(*k, seed001::ALPHA, m, &m.nominal_point());
     let to12 = |x: &[f64]| {

@@ -294,13 +294,18 @@ mod tests {
         assert_eq!(dir.entries(), ["out.csv"]);
     }
 
+    /// `/dev/full`, where the system has it (a test without it is skipped).
+    fn dev_full() -> Option<&'static Path> {
+        let path = Path::new("/dev/full");
+        path.exists().then_some(path).or_else(|| {
+            eprintln!("skipped: no /dev/full here");
+            None
+        })
+    }
+
     #[test]
     fn a_full_device_is_an_error_naming_it() {
-        let path = Path::new("/dev/full");
-        if !path.exists() {
-            eprintln!("skipped: no /dev/full here");
-            return;
-        }
+        let Some(path) = dev_full() else { return };
         let err = write_atomic(path, &[b'x'; 100_000]).unwrap_err();
         assert_eq!(err.path, path);
         let text = err.to_string();
@@ -311,11 +316,7 @@ mod tests {
 
     #[test]
     fn write_errors_name_the_path_once() {
-        let path = Path::new("/dev/full");
-        if !path.exists() {
-            eprintln!("skipped: no /dev/full here");
-            return;
-        }
+        let Some(path) = dev_full() else { return };
         let mut f = AtomicFile::create(path).unwrap();
         assert!(f.in_place());
         let err = f.write_all(&[0; 10]).and_then(|()| f.flush()).unwrap_err();

@@ -124,6 +124,14 @@ pub struct BodyPose {
     pub rotation: [f64; 4],
 }
 
+impl BodyPose {
+    /// At the origin, not rotated.
+    pub const IDENTITY: Self = Self {
+        translation: [0.0; 3],
+        rotation: [0.0, 0.0, 0.0, 1.0],
+    };
+}
+
 /// The state of the whole run at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct Sample<'a> {

@@ -5,7 +5,7 @@ mod vehicle;
 
 use super::CmdResult;
 use crate::args::flag_value;
-use crate::files::load_or;
+use crate::files::load_params;
 use crate::output::{num, Format, Table};
 use maglev_model::ball_rig::BallRigModel;
 use maglev_model::module::ModuleModel;
@@ -120,7 +120,7 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
     let p = args.params.as_deref();
     let (model, states, a, b) = match args.model {
         Model::Module => {
-            let params = load_or(p, ModuleParams::cms3, ModuleParams::from_toml)?;
+            let params = load_params::<ModuleParams>(p)?;
             let m = ModuleModel::new(&params);
             let op = match args.gaps.as_deref() {
                 Some([c1, c2]) => {
@@ -150,13 +150,13 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
             (name, states, dyn_of(&a), dyn_of(&b))
         }
         Model::Point => {
-            let params = load_or(p, PointParams::nudt, PointParams::from_toml)?;
+            let params = load_params::<PointParams>(p)?;
             let (a, b) = PointModel::new(&params).linearize();
             (params.name, vec!["z", "z'", "i"], dyn_of(&a), dyn_of(&b))
         }
         Model::Vehicle => return Err("the vehicle has its own analysis, `vehicle::run`".into()),
         Model::BallRig => {
-            let params = load_or(p, BallRigParams::seed002, BallRigParams::from_toml)?;
+            let params = load_params::<BallRigParams>(p)?;
             let m = BallRigModel::corrected(&params);
             (
                 params.name,

@@ -6,7 +6,7 @@
 
 use super::{rows, Args};
 use crate::cmd::CmdResult;
-use crate::files::{load_or, load_scenario};
+use crate::files::{load_params, load_scenario};
 use crate::output::{num, print, Format, Table};
 use maglev_model::ModuleParams;
 use maglev_sim::linearize::{Analysis, MagnetId, Mode, State, VehicleModel};
@@ -87,11 +87,7 @@ fn vehicle_setup(args: &Args) -> Result<Setup, Box<dyn std::error::Error>> {
     let setup = match &args.scenario {
         Some(path) => load_scenario(path, &Overrides::default())?.setup,
         None => {
-            let p = load_or(
-                args.params.as_deref(),
-                ModuleParams::cms3,
-                ModuleParams::from_toml,
-            )?;
+            let p = load_params::<ModuleParams>(args.params.as_deref())?;
             Setup::train(&p)
         }
     };

@@ -37,71 +37,45 @@ fn syevr(
     let mut isuppz = vec![-7; 2 * n + 1];
     let uplo = ch(if upper { b'U' } else { b'L' });
     let (nn, lda, ldz) = (n as i32, a.ld(), z.ld());
-    let (mut work, mut iwork) = (vec![0.0; 1], vec![0; 1]);
-    let call = |a: &mut Padded,
-                z: &mut Padded,
-                w: &mut [f64],
-                isuppz: &mut [c_int],
-                m: &mut c_int,
-                work: &mut [f64],
-                lwork: c_int,
-                iwork: &mut [c_int],
-                liwork: c_int,
-                info: &mut c_int| unsafe {
-        dsyevr_(
-            &ch(jobz),
-            &ch(range),
-            &uplo,
-            &nn,
-            a.ptr(),
-            &lda,
-            &vl,
-            &vu,
-            &il,
-            &iu,
-            &-1.0,
-            m,
-            w.as_mut_ptr(),
-            z.ptr(),
-            &ldz,
-            isuppz.as_mut_ptr(),
-            work.as_mut_ptr(),
-            &lwork,
-            iwork.as_mut_ptr(),
-            &liwork,
-            info,
-        )
-    };
-    call(
-        &mut a,
-        &mut z,
-        &mut w,
-        &mut isuppz,
-        &mut m,
-        &mut work,
-        -1,
-        &mut iwork,
-        -1,
-        &mut info,
-    );
-    assert_eq!(info, 0, "workspace query");
-    // LAPACK's documented minimums: lwork >= max(1, 26 n), liwork >= max(1, 10 n).
-    assert!(work[0] >= (26 * n).max(1) as f64 && iwork[0] >= (10 * n).max(1) as c_int);
-    assert_eq!(w[0], PAD, "a workspace query computes nothing");
-    let (lwork, liwork) = (work[0] as c_int, iwork[0]);
-    let (mut work, mut iwork) = (vec![0.0; lwork as usize], vec![0; liwork as usize]);
-    call(
-        &mut a,
-        &mut z,
-        &mut w,
-        &mut isuppz,
-        &mut m,
-        &mut work,
-        lwork,
-        &mut iwork,
-        liwork,
-        &mut info,
-    );
+    // A workspace query (lwork = liwork = -1, one-element arrays), then
+    // the call with the sizes it returned.
+    let (mut lwork, mut liwork) = (-1, -1);
+    for query in [true, false] {
+        let mut work = vec![0.0; lwork.max(1) as usize];
+        let mut iwork = vec![0; liwork.max(1) as usize];
+        unsafe {
+            dsyevr_(
+                &ch(jobz),
+                &ch(range),
+                &uplo,
+                &nn,
+                a.ptr(),
+                &lda,
+                &vl,
+                &vu,
+                &il,
+                &iu,
+                &-1.0,
+                &mut m,
+                w.as_mut_ptr(),
+                z.ptr(),
+                &ldz,
+                isuppz.as_mut_ptr(),
+                work.as_mut_ptr(),
+                &lwork,
+                iwork.as_mut_ptr(),
+                &liwork,
+                &mut info,
+            )
+        };
+        if query {
+            assert_eq!(info, 0, "workspace query");
+            // LAPACK's documented minimums: lwork >= max(1, 26 n), liwork >= max(1, 10 n).
+            assert!(work[0] >= (26 * n).max(1) as f64 && iwork[0] >= (10 * n).max(1) as c_int);
+            assert_eq!(w[0], PAD, "a workspace query computes nothing");
+            (lwork, liwork) = (work[0] as c_int, iwork[0]);
+        }
+    }
     a.assert_padding();
     z.assert_padding();
     assert_eq!(w[n], PAD, "w written past n");

@@ -67,25 +67,31 @@ fn dgesv_factors_pivots_and_solves() {
     b.assert_padding();
 }
 
-#[test]
-fn dgesv_known_pivots_and_singular_matrix() {
-    // [[1, 2], [3, 4]]: pivot row 2 first, then no swap: ipiv = [2, 2].
-    let mut a = [1.0, 3.0, 2.0, 4.0];
-    let mut b = [5.0, 11.0];
+/// `dgesv_` on a 2 x 2 system with one right-hand side, leading dimension
+/// `lda`: `(info, ipiv)`.
+fn gesv2(a: &mut [f64; 4], b: &mut [f64; 2], lda: c_int) -> (c_int, [c_int; 2]) {
     let (mut ipiv, mut info) = ([0; 2], -99);
     unsafe {
         dgesv_(
             &2,
             &1,
             a.as_mut_ptr(),
-            &2,
+            &lda,
             ipiv.as_mut_ptr(),
             b.as_mut_ptr(),
             &2,
             &mut info,
         )
     };
-    assert_eq!((info, ipiv), (0, [2, 2]));
+    (info, ipiv)
+}
+
+#[test]
+fn dgesv_known_pivots_and_singular_matrix() {
+    // [[1, 2], [3, 4]]: pivot row 2 first, then no swap: ipiv = [2, 2].
+    let mut a = [1.0, 3.0, 2.0, 4.0];
+    let mut b = [5.0, 11.0];
+    assert_eq!(gesv2(&mut a, &mut b, 2), (0, [2, 2]));
     assert!((b[0] - 1.0).abs() < TOL && (b[1] - 2.0).abs() < TOL);
     // L21 = 1/3, U = [[3, 4], [0, 2/3]] (exact up to one rounding)
     assert!(
@@ -98,31 +104,7 @@ fn dgesv_known_pivots_and_singular_matrix() {
     // Second column is twice the first: U(2, 2) = 0 exactly, B untouched.
     let mut a = [1.0, 2.0, 2.0, 4.0];
     let mut b = [1.0, 1.0];
-    unsafe {
-        dgesv_(
-            &2,
-            &1,
-            a.as_mut_ptr(),
-            &2,
-            ipiv.as_mut_ptr(),
-            b.as_mut_ptr(),
-            &2,
-            &mut info,
-        )
-    };
-    assert_eq!(info, 2);
+    assert_eq!(gesv2(&mut a, &mut b, 2).0, 2);
     assert_eq!(b, [1.0, 1.0]);
-    unsafe {
-        dgesv_(
-            &2,
-            &1,
-            a.as_mut_ptr(),
-            &1,
-            ipiv.as_mut_ptr(),
-            b.as_mut_ptr(),
-            &2,
-            &mut info,
-        )
-    };
-    assert_eq!(info, -4, "lda < n");
+    assert_eq!(gesv2(&mut a, &mut b, 1).0, -4, "lda < n");
 }

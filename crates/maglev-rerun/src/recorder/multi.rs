@@ -20,7 +20,6 @@ use crate::sink::Sink;
 /// (e.g. `modes/mode09`), sharing one [`RecordingStream`]; the blueprint
 /// shows all runs side by side and is re-sent as runs begin.
 pub struct MultiRunRecording {
-    rec: RecordingStream,
     stream: OpenedStream,
     cfg: RerunConfig,
     registry: Arc<Mutex<RunRegistry>>,
@@ -37,10 +36,8 @@ impl MultiRunRecording {
     /// Use an existing stream (a [`RecordingStream`] or what
     /// [`open_stream`](crate::open_stream) opened).
     pub fn from_stream(stream: impl Into<OpenedStream>, cfg: RerunConfig) -> Self {
-        let stream = stream.into();
         Self {
-            rec: stream.rec.clone(),
-            stream,
+            stream: stream.into(),
             cfg,
             registry: Arc::default(),
         }
@@ -48,18 +45,23 @@ impl MultiRunRecording {
 
     /// A recorder for one run, logging under `prefix`.
     pub fn run(&self, prefix: &str) -> RerunRecorder {
-        RerunRecorder::in_multi(&self.rec, self.cfg.clone(), prefix, self.registry.clone())
+        RerunRecorder::in_multi(
+            &self.stream.rec,
+            self.cfg.clone(),
+            prefix,
+            self.registry.clone(),
+        )
     }
 
     /// The shared stream.
     pub fn stream(&self) -> &RecordingStream {
-        &self.rec
+        &self.stream.rec
     }
 
     /// Logs a markdown document about all runs (e.g. the sweep's table of
     /// verdicts) at [`REPORT`] and shows it on the overview tab.
     pub fn log_report(&self, markdown: &str) -> Result<(), RerunError> {
-        self.rec.log_static(
+        self.stream.rec.log_static(
             entity(REPORT),
             &TextDocument::new(markdown).with_media_type(MediaType::markdown()),
         )?;
@@ -74,7 +76,7 @@ impl MultiRunRecording {
         modes: &[ModeAnalysis],
         charts: &[ModeChart],
     ) -> Result<(), RerunError> {
-        analysis::log(&self.rec, modes, charts)?;
+        analysis::log(&self.stream.rec, modes, charts)?;
         self.update(|reg| {
             reg.modes = modes.to_vec();
             reg.charts = charts.to_vec();
@@ -85,7 +87,7 @@ impl MultiRunRecording {
     /// index of links to each case (see [`crate::matrix`]); the overview
     /// tab then shows them instead of a plot per run.
     pub fn log_matrix(&self, matrix: &VerdictMatrix) -> Result<(), RerunError> {
-        crate::matrix::log(&self.rec, matrix)?;
+        crate::matrix::log(&self.stream.rec, matrix)?;
         self.update(|reg| reg.matrix = true)
     }
 
@@ -94,7 +96,7 @@ impl MultiRunRecording {
         let mut reg = lock(&self.registry);
         change(&mut reg);
         if self.cfg.blueprint {
-            blueprint::send(&self.rec, reg.blueprint(self.cfg.series_layout))?;
+            blueprint::send(&self.stream.rec, reg.blueprint(self.cfg.series_layout))?;
         }
         Ok(())
     }
@@ -110,7 +112,9 @@ impl MultiRunRecording {
 
     /// Wait until the sinks took everything logged so far.
     pub fn flush(&self) -> Result<(), RerunError> {
-        self.rec.flush_with_timeout(self.cfg.finish_timeout)?;
+        self.stream
+            .rec
+            .flush_with_timeout(self.cfg.finish_timeout)?;
         Ok(())
     }
 

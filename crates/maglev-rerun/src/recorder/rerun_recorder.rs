@@ -53,8 +53,7 @@ use crate::sink::Sink;
 ///    without `finish`, the recorder sends the buffered batch and flushes
 ///    without waiting.
 pub struct RerunRecorder {
-    rec: RecordingStream,
-    /// The `.rrd` files to check at `close` (none for a run of a
+    /// The recording stream, and the `.rrd` files to check at `close` (none for a run of a
     /// [`crate::MultiRunRecording`], which closes them itself).
     stream: OpenedStream,
     cfg: RerunConfig,
@@ -87,10 +86,8 @@ impl RerunRecorder {
     /// Log to an existing stream (a [`RecordingStream`], e.g. on a memory
     /// sink, or what [`open_stream`] opened).
     pub fn from_stream(stream: impl Into<OpenedStream>, cfg: RerunConfig) -> Self {
-        let stream = stream.into();
         Self {
-            rec: stream.rec.clone(),
-            stream,
+            stream: stream.into(),
             cfg,
             paths: RunPaths::new(""),
             registry: None,
@@ -109,7 +106,6 @@ impl RerunRecorder {
         registry: Arc<Mutex<RunRegistry>>,
     ) -> Self {
         Self {
-            rec: rec.clone(),
             stream: OpenedStream::shared(rec),
             cfg,
             paths: RunPaths::new(prefix),
@@ -132,7 +128,7 @@ impl RerunRecorder {
 
     /// The stream this recorder logs to.
     pub fn stream(&self) -> &RecordingStream {
-        &self.rec
+        &self.stream.rec
     }
 
     /// The configuration.
@@ -148,14 +144,14 @@ impl RerunRecorder {
     fn begin_impl(&mut self, layout: &Layout) -> Result<(), RerunError> {
         self.cfg.validate()?;
         if let Some(mut old) = self.run.take() {
-            old.send_batch(&self.rec)?;
+            old.send_batch(&self.stream.rec)?;
         }
         self.finished = false;
         let run = Run::new(&self.paths, layout, &self.cfg);
-        run.log_statics(&self.rec, &self.paths, layout, &self.cfg)?;
+        run.log_statics(&self.stream.rec, &self.paths, layout, &self.cfg)?;
 
         if self.cfg.recording_name.is_none() && self.registry.is_none() {
-            self.rec.send_recording_name(layout.name.clone())?;
+            self.stream.rec.send_recording_name(layout.name.clone())?;
         }
         if self.cfg.blueprint {
             let bp = match &self.registry {
@@ -167,7 +163,7 @@ impl RerunRecorder {
                 )),
             };
             if let Some(bp) = bp {
-                blueprint::send(&self.rec, bp)?;
+                blueprint::send(&self.stream.rec, bp)?;
             }
         }
         self.run = Some(run);
@@ -182,7 +178,7 @@ impl RerunRecorder {
     pub fn close(mut self) -> Result<(), RerunError> {
         if let Some(run) = self.run.as_mut() {
             if !self.finished {
-                run.send_batch(&self.rec)?;
+                run.send_batch(&self.stream.rec)?;
                 self.finished = true;
             }
         }
@@ -194,14 +190,16 @@ impl RerunRecorder {
             .run
             .as_mut()
             .ok_or(RerunError::Protocol("finish before begin"))?;
-        run.send_batch(&self.rec)?;
+        run.send_batch(&self.stream.rec)?;
         let doc = summary_markdown(&run.name, summary);
-        self.rec.log_static(
+        self.stream.rec.log_static(
             entity(&self.paths.summary()),
             &TextDocument::new(doc).with_media_type(MediaType::markdown()),
         )?;
         self.finished = true;
-        self.rec.flush_with_timeout(self.cfg.finish_timeout)?;
+        self.stream
+            .rec
+            .flush_with_timeout(self.cfg.finish_timeout)?;
         Ok(())
     }
 }
@@ -220,7 +218,8 @@ impl Recorder for RerunRecorder {
             .run
             .as_mut()
             .ok_or(RerunError::Protocol("sample before begin"))?;
-        run.sample(&self.rec, sample, &self.cfg).map_err(Into::into)
+        run.sample(&self.stream.rec, sample, &self.cfg)
+            .map_err(Into::into)
     }
 
     fn event(&mut self, event: &Event) -> Result<(), RecorderError> {
@@ -228,7 +227,7 @@ impl Recorder for RerunRecorder {
             .run
             .as_mut()
             .ok_or(RerunError::Protocol("event before begin"))?;
-        run.event(&self.rec, event).map_err(Into::into)
+        run.event(&self.stream.rec, event).map_err(Into::into)
     }
 
     fn finish(&mut self, summary: &str) -> Result<(), RecorderError> {
@@ -241,8 +240,8 @@ impl Drop for RerunRecorder {
         if let Some(run) = self.run.as_mut() {
             if !self.finished {
                 // Interrupted: keep what was buffered. Errors have nowhere to go.
-                run.send_batch(&self.rec).ok();
-                self.rec.flush_async().ok();
+                run.send_batch(&self.stream.rec).ok();
+                self.stream.rec.flush_async().ok();
             }
         }
     }

@@ -139,13 +139,7 @@ impl SampleGen {
                 n
             ],
             springs: vec![0.0; layout.springs],
-            bodies: vec![
-                BodyPose {
-                    translation: [0.0; 3],
-                    rotation: [0.0, 0.0, 0.0, 1.0],
-                };
-                layout.bodies.len()
-            ],
+            bodies: vec![BodyPose::IDENTITY; layout.bodies.len()],
             layout: layout.clone(),
             failed_from: Vec::new(),
         }

@@ -3,8 +3,8 @@
 
 use super::case::{proven_kind, ProofCase, Spread, PROVABLE_KINDS};
 use super::enclosure::{
-    enclose_covering, failed_flux, two_c, BoxOutside, Centre, LawData, Layout, ProofBox,
-    UncertainSystem, Voltages,
+    enclose, failed_flux, two_c, BoxOutside, Centre, LawData, Layout, ProofBox, UncertainSystem,
+    Voltages,
 };
 use super::equilibrium::{closed_loop_equilibrium, moment_argument, NoEquilibrium};
 use super::interval::Interval;
@@ -60,7 +60,7 @@ impl Posed<'_> {
             opts.box_shape.scaled(scale),
             fit.then_some((&self.reach[..], opts.box_fit)),
         );
-        let sys = enclose_covering(
+        let sys = enclose(
             model,
             &self.law,
             &self.layout,

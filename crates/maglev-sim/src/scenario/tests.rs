@@ -7,6 +7,14 @@ use std::path::Path;
 
 const MINIMAL: &str = "name = \"m\"\nduration = 0.5\n\n[vehicle]\nkind = \"module\"\n";
 
+/// The file loader of a scenario that names no other file.
+fn no_files(path: &Path) -> std::io::Result<String> {
+    unreachable!(
+        "the scenario reads no file, yet asked for {}",
+        path.display()
+    )
+}
+
 fn err(text: &str) -> ConfigError {
     ScenarioFile::parse(text, "s.toml").unwrap_err()
 }
@@ -15,11 +23,7 @@ fn err(text: &str) -> ConfigError {
 fn minimal_module_resolves_to_the_seed_law() {
     let f = ScenarioFile::parse(MINIMAL, "s.toml").unwrap();
     let setup = f
-        .resolve(
-            Path::new("."),
-            &Overrides::default(),
-            &mut |_| unreachable!(),
-        )
+        .resolve(Path::new("."), &Overrides::default(), &mut no_files)
         .unwrap();
     assert!(matches!(setup.law, LawSpec::Weighted { .. }));
     assert_eq!(setup.steps.substeps(), 10);
@@ -67,11 +71,7 @@ fn a_vehicle_fault_names_its_module() {
     )
     .unwrap();
     let setup = f
-        .resolve(
-            Path::new("."),
-            &Overrides::default(),
-            &mut |_| unreachable!(),
-        )
+        .resolve(Path::new("."), &Overrides::default(), &mut no_files)
         .unwrap();
     let module = &setup.vehicle.carriers[setup.faults[0].module].info;
     assert_eq!((module.bogie, module.side), (1, Side::Right));
@@ -85,11 +85,7 @@ fn the_cost_is_checked_before_the_track_is_synthesized() {
     let f = ScenarioFile::parse(&text, "s.toml").unwrap();
     let start = std::time::Instant::now();
     let e = f
-        .resolve(
-            Path::new("."),
-            &Overrides::default(),
-            &mut |_| unreachable!(),
-        )
+        .resolve(Path::new("."), &Overrides::default(), &mut no_files)
         .unwrap_err();
     assert!(start.elapsed().as_secs_f64() < 1.0);
     assert_eq!(
@@ -111,7 +107,7 @@ fn the_cost_is_checked_before_the_track_is_synthesized() {
                     limits,
                     ..Overrides::default()
                 },
-                &mut |_| unreachable!(),
+                &mut no_files,
             )
             .unwrap_err();
         e.reason
@@ -127,11 +123,7 @@ fn too_large_a_step_is_rejected_against_the_closed_loop_pole() {
     );
     let f = ScenarioFile::parse(&text, "s.toml").unwrap();
     let e = f
-        .resolve(
-            Path::new("."),
-            &Overrides::default(),
-            &mut |_| unreachable!(),
-        )
+        .resolve(Path::new("."), &Overrides::default(), &mut no_files)
         .unwrap_err();
     assert_eq!((e.field.as_str(), e.line), ("dt", Some(3)), "{e}");
     assert!(e.reason.contains("too large for the current loop"), "{e}");

@@ -99,31 +99,10 @@ pub enum Voltages {
     AnyGain,
 }
 
-/// Encloses the loop on the box `bx` around `centre`.
-pub fn enclose(
-    model: &ModuleModel,
-    law: &LawData<'_>,
-    layout: &Layout,
-    centre: &Centre,
-    bx: &ProofBox,
-    dc_voltage: f64,
-    spread: &Spread,
-) -> Result<UncertainSystem, BoxOutside> {
-    enclose_covering(
-        model,
-        law,
-        layout,
-        centre,
-        bx,
-        dc_voltage,
-        spread,
-        Voltages::Commanded,
-    )
-}
-
-/// [`enclose`] over the chopper voltages `voltages`.
+/// Encloses the loop on the box `bx` around `centre`, over the chopper
+/// voltages `voltages`.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn enclose_covering(
+pub fn enclose(
     model: &ModuleModel,
     law: &LawData<'_>,
     layout: &Layout,

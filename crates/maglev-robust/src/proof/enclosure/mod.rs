@@ -50,7 +50,6 @@ mod system;
 
 pub(crate) use data::Data;
 pub use data::{failed_flux, two_c};
-pub(crate) use enclose::enclose_covering;
 pub use enclose::{enclose, Voltages};
 pub(crate) use law::k_si_exact;
 pub use law::{law_voltage, LawData};
