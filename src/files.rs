@@ -2,7 +2,7 @@
 //! whole and named in their errors, scenarios with every file they name, and
 //! the refusal of an output that would overwrite an input or another output.
 
-use maglev_model::params::ParamFile;
+use maglev_model::config::ParamFile;
 use std::path::{Path, PathBuf};
 
 /// A file that could not be read.

@@ -84,7 +84,7 @@ pub fn run(args: Args) -> CmdResult {
     flag_value("--kc", grid.kc, Range::FINITE)?;
     let gap_bound = match args.gap_bound {
         Some(mm) => flag_value("--gap-bound", mm, Range::positive(1e3 * RUNAWAY_GAP, "mm"))? * 1e-3,
-        None => params.nominal_gap,
+        None => params.nominal_gap.m(),
     };
     let bounds = ellipsoid_bounds::physical(&model, gap_bound);
     let plant = SaturatedPlant::point(&model, u_max);

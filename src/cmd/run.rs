@@ -148,7 +148,7 @@ pub fn run(args: Args) -> CmdResult {
             Ok(if summary.outcome == Outcome::Interrupted {
                 eprintln!(
                     "interrupted at t = {:.4} s; the outputs are complete up to there",
-                    summary.time
+                    summary.time.s()
                 );
                 ExitCode::from(130)
             } else {
@@ -194,11 +194,11 @@ fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), ser
         .iter()
         .map(|p| PointRow {
             point: p.name.clone(),
-            min_gap_mm: p.min_gap * 1e3,
-            max_gap_mm: p.max_gap * 1e3,
-            final_gap_mm: p.final_gap * 1e3,
-            max_current_a: p.max_current,
-            max_voltage_v: p.max_voltage,
+            min_gap_mm: p.min_gap.mm(),
+            max_gap_mm: p.max_gap.mm(),
+            final_gap_mm: p.final_gap.mm(),
+            max_current_a: p.max_current.a(),
+            max_voltage_v: p.max_voltage.v(),
             skid_contacts: p.skid_contacts,
             rail_contacts: p.rail_contacts,
             settled: p.settled,
@@ -246,7 +246,10 @@ fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), ser
     if format == Format::Table {
         println!(
             "{}: {:?} at t = {:.4} s of {:.4} s",
-            summary.name, summary.outcome, summary.time, summary.duration
+            summary.name,
+            summary.outcome,
+            summary.time.s(),
+            summary.duration.s()
         );
         for e in &events {
             println!("  {e}");
@@ -255,8 +258,8 @@ fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), ser
     let report = Report {
         scenario: summary.name.clone(),
         outcome: summary.outcome,
-        time_s: summary.time,
-        duration_s: summary.duration,
+        time_s: summary.time.s(),
+        duration_s: summary.duration.s(),
         points: rows,
         events,
     };

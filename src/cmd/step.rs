@@ -136,7 +136,7 @@ fn point_cases(args: &Args) -> Result<Vec<Case>, Box<dyn std::error::Error>> {
         current_reverses: args.chopper == Chopper::FourQuadrant,
         ..PointModel::new(&p)
     };
-    let target = p.nominal_gap;
+    let target = p.nominal_gap.m();
     let mut cases = Vec::new();
     for (name, gains) in [
         ("original", DoubleLoopGains::SEED000_ORIGINAL),
@@ -154,7 +154,7 @@ fn point_cases(args: &Args) -> Result<Vec<Case>, Box<dyn std::error::Error>> {
             cases.push(Case {
                 case: format!(
                     "point {} -> {} mm, {name} gains, {limit}",
-                    p.skid_gap * 1e3,
+                    p.skid_gap.mm(),
                     target * 1e3
                 ),
                 metrics: r.metrics,

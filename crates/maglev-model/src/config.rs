@@ -5,7 +5,8 @@
 //! scenarios) goes through [`parse`]: serde does the shape, [`Validate`]
 //! checks the values, and both report through one [`ConfigError`]. Its line
 //! comes from [`find_line`], the one place that finds a field in the text
-//! (keys of `[[faults]]` entries included).
+//! (keys of `[[faults]]` entries included). Parameter sets implement
+//! [`ParamFile`]: how to parse one, and the set the project ships.
 
 use serde::de::DeserializeOwned;
 use std::fmt;
@@ -195,6 +196,33 @@ pub fn non_negative(field: &str, value: f64) -> Result<(), FieldError> {
 /// `value` must be finite.
 pub fn finite(field: &str, value: f64) -> Result<(), FieldError> {
     Range::FINITE.check(field, value).map(drop)
+}
+
+/// A kind of parameter file: parsed and validated from TOML, with the set
+/// the project ships in `assets/params` as the default when none is given.
+///
+/// ```
+/// use maglev_model::{config::ParamFile, PointParams};
+///
+/// let shipped = PointParams::shipped();
+/// let text = std::fs::read_to_string(concat!(
+///     env!("CARGO_MANIFEST_DIR"),
+///     "/../../assets/params/nudt-point.toml"
+/// ))
+/// .unwrap();
+/// assert_eq!(PointParams::parse(&text, "nudt-point.toml").unwrap(), shipped);
+/// ```
+pub trait ParamFile: Sized {
+    /// Parses and validates a parameter file; `origin` names it in errors.
+    fn parse(text: &str, origin: &str) -> Result<Self, ConfigError>;
+    /// The shipped parameter set of this kind.
+    fn shipped() -> Self;
+}
+
+/// A parameter file shipped in `assets/params` (embedded at build time; the
+/// tests parse every one, so this cannot fail on a released build).
+pub(crate) fn shipped<T: DeserializeOwned + Validate>(text: &str, path: &str) -> T {
+    parse(text, path).unwrap_or_else(|e| panic!("the shipped {path} is invalid: {e}"))
 }
 
 /// Parses `text` (from `origin`) into `T` and validates it.

@@ -6,7 +6,8 @@
 //! inferred) and the laboratory ball rig ([`BallRigParams`], seed 002).
 
 use crate::config::{
-    self, all_positive, non_negative, positive, ConfigError, FieldError, Range, Validate,
+    self, all_positive, non_negative, positive, shipped, ConfigError, FieldError, ParamFile, Range,
+    Validate,
 };
 use crate::contact::{NOMINAL_GAP, SKID_GAP};
 use crate::magnet::{saturation_force, Magnet, ELECTRICAL_STEEL_SATURATION, G, MU0};
@@ -236,13 +237,14 @@ pub struct ModuleBody {
     pub car_mass: f64,
     /// Distance between neighbouring magnets (m); the beam is 4 spacings long.
     pub magnet_spacing: f64,
-    /// Nominal gap `a0` (m), in [`NOMINAL_GAP`]: above the force floor.
-    pub nominal_gap: f64,
+    /// Nominal gap `a0` (metres in the file), in [`NOMINAL_GAP`]: above the
+    /// force floor.
+    pub nominal_gap: Gap,
     /// Nominal current `i0` (A) of seed 001 (26 A).
     pub nominal_current: f64,
-    /// Gap when the module rests on its landing skids (m), above the
+    /// Gap when the module rests on its landing skids (metres in the file), above the
     /// nominal gap and below the runaway gap ([`SKID_GAP`]).
-    pub skid_gap: f64,
+    pub skid_gap: Gap,
 }
 
 impl Validate for ModuleBody {
@@ -252,15 +254,16 @@ impl Validate for ModuleBody {
             ("car_mass", self.car_mass),
             ("magnet_spacing", self.magnet_spacing),
         ])?;
-        NOMINAL_GAP.check("nominal_gap", self.nominal_gap)?;
+        NOMINAL_GAP.check("nominal_gap", self.nominal_gap.m())?;
         positive("nominal_current", self.nominal_current)?;
-        SKID_GAP.check("skid_gap", self.skid_gap)?;
+        SKID_GAP.check("skid_gap", self.skid_gap.m())?;
         if self.skid_gap <= self.nominal_gap {
             return Err(FieldError::new(
                 "skid_gap",
                 format!(
                     "must exceed nominal_gap ({} m), got {} m",
-                    self.nominal_gap, self.skid_gap
+                    self.nominal_gap.m(),
+                    self.skid_gap.m()
                 ),
             ));
         }
@@ -328,27 +331,6 @@ impl Validate for ModuleParams {
     }
 }
 
-/// A kind of parameter file: parsed and validated from TOML, with the set
-/// the project ships in `assets/params` as the default when none is given.
-///
-/// ```
-/// use maglev_model::{params::ParamFile, PointParams};
-///
-/// let shipped = PointParams::shipped();
-/// let text = std::fs::read_to_string(concat!(
-///     env!("CARGO_MANIFEST_DIR"),
-///     "/../../assets/params/nudt-point.toml"
-/// ))
-/// .unwrap();
-/// assert_eq!(PointParams::parse(&text, "nudt-point.toml").unwrap(), shipped);
-/// ```
-pub trait ParamFile: Sized {
-    /// Parses and validates a parameter file; `origin` names it in errors.
-    fn parse(text: &str, origin: &str) -> Result<Self, ConfigError>;
-    /// The shipped parameter set of this kind.
-    fn shipped() -> Self;
-}
-
 macro_rules! param_file {
     ($($t:ty => $shipped:ident),* $(,)?) => {$(
         impl ParamFile for $t {
@@ -363,12 +345,6 @@ macro_rules! param_file {
 }
 
 param_file!(ModuleParams => cms3, PointParams => nudt, BallRigParams => seed002);
-
-/// A parameter file shipped in `assets/params` (embedded at build time; the
-/// tests parse every one, so this cannot fail on a released build).
-fn shipped<T: serde::de::DeserializeOwned + Validate>(text: &str, path: &str) -> T {
-    config::parse(text, path).unwrap_or_else(|e| panic!("the shipped {path} is invalid: {e}"))
-}
 
 impl ModuleParams {
     /// Parses and validates a module parameter file.
@@ -391,11 +367,11 @@ impl ModuleParams {
     }
 
     pub fn nominal_gap(&self) -> Gap {
-        Gap::from_m(self.module.nominal_gap)
+        self.module.nominal_gap
     }
 
     pub fn skid_gap(&self) -> Gap {
-        Gap::from_m(self.module.skid_gap)
+        self.module.skid_gap
     }
 
     /// Longitudinal magnet positions relative to the beam centre (m):
@@ -443,13 +419,14 @@ pub struct PointParams {
     /// Suspended mass `m` (kg), positive.
     pub mass: f64,
     pub magnet: MagnetSpec,
-    /// Equilibrium gap `z_e` (m), in [`NOMINAL_GAP`]: above the force floor.
-    pub nominal_gap: f64,
+    /// Equilibrium gap `z_e` (metres in the file), in [`NOMINAL_GAP`]: above
+    /// the force floor.
+    pub nominal_gap: Gap,
     /// Equilibrium current `i_e` (A); `None` means the force balance `m g = C i²/z²`.
     pub nominal_current: Option<f64>,
-    /// Gap on the landing skids (m): the gap can never exceed it. Above the
+    /// Gap on the landing skids (metres in the file): the gap can never exceed it. Above the
     /// nominal gap and below the runaway gap ([`SKID_GAP`]).
-    pub skid_gap: f64,
+    pub skid_gap: Gap,
     /// Output saturation of the chopper (V).
     pub dc_voltage: f64,
     /// Over-current trip threshold (A); none: no protection.
@@ -467,11 +444,11 @@ impl Validate for PointParams {
     fn validate(&self) -> Result<(), FieldError> {
         positive("mass", self.mass)?;
         self.magnet.validate().map_err(|e| e.within("magnet"))?;
-        NOMINAL_GAP.check("nominal_gap", self.nominal_gap)?;
+        NOMINAL_GAP.check("nominal_gap", self.nominal_gap.m())?;
         if let Some(i) = self.nominal_current {
             positive("nominal_current", i)?;
         }
-        SKID_GAP.check("skid_gap", self.skid_gap)?;
+        SKID_GAP.check("skid_gap", self.skid_gap.m())?;
         positive("dc_voltage", self.dc_voltage)?;
         validate_protection(self.trip_current, self.trip_delay, self.current_limit)?;
         if self.skid_gap <= self.nominal_gap {
@@ -500,7 +477,7 @@ impl PointParams {
     }
 
     pub fn nominal_gap(&self) -> Gap {
-        Gap::from_m(self.nominal_gap)
+        self.nominal_gap
     }
 
     /// The equilibrium current: the file's value, or the force balance.

@@ -27,7 +27,7 @@ pub struct PointModel {
 
 impl PointModel {
     pub fn new(p: &PointParams) -> Self {
-        let mut contact = ContactLaw::for_mass(p.mass, Gap::from_m(p.skid_gap));
+        let mut contact = ContactLaw::for_mass(p.mass, p.skid_gap);
         // One contact point carries the whole mass, not half of it.
         contact.skid_stiffness *= 2.0;
         contact.rail_stiffness *= 2.0;

@@ -6,6 +6,12 @@
 //! `#[serde(transparent)]`, so files hold the bare SI number they always
 //! held; the accessors say the unit at every use (`gap.mm()`, `i.a()`).
 //!
+//! There is deliberately no `Display`: a table, a CSV column or a message
+//! prints a number in the unit its header names, so every print goes
+//! through an accessor, and a field that becomes a unit type cannot change
+//! a printed number without the compiler pointing at the line. `Debug` is
+//! the bare SI number, as `f64` prints it.
+//!
 //! Newtypes rather than the `uom` crate: the program needs five quantities
 //! and almost no arithmetic between different ones (the physics inside a
 //! function stays in `f64`), while `uom` would put a generic dimension system
@@ -20,7 +26,7 @@
 //! // 8 mm − 7 mm is 1 mm to within the rounding of the two conversions.
 //! assert!(((a - Gap::from_mm(7.0)).mm() - 1.0).abs() < 1e-12);
 //! let i = Current::from_a(26.0) * 1.5;
-//! assert_eq!(format!("{i}"), "39 A");
+//! assert_eq!(i.a(), 39.0);
 //! // Files keep the bare SI number.
 //! assert_eq!(serde_json::to_string(&a).unwrap(), "0.008");
 //! ```
@@ -143,8 +149,7 @@ quantity!(
     /// An air gap: pole face to rail underside, positive, stored in metres.
     ///
     /// The command line and plots speak millimetres, the physics metres;
-    /// `Gap` is where the two meet ([`Gap::from_mm`], [`Gap::mm`]). Its
-    /// `Display` is in millimetres.
+    /// `Gap` is where the two meet ([`Gap::from_mm`], [`Gap::mm`]).
     Gap,
     from_m,
     m,
@@ -160,12 +165,6 @@ impl Gap {
     /// The value in millimetres.
     pub fn mm(self) -> f64 {
         self.0 * 1e3
-    }
-}
-
-impl fmt::Display for Gap {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{:.3} mm", self.mm())
     }
 }
 
@@ -201,21 +200,6 @@ quantity!(
     "seconds"
 );
 
-macro_rules! display_si {
-    ($($name:ident $sym:literal),*) => {$(
-        /// The value and its SI symbol, with the precision the formatter
-        /// asks for (`{:.1}` gives `26.0 A`).
-        impl fmt::Display for $name {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                fmt::Display::fmt(&self.0, f)?;
-                f.write_str(concat!(" ", $sym))
-            }
-        }
-    )*};
-}
-
-display_si!(Current "A", Voltage "V", Force "N", Time "s");
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,7 +211,6 @@ mod tests {
         let g = Gap::from_mm(7.5);
         assert!((g.mm() - 7.5).abs() <= 2.0 * f64::EPSILON * 7.5);
         assert_eq!(Gap::from_m(0.008).m(), 0.008);
-        assert_eq!(format!("{}", Gap::from_mm(8.0)), "8.000 mm");
     }
 
     #[test]
@@ -241,7 +224,6 @@ mod tests {
         assert_eq!((Time::from_s(x) / 3.0).s(), x / 3.0);
         assert_eq!(Gap::from_m(x) / Gap::from_m(y), x / y);
         assert_eq!(Current::from_a(-x).abs().a(), x);
-        assert_eq!(format!("{:.1}", Voltage::from_v(330.0)), "330.0 V");
         assert_eq!(format!("{:?}", Gap::from_m(0.008)), format!("{:?}", 0.008));
     }
 

@@ -33,6 +33,7 @@ use std::time::{Duration, Instant};
 mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use maglev_model::units::{Current, Force, Gap, Voltage};
 use maglev_model::ModuleParams;
 use maglev_rerun::{RerunConfig, RerunRecorder, SeriesLayout, Sink};
 use maglev_sim::recorder::{
@@ -67,11 +68,11 @@ impl Gen {
         Self {
             magnets: vec![
                 MagnetSample {
-                    gap: 0.008,
-                    current: 26.0,
-                    voltage: 13.0,
-                    force: 7000.0,
-                    command: 13.0,
+                    gap: Gap::from_m(0.008),
+                    current: Current::from_a(26.0),
+                    voltage: Voltage::from_v(13.0),
+                    force: Force::from_n(7000.0),
+                    command: Voltage::from_v(13.0),
                     health: MagnetHealth::Healthy,
                 };
                 layout.magnet_count()
@@ -93,11 +94,11 @@ impl Gen {
         for g in 0..self.magnets.len() {
             let s = self.wave(k, g);
             let m = &mut self.magnets[g];
-            m.gap = 0.008 + 0.0005 * s;
-            m.current = 26.0 + s;
-            m.voltage = 13.0 + 20.0 * s;
-            m.command = 13.0 + 25.0 * s;
-            m.force = 7000.0 + 300.0 * s;
+            m.gap = Gap::from_m(0.008 + 0.0005 * s);
+            m.current = Current::from_a(26.0 + s);
+            m.voltage = Voltage::from_v(13.0 + 20.0 * s);
+            m.command = Voltage::from_v(13.0 + 25.0 * s);
+            m.force = Force::from_n(7000.0 + 300.0 * s);
             m.health = if g == 5 && t > 0.5 {
                 MagnetHealth::Failed
             } else {

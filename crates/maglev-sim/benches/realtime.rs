@@ -52,7 +52,7 @@ fn quarter_step_deviation(setup: &Setup) -> f64 {
     let gaps = |r: &MemoryRecorder| -> Vec<f64> {
         r.samples
             .iter()
-            .flat_map(|s| s.magnets.iter().map(|m| m.gap))
+            .flat_map(|s| s.magnets.iter().map(|m| m.gap.m()))
             .collect()
     };
     let (ga, gb) = (gaps(&a), gaps(&b));

@@ -114,10 +114,10 @@ impl<W: Write> Recorder for CsvRecorder<W> {
             let _ = write!(
                 self.line,
                 ",{:.6},{:.5},{:.4},{:.3}",
-                m.gap * 1e3,
-                m.current,
-                m.voltage,
-                m.force
+                m.gap.mm(),
+                m.current.a(),
+                m.voltage.v(),
+                m.force.n()
             );
         }
         self.write_line()
@@ -136,6 +136,7 @@ impl<W: Write> Recorder for CsvRecorder<W> {
 mod tests {
     use super::*;
     use crate::recorder::{MagnetHealth, MagnetSample, ModuleInfo, Side};
+    use maglev_model::units::{Current, Force, Gap, Voltage};
 
     #[test]
     fn header_and_rows() {
@@ -156,11 +157,11 @@ mod tests {
         let mut rec = CsvRecorder::new(Vec::new(), None);
         rec.begin(&layout).unwrap();
         let m = MagnetSample {
-            gap: 0.008,
-            current: 26.07,
-            voltage: 13.0,
-            force: 7357.5,
-            command: 13.0,
+            gap: Gap::from_m(0.008),
+            current: Current::from_a(26.07),
+            voltage: Voltage::from_v(13.0),
+            force: Force::from_n(7357.5),
+            command: Voltage::from_v(13.0),
             health: MagnetHealth::Healthy,
         };
         rec.sample(&Sample {

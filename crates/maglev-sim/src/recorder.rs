@@ -7,6 +7,7 @@
 //!
 //! All quantities are SI (m, A, V, N, s); recorders convert for display.
 
+use maglev_model::units::{Current, Force, Gap, Voltage};
 use std::fmt;
 
 /// Which side of the vehicle a module sits on.
@@ -104,16 +105,16 @@ pub enum MagnetHealth {
 /// One magnet channel at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MagnetSample {
-    /// Air gap from pole face to rail underside (m).
-    pub gap: f64,
-    /// Coil current (A).
-    pub current: f64,
-    /// Voltage applied by the chopper (V).
-    pub voltage: f64,
-    /// Attractive force, upwards on the magnet (N).
-    pub force: f64,
-    /// Voltage the controller asked for, before the chopper (V).
-    pub command: f64,
+    /// Air gap from pole face to rail underside.
+    pub gap: Gap,
+    /// Coil current.
+    pub current: Current,
+    /// Voltage applied by the chopper.
+    pub voltage: Voltage,
+    /// Attractive force, upwards on the magnet.
+    pub force: Force,
+    /// Voltage the controller asked for, before the chopper.
+    pub command: Voltage,
     pub health: MagnetHealth,
 }
 

@@ -3,6 +3,7 @@
 
 use crate::recorder::MagnetSample;
 use crate::vehicle::Vehicle;
+use maglev_model::units::{Current, Gap, Time, Voltage};
 use serde::Serialize;
 use std::collections::VecDeque;
 use std::fmt;
@@ -52,14 +53,14 @@ pub struct PointSummary {
     pub name: String,
     /// Module index (into the layout's modules).
     pub module: usize,
-    /// Smallest and largest gap of the point's magnets (m).
-    pub min_gap: f64,
-    pub max_gap: f64,
-    /// Gap at the point's sensor at the end (m).
-    pub final_gap: f64,
-    /// Largest coil current (A) and largest chopper voltage magnitude (V).
-    pub max_current: f64,
-    pub max_voltage: f64,
+    /// Smallest and largest gap of the point's magnets.
+    pub min_gap: Gap,
+    pub max_gap: Gap,
+    /// Gap at the point's sensor at the end.
+    pub final_gap: Gap,
+    /// Largest coil current and largest chopper voltage magnitude.
+    pub max_current: Current,
+    pub max_voltage: Voltage,
     /// Number of landings on the skid and of rail strikes.
     pub skid_contacts: usize,
     pub rail_contacts: usize,
@@ -72,10 +73,10 @@ pub struct PointSummary {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     pub name: String,
-    /// Simulated time reached (s).
-    pub time: f64,
-    /// Planned duration (s).
-    pub duration: f64,
+    /// Simulated time reached.
+    pub time: Time,
+    /// Planned duration.
+    pub duration: Time,
     pub outcome: Outcome,
     pub points: Vec<PointSummary>,
 }
@@ -92,17 +93,20 @@ impl fmt::Display for Summary {
         writeln!(
             f,
             "{}: {:?} at t = {:.4} s of {:.4} s",
-            self.name, self.outcome, self.time, self.duration
+            self.name,
+            self.outcome,
+            self.time.s(),
+            self.duration.s()
         )?;
         for p in &self.points {
             writeln!(
                 f,
                 "{:<16} gap {:7.3}..{:7.3} mm  i_max {:7.2} A  |v|_max {:6.1} V  skid {} rail {}  {}{}",
                 p.name,
-                p.min_gap * 1e3,
-                p.max_gap * 1e3,
-                p.max_current,
-                p.max_voltage,
+                p.min_gap.mm(),
+                p.max_gap.mm(),
+                p.max_current.a(),
+                p.max_voltage.v(),
                 p.skid_contacts,
                 p.rail_contacts,
                 p.verdict,
@@ -132,10 +136,10 @@ struct PointStats {
     /// Global magnet indices of the point.
     magnets: std::ops::Range<usize>,
     sensor: usize,
-    min_gap: f64,
-    max_gap: f64,
-    max_current: f64,
-    max_voltage: f64,
+    min_gap: Gap,
+    max_gap: Gap,
+    max_current: Current,
+    max_voltage: Voltage,
     skid_contacts: usize,
     rail_contacts: usize,
     on_skid: bool,
@@ -179,10 +183,10 @@ impl SummaryBuilder {
                     module: c,
                     magnets: offsets[c] + p.magnets.start..offsets[c] + p.magnets.end,
                     sensor: offsets[c] + p.sensor,
-                    min_gap: f64::INFINITY,
-                    max_gap: f64::NEG_INFINITY,
-                    max_current: 0.0,
-                    max_voltage: 0.0,
+                    min_gap: Gap::from_m(f64::INFINITY),
+                    max_gap: Gap::from_m(f64::NEG_INFINITY),
+                    max_current: Current::ZERO,
+                    max_voltage: Voltage::ZERO,
                     skid_contacts: 0,
                     rail_contacts: 0,
                     on_skid: false,
@@ -237,7 +241,7 @@ impl SummaryBuilder {
                 {
                     p.history.pop_front();
                 }
-                p.history.push_back((t, magnets[p.sensor].gap));
+                p.history.push_back((t, magnets[p.sensor].gap.m()));
             }
         }
     }
@@ -293,7 +297,7 @@ impl SummaryBuilder {
                     module: p.module,
                     min_gap: p.min_gap,
                     max_gap: p.max_gap,
-                    final_gap,
+                    final_gap: Gap::from_m(final_gap),
                     max_current: p.max_current,
                     max_voltage: p.max_voltage,
                     skid_contacts: p.skid_contacts,
@@ -307,8 +311,8 @@ impl SummaryBuilder {
             .collect();
         Summary {
             name: self.name.clone(),
-            time,
-            duration: self.duration,
+            time: Time::from_s(time),
+            duration: Time::from_s(self.duration),
             outcome,
             points,
         }
@@ -319,6 +323,7 @@ impl SummaryBuilder {
 mod tests {
     use super::*;
     use crate::recorder::MagnetHealth;
+    use maglev_model::units::Force;
     use maglev_model::ModuleParams;
 
     /// A long run keeps a bounded history per point (the memory of the
@@ -341,11 +346,11 @@ mod tests {
                         0.0
                     };
                 let m = MagnetSample {
-                    gap,
-                    current: 20.0,
-                    voltage: 0.0,
-                    force: 0.0,
-                    command: 0.0,
+                    gap: Gap::from_m(gap),
+                    current: Current::from_a(20.0),
+                    voltage: Voltage::ZERO,
+                    force: Force::ZERO,
+                    command: Voltage::ZERO,
                     health: MagnetHealth::Healthy,
                 };
                 b.observe(t, &vec![m; n]);

@@ -148,7 +148,7 @@ impl Vehicle {
     /// A single suspension point (seed 000): one magnet on a lumped mass that
     /// only heaves, a skid under it.
     pub fn point(p: &PointParams) -> Self {
-        let a0 = p.nominal_gap;
+        let a0 = p.nominal_gap.m();
         let carrier = Carrier {
             info: ModuleInfo {
                 bogie: 0,
@@ -176,10 +176,10 @@ impl Vehicle {
             loads: Vec::new(),
             coil: Coil {
                 magnet: p.magnet(),
-                contact: ContactLaw::for_mass(p.mass, maglev_model::Gap::from_m(p.skid_gap)),
+                contact: ContactLaw::for_mass(p.mass, p.skid_gap),
             },
             nominal_gap: a0,
-            skid_gap: p.skid_gap,
+            skid_gap: p.skid_gap.m(),
             dc_voltage: p.dc_voltage,
             protection: p.protection(),
         }
@@ -200,7 +200,7 @@ impl Vehicle {
                 // add the gravity torque of a body standing on springs, which
                 // the reduced model does not have).
                 v.car = Some(CarBody {
-                    centre: [0.0, 0.0, CAR_HEIGHT - p.module.nominal_gap],
+                    centre: [0.0, 0.0, CAR_HEIGHT - p.module.nominal_gap.m()],
                     com: [0.0, 0.0, -CAR_HEIGHT],
                     mass: m,
                     inertia: [pitch, pitch, pitch],
@@ -232,7 +232,7 @@ impl Vehicle {
         let car_mass = p.module.car_mass * 2.0 * n as f64;
         let length = veh.bogie_pitch * n as f64;
         v.car = Some(CarBody {
-            centre: [0.0, 0.0, CAR_HEIGHT - p.module.nominal_gap],
+            centre: [0.0, 0.0, CAR_HEIGHT - p.module.nominal_gap.m()],
             com: [0.0; 3],
             mass: car_mass,
             inertia: [
@@ -268,8 +268,8 @@ impl Vehicle {
                 magnet: p.magnet(),
                 contact: ContactLaw::for_mass(p.module.beam_mass + p.module.car_mass, p.skid_gap()),
             },
-            nominal_gap: p.module.nominal_gap,
-            skid_gap: p.module.skid_gap,
+            nominal_gap: p.module.nominal_gap.m(),
+            skid_gap: p.module.skid_gap.m(),
             dc_voltage: p.chopper.dc_voltage,
             protection: p.chopper.protection(),
         }
@@ -277,13 +277,17 @@ impl Vehicle {
 
     /// Air springs at both ends of carrier `c`, whose centre is at `(x, y)`.
     fn add_springs(&mut self, p: &ModuleParams, c: usize, [x, y]: [f64; 2], preload: f64) {
-        let car_z = CAR_HEIGHT - p.module.nominal_gap;
+        let car_z = CAR_HEIGHT - p.module.nominal_gap.m();
         let car = self.car.as_ref().map_or([0.0; 3], |c| c.centre);
         for ex in end_x(p) {
             self.springs.push(AirSpring {
                 carrier: c,
                 at: [ex, 0.0, 0.0],
-                car_at: [x + ex - car[0], y - car[1], -p.module.nominal_gap - car_z],
+                car_at: [
+                    x + ex - car[0],
+                    y - car[1],
+                    -p.module.nominal_gap.m() - car_z,
+                ],
                 preload,
                 stiffness: p.secondary.stiffness,
                 damping: p.secondary.damping,
@@ -358,7 +362,7 @@ fn module_carrier(p: &ModuleParams, bogie: usize, side: Side, [x, y]: [f64; 2]) 
             magnets: 4,
             magnet_x: local.iter().map(|lx| x + lx).collect(),
         },
-        centre: [x, y, -p.module.nominal_gap],
+        centre: [x, y, -p.module.nominal_gap.m()],
         mass: m,
         inertia: [pitch / 10.0, pitch, pitch],
         pitches: true,

@@ -33,8 +33,8 @@ fn compare(
             break;
         }
         diff = diff
-            .max((s.magnets[0].gap - x[0]).abs())
-            .max((s.magnets[3].gap - x[1]).abs());
+            .max((s.magnets[0].gap.m() - x[0]).abs())
+            .max((s.magnets[3].gap.m() - x[1]).abs());
         excursion = excursion
             .max((x[0] - 0.008).abs())
             .max((x[1] - 0.008).abs());

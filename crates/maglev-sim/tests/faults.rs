@@ -3,7 +3,7 @@
 mod common;
 
 use maglev_control::chopper::{FaultKind, Protection};
-use maglev_model::{Gap, ModuleParams, PointParams};
+use maglev_model::{ModuleParams, PointParams};
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::EventKind;
 use maglev_sim::setup::{ChopperModel, Initial};
@@ -46,14 +46,14 @@ fn open_coil_loses_its_current_at_once() {
         if s.time < 0.1 - 1e-9 {
             // Levitating on the balanced current until the fault.
             assert!(
-                (m.current - 26.07).abs() < 0.01,
+                (m.current.a() - 26.07).abs() < 0.01,
                 "{}: {}",
                 s.time,
-                m.current
+                m.current.a()
             );
         } else {
             // From the fault's step on: no current, no force, exactly.
-            assert_eq!((m.current, m.force), (0.0, 0.0), "t = {}", s.time);
+            assert_eq!((m.current.a(), m.force.n()), (0.0, 0.0), "t = {}", s.time);
         }
     }
 }
@@ -72,13 +72,13 @@ fn switch_open_decays_with_the_coil_time_constant() {
     let (mem, result) = common::run(s, 1e-3);
     assert_eq!(result.unwrap().points[0].verdict, Verdict::LandedOnSkids);
     let gap = mem.samples[1].magnets[0].gap;
-    let tau = magnet.inductance(Gap::from_m(gap)) / magnet.resistance;
+    let tau = magnet.inductance(gap) / magnet.resistance;
     // τ = 2C/(aR) = 0.487 s at 16 mm.
     assert!((tau - 0.487).abs() < 2e-3, "{tau}");
     for s in mem.samples.iter().filter(|s| s.time > 0.0) {
         let expect = 8.0 * (-s.time / tau).exp();
-        let i = s.magnets[0].current;
-        assert_eq!(s.magnets[0].voltage, 0.0);
+        let i = s.magnets[0].current.a();
+        assert_eq!(s.magnets[0].voltage.v(), 0.0);
         // The coil step is exact at a fixed gap; the skid contact lets the
         // gap breathe by micrometres (1e-4 of 16 mm changes L by as much).
         assert!(
@@ -115,7 +115,7 @@ fn unprotected_bridge_short_drives_its_magnet_into_the_rail() {
         .iter()
         .filter(|s| s.time >= 0.05 && s.time < strike.time)
     {
-        assert_eq!(s.magnets[0].voltage, 330.0, "t = {}", s.time);
+        assert_eq!(s.magnets[0].voltage.v(), 330.0, "t = {}", s.time);
     }
 }
 
@@ -130,7 +130,7 @@ fn gain_loss_delivers_its_fraction_of_the_command() {
     assert!(result.unwrap().all_levitated());
     for s in &mem.samples {
         let m = &s.magnets[1];
-        let healthy = m.command.clamp(-330.0, 330.0);
+        let healthy = m.command.v().clamp(-330.0, 330.0);
         let want = if s.time >= 0.05 - 1e-12 {
             0.4 * healthy
         } else {
@@ -139,10 +139,10 @@ fn gain_loss_delivers_its_fraction_of_the_command() {
         // The averaged chopper applies it exactly over each step (the coil
         // conducts throughout: the current never reaches zero here).
         assert!(
-            (m.voltage - want).abs() <= 1e-9 * want.abs().max(1.0),
+            (m.voltage.v() - want).abs() <= 1e-9 * want.abs().max(1.0),
             "t = {}: {} vs {want}",
             s.time,
-            m.voltage
+            m.voltage.v()
         );
     }
 }
@@ -176,7 +176,7 @@ fn sensor_noise_shakes_the_voltages_not_the_module() {
         FaultKind::SensorNoise { std_dev: 1e-4 },
     )]);
     assert!(noisy.all_levitated(), "{noisy}");
-    let v = |s: &maglev_sim::Summary| s.points[1].max_voltage;
+    let v = |s: &maglev_sim::Summary| s.points[1].max_voltage.v();
     // Healthy and at rest the module holds 13 V; noisy, its end 2 sees
     // command spikes of several 100 V (≥ 5 times).
     assert!(
@@ -187,7 +187,7 @@ fn sensor_noise_shakes_the_voltages_not_the_module() {
     );
     // The gaps stay within 0.2 mm of 8 mm: the magnets filter the noise.
     for p in &noisy.points {
-        assert!(p.min_gap > 7.8e-3 && p.max_gap < 8.2e-3, "{p:?}");
+        assert!(p.min_gap.mm() > 7.8 && p.max_gap.mm() < 8.2, "{p:?}");
     }
 }
 
@@ -227,7 +227,7 @@ fn pwm_chopper_switches_and_matches_the_averaged_one() {
     let zero_steps = pwm
         .samples
         .iter()
-        .filter(|s| s.magnets[2].voltage == 0.0)
+        .filter(|s| s.magnets[2].voltage.v() == 0.0)
         .count();
     assert!(
         zero_steps > pwm.samples.len() / 2,
@@ -292,7 +292,7 @@ fn magnet1_from(mem: &maglev_sim::memory::MemoryRecorder, t0: f64) -> Vec<(f64, 
     mem.samples
         .iter()
         .filter(|s| s.time >= t0 - 1e-9)
-        .map(|s| (s.time, s.magnets[0].current, s.magnets[0].voltage))
+        .map(|s| (s.time, s.magnets[0].current.a(), s.magnets[0].voltage.v()))
         .collect()
 }
 
@@ -346,15 +346,15 @@ fn switch_short_cannot_de_excite() {
     let mut negative_asked = 0;
     for s in &mem.samples {
         let m = &s.magnets[0];
-        let want = m.command.clamp(0.0, 330.0);
-        negative_asked += usize::from(m.command < 0.0);
+        let want = m.command.v().clamp(0.0, 330.0);
+        negative_asked += usize::from(m.command.v() < 0.0);
         // The average over a step at a held voltage is exact but for the
         // diodes, which only block at zero current (not reached here).
         assert!(
-            (m.voltage - want).abs() < 1e-9,
+            (m.voltage.v() - want).abs() < 1e-9,
             "t = {}: {} vs {want}",
             s.time,
-            m.voltage
+            m.voltage.v()
         );
     }
     assert!(
@@ -474,7 +474,10 @@ fn saturated_iron_bounds_the_force_of_a_runaway_coil() {
     result.unwrap();
     let bound = ModuleParams::cms3().magnet().saturation_force;
     let (peak_i, peak_f) = mem.samples.iter().fold((0.0f64, 0.0f64), |(i, f), s| {
-        (i.max(s.magnets[0].current), f.max(s.magnets[0].force))
+        (
+            i.max(s.magnets[0].current.a()),
+            f.max(s.magnets[0].force.n()),
+        )
     });
     assert!(peak_i > 200.0, "the current runs away: {peak_i}");
     assert!(
@@ -505,7 +508,7 @@ fn current_limit_caps_every_coil() {
     let peak = mem
         .samples
         .iter()
-        .flat_map(|s| s.magnets.iter().map(|m| m.current))
+        .flat_map(|s| s.magnets.iter().map(|m| m.current.a()))
         .fold(0.0, f64::max);
     assert!(peak > 39.0 && peak < 40.2, "{peak}");
 }

@@ -176,8 +176,8 @@ fn a_coil_break_settles_where_newton_says() {
     let last = memory.samples.last().unwrap();
     let (mut da, mut di) = (0.0f64, 0.0f64);
     for (g, s) in last.magnets.iter().enumerate() {
-        da = da.max((s.gap - eq.gaps[g]).abs());
-        di = di.max((s.current - eq.currents[g]).abs());
+        da = da.max((s.gap.m() - eq.gaps[g]).abs());
+        di = di.max((s.current.a() - eq.currents[g]).abs());
     }
     eprintln!("settled: gap {da:.2e} m, current {di:.2e} A from Newton's equilibrium");
     assert!(da < 1e-6 && di < 5e-3, "gap {da:e} m, current {di:e} A");

@@ -52,26 +52,19 @@ fn interrupted_run_finishes_its_recorders() {
         .unwrap()
     };
     assert_eq!(summary.outcome, Outcome::Interrupted);
+    let stopped = summary.time.s();
     // Progress comes every 200th of the run: stopped within 10 ms of 0.2 s.
-    assert!(
-        summary.time >= 0.2 && summary.time < 0.215,
-        "{}",
-        summary.time
-    );
+    assert!(stopped >= 0.2 && stopped < 0.215, "{}", stopped);
     assert!(memory.summary.is_some(), "finish was called");
     assert_eq!(memory.events.last().unwrap().kind, EventKind::Interrupted);
     let text = String::from_utf8(csv.into_inner().unwrap()).unwrap();
     // 1 + 4 × 4 columns; the last row is the state where it stopped.
     let last = check_csv(&text, 17);
-    assert!(
-        (last - summary.time).abs() < 1e-9,
-        "{last} vs {}",
-        summary.time
-    );
+    assert!((last - stopped).abs() < 1e-9, "{last} vs {}", stopped);
     // 1 ms rows from 0 to the stop, and the final one.
     assert_eq!(
         text.lines().count() - 1,
-        (summary.time * 1e3).round() as usize + 1
+        (stopped * 1e3).round() as usize + 1
     );
 }
 

@@ -250,13 +250,13 @@ fn seed_000_lift_offs() {
     assert_eq!(unsaturated.verdict, Verdict::Levitated);
     assert!(unsaturated.settled, "{unsaturated:?}");
     // Overshoot below 8 mm: under 1 mm unsaturated (observed 0.66 mm).
-    assert!(unsaturated.min_gap > 7.0e-3, "{unsaturated:?}");
+    assert!(unsaturated.min_gap.mm() > 7.0, "{unsaturated:?}");
     let original = run("point-liftoff-original.toml", None);
     let optimized = run("point-liftoff-optimized.toml", None);
     for p in [&original, &optimized] {
         assert_eq!(p.verdict, Verdict::Levitated, "{p:?}");
-        assert!(p.settled && (p.final_gap - 8e-3).abs() < 1e-4, "{p:?}");
-        assert!(p.max_voltage <= 280.0 + 1e-9, "{p:?}");
+        assert!(p.settled && (p.final_gap.mm() - 8.0).abs() < 0.1, "{p:?}");
+        assert!(p.max_voltage.v() <= 280.0 + 1e-9, "{p:?}");
     }
     // Saturated, the original gains overshoot to within 3 mm of the rail
     // (observed 2.9 mm), the optimized ones less (3.4 mm).
@@ -264,5 +264,5 @@ fn seed_000_lift_offs() {
         original.min_gap < optimized.min_gap,
         "{original:?} {optimized:?}"
     );
-    assert!(original.min_gap > 1e-3, "{original:?}");
+    assert!(original.min_gap.mm() > 1.0, "{original:?}");
 }

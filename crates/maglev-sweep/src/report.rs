@@ -7,6 +7,7 @@ use crate::cases::Case;
 use crate::place::PairPlace;
 use crate::shard::Shard;
 use crate::vehicle::VehicleLinear;
+use maglev_model::units::{Current, Voltage};
 use serde::{Deserialize, Serialize};
 
 /// Everything a sweep reports about one case.
@@ -45,8 +46,8 @@ pub struct CaseResult {
     pub outcome: SimOutcome,
     /// Largest |gap − nominal| over all magnets after the fault (mm).
     pub max_gap_deviation_mm: f64,
-    pub max_current: f64,
-    pub max_voltage: f64,
+    pub max_current: Current,
+    pub max_voltage: Voltage,
     /// Time from the fault until every gap stays within [`SETTLE_BAND`](crate::SETTLE_BAND) of
     /// its final value (s), for a levitated case.
     pub settle_time: Option<f64>,

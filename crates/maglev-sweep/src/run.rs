@@ -12,6 +12,7 @@ use crate::report::CaseResult;
 use crate::spec::SweepSpec;
 use crate::vehicle;
 use crate::watch::CaseWatch;
+use maglev_model::units::{Current, Voltage};
 use maglev_sim::recorder::{Recorder, Tee};
 use maglev_sim::summary::Outcome;
 use maglev_sim::{RunControl, Setup, SimError, Simulation};
@@ -102,12 +103,12 @@ pub fn run_case(
             .points
             .iter()
             .map(|p| p.max_current)
-            .fold(0.0, f64::max),
+            .fold(Current::ZERO, Current::max),
         max_voltage: summary
             .points
             .iter()
             .map(|p| p.max_voltage)
-            .fold(0.0, f64::max),
+            .fold(Voltage::ZERO, Voltage::max),
         settle_time: (outcome == SimOutcome::Levitated)
             .then(|| watch.settle_time())
             .flatten(),

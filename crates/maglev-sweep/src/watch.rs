@@ -63,7 +63,7 @@ impl Recorder for CaseWatch {
     fn sample(&mut self, s: &Sample<'_>) -> Result<(), RecorderError> {
         if s.time >= self.fault_time {
             self.history
-                .push((s.time, s.magnets.iter().map(|m| m.gap).collect()));
+                .push((s.time, s.magnets.iter().map(|m| m.gap.m()).collect()));
         }
         Ok(())
     }

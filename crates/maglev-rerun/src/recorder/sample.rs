@@ -27,7 +27,7 @@ impl Run {
             ));
         }
         for (g, m) in self.last_gaps.iter_mut().zip(sample.magnets) {
-            *g = m.gap;
+            *g = m.gap.m();
         }
         self.have_sample = true;
         if !self.pending_markers.is_empty() {
@@ -52,11 +52,11 @@ impl Run {
                     ValueSource::Magnet(g, q) => {
                         let m = &sample.magnets[g];
                         match q {
-                            Quantity::Gap => m.gap * Quantity::Gap.scale(),
-                            Quantity::Current => m.current,
-                            Quantity::Voltage => m.voltage,
-                            Quantity::Force => m.force,
-                            Quantity::Command => m.command,
+                            Quantity::Gap => m.gap.m() * Quantity::Gap.scale(),
+                            Quantity::Current => m.current.a(),
+                            Quantity::Voltage => m.voltage.v(),
+                            Quantity::Force => m.force.n(),
+                            Quantity::Command => m.command.v(),
                         }
                     }
                     ValueSource::Spring(k) => sample.spring_forces[k],

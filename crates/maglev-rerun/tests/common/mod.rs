@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use maglev_model::units::{Current, Force, Gap, Voltage};
 /// Like [`read_rrd`], tolerant of decode errors (for files being written).
 #[allow(unused_imports)] // only tests/rrd.rs reads files being written
 pub use maglev_rerun::readback::read_rrd as try_read_rrd;
@@ -129,11 +130,11 @@ impl SampleGen {
         Self {
             magnets: vec![
                 MagnetSample {
-                    gap: 0.0,
-                    current: 0.0,
-                    voltage: 0.0,
-                    force: 0.0,
-                    command: 0.0,
+                    gap: Gap::from_m(0.0),
+                    current: Current::from_a(0.0),
+                    voltage: Voltage::from_v(0.0),
+                    force: Force::from_n(0.0),
+                    command: Voltage::from_v(0.0),
                     health: MagnetHealth::Healthy,
                 };
                 n
@@ -149,11 +150,11 @@ impl SampleGen {
         for (g, m) in self.magnets.iter_mut().enumerate() {
             let failed = self.failed_from.iter().any(|&(f, t0)| f == g && t >= t0);
             *m = MagnetSample {
-                gap: gap(t, g),
-                current: current(t, g),
-                voltage: 13.0 + (t * 7.0 + g as f64).cos(),
-                force: 7000.0 + 100.0 * t,
-                command: 13.5 + (t * 7.0 + g as f64).cos(),
+                gap: Gap::from_m(gap(t, g)),
+                current: Current::from_a(current(t, g)),
+                voltage: Voltage::from_v(13.0 + (t * 7.0 + g as f64).cos()),
+                force: Force::from_n(7000.0 + 100.0 * t),
+                command: Voltage::from_v(13.5 + (t * 7.0 + g as f64).cos()),
                 health: if failed {
                     MagnetHealth::Failed
                 } else {

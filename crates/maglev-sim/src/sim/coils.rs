@@ -7,6 +7,7 @@ use crate::recorder::{MagnetHealth, MagnetSample};
 use crate::setup::ChopperModel;
 use maglev_control::chopper::AveragedChopper;
 use maglev_control::pwm::PwmChopper;
+use maglev_model::units::{Current, Force, Gap, Voltage};
 
 impl Simulation {
     /// Advances every coil over `[t, t + h]` and fills the samples at `t`;
@@ -50,11 +51,11 @@ impl Simulation {
             mg.impulse[g] += adv.impulse;
             mg.force[g] = adv.impulse / h;
             mg.samples[g] = MagnetSample {
-                gap: a0,
-                current: i0,
-                voltage: adv.volt_seconds / h,
-                force: adv.force,
-                command: cmd,
+                gap: Gap::from_m(a0),
+                current: Current::from_a(i0),
+                voltage: Voltage::from_v(adv.volt_seconds / h),
+                force: Force::from_n(adv.force),
+                command: Voltage::from_v(cmd),
                 health: if channel.is_faulty() {
                     MagnetHealth::Failed
                 } else if saturated {

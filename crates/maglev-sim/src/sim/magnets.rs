@@ -8,6 +8,7 @@ use crate::recorder::{MagnetHealth, MagnetSample};
 use crate::setup::Setup;
 use crate::track::RailSpan;
 use maglev_model::rng::SplitMix64;
+use maglev_model::units::{Current, Force, Gap, Voltage};
 use rapier3d::math::Vector;
 
 /// Per-magnet state and the quantities of the current electrical step.
@@ -73,11 +74,11 @@ impl Magnets {
             .flat_map(|(c, carrier)| (0..carrier.magnet_x.len()).map(move |j| (c, j)))
             .collect();
         let rest = MagnetSample {
-            gap,
-            current: 0.0,
-            voltage: 0.0,
-            force: 0.0,
-            command: 0.0,
+            gap: Gap::from_m(gap),
+            current: Current::ZERO,
+            voltage: Voltage::ZERO,
+            force: Force::ZERO,
+            command: Voltage::ZERO,
             health: MagnetHealth::Healthy,
         };
         Self {

@@ -6,6 +6,7 @@ use super::{SimError, Simulation};
 use crate::feed::Feed;
 use crate::recorder::{Event, EventKind, EventLevel, Sample, Tee};
 use crate::summary::{Outcome, Summary};
+use maglev_model::units::{Current, Force, Gap};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How the caller steers a run: a stop flag (set from Ctrl-C) and a
@@ -137,13 +138,14 @@ impl Simulation {
         let coil = self.setup.vehicle.coil;
         for g in 0..self.magnets.gap.len() {
             let s = &mut self.magnets.samples[g];
-            s.gap = self.magnets.gap[g];
-            s.current = self.magnets.current[g];
-            s.force = if self.magnets.channel[g].open {
+            let (gap, current) = (self.magnets.gap[g], self.magnets.current[g]);
+            s.gap = Gap::from_m(gap);
+            s.current = Current::from_a(current);
+            s.force = Force::from_n(if self.magnets.channel[g].open {
                 0.0
             } else {
-                coil.force(s.current, s.gap)
-            };
+                coil.force(current, gap)
+            });
         }
         self.summary.observe(t, &self.magnets.samples);
         let poses = self.poses(0.0);

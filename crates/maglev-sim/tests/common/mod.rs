@@ -111,7 +111,7 @@ pub fn max_gap_difference(a: &MemoryRecorder, b: &MemoryRecorder) -> f64 {
             x.magnets
                 .iter()
                 .zip(&y.magnets)
-                .map(|(m, n)| (m.gap - n.gap).abs())
+                .map(|(m, n)| (m.gap - n.gap).abs().m())
         })
         .fold(0.0, f64::max)
 }
@@ -120,6 +120,6 @@ pub fn max_gap_difference(a: &MemoryRecorder, b: &MemoryRecorder) -> f64 {
 pub fn max_excursion(a: &MemoryRecorder, nominal: f64) -> f64 {
     a.samples
         .iter()
-        .flat_map(|s| s.magnets.iter().map(move |m| (m.gap - nominal).abs()))
+        .flat_map(|s| s.magnets.iter().map(move |m| (m.gap.m() - nominal).abs()))
         .fold(0.0, f64::max)
 }

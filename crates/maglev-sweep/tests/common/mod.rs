@@ -5,6 +5,7 @@
 
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
+use maglev_model::units::{Current, Voltage};
 use maglev_sim::scenario::Overrides;
 use maglev_sim::{ScenarioFile, Setup};
 use maglev_sweep::{Case, CaseResult, Fault, SimOutcome, Spread, SweepRequest};
@@ -74,8 +75,8 @@ pub fn mode_result(index: usize, mode: FaultMode, kind: FaultKind, dc_voltage: f
         proof_reason: None,
         outcome: SimOutcome::Levitated,
         max_gap_deviation_mm: 0.5,
-        max_current: 30.0,
-        max_voltage: 100.0,
+        max_current: Current::from_a(30.0),
+        max_voltage: Voltage::from_v(100.0),
         settle_time: Some(0.1),
         contact_time: None,
         agree: true,
