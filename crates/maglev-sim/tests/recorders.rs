@@ -54,7 +54,7 @@ fn interrupted_run_finishes_its_recorders() {
     assert_eq!(summary.outcome, Outcome::Interrupted);
     let stopped = summary.time.s();
     // Progress comes every 200th of the run: stopped within 10 ms of 0.2 s.
-    assert!(stopped >= 0.2 && stopped < 0.215, "{}", stopped);
+    assert!((0.2..0.215).contains(&stopped), "{stopped}");
     assert!(memory.summary.is_some(), "finish was called");
     assert_eq!(memory.events.last().unwrap().kind, EventKind::Interrupted);
     let text = String::from_utf8(csv.into_inner().unwrap()).unwrap();
