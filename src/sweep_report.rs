@@ -3,6 +3,7 @@
 //! voltage, the summary with the proof coverage, and the exit code.
 
 use crate::output::{num, Format, Table};
+use maglev_model::units::Time;
 use maglev_sweep::{self as sweep, CaseResult, SweepReport};
 use std::process::ExitCode;
 
@@ -101,7 +102,7 @@ pub fn report_table(report: &SweepReport) -> Table {
             c.case.index.to_string(),
             c.label.clone(),
             c.case.fault.kind().name().to_owned(),
-            num(c.dc_voltage, 3),
+            num(c.dc_voltage.v(), 3),
             flag(c.linear_stable, "stable", "unstable"),
             opt(c.max_re, 3),
         ];
@@ -121,8 +122,8 @@ pub fn report_table(report: &SweepReport) -> Table {
             num(c.max_gap_deviation_mm, 3),
             num(c.max_current.a(), 3),
             num(c.max_voltage.v(), 3),
-            opt(c.settle_time, 3),
-            opt(c.contact_time, 3),
+            opt(c.settle_time.map(Time::s), 3),
+            opt(c.contact_time.map(Time::s), 3),
             if c.agree { "yes" } else { "NO" }.to_owned(),
         ]);
         table.push(row);

@@ -130,7 +130,7 @@ pub fn run(args: Args) -> CmdResult {
             &args,
             &lp,
             &modes,
-            params.chopper.dc_voltage,
+            params.chopper.dc_voltage.v(),
             &params.chopper.protection(),
         )?;
         let proof_table = proof_table(&proofs);

@@ -59,7 +59,7 @@ pub struct Args {
 pub fn run(args: Args) -> CmdResult {
     let params = load_params::<PointParams>(args.params.as_deref())?;
     let model = PointModel::new(&params);
-    let u_max = args.u_max.unwrap_or(params.dc_voltage);
+    let u_max = args.u_max.unwrap_or(params.dc_voltage.v());
     let seed = DoubleLoopGains::SEED000_ORIGINAL;
     let grid = Grid {
         kp0: args.kp0.unwrap_or(seed.kp),

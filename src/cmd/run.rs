@@ -240,7 +240,7 @@ fn report(format: Format, summary: &Summary, events: &[Event]) -> Result<(), ser
                 (Some(m), None) => format!("module {m}: "),
                 _ => String::new(),
             };
-            format!("{:.4} s {place}{}", e.time, e.message)
+            format!("{:.4} s {place}{}", e.time.s(), e.message)
         })
         .collect();
     if format == Format::Table {

@@ -8,6 +8,7 @@ use maglev_control::place;
 use maglev_control::response::{ball_rig_step, point_lift_off, LiftOffOutcome, StepMetrics};
 use maglev_model::ball_rig::BallRigModel;
 use maglev_model::point::PointModel;
+use maglev_model::units::Gap;
 use maglev_model::{BallRigParams, PointParams};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -66,8 +67,8 @@ struct Case {
     case: String,
     #[serde(flatten)]
     metrics: StepMetrics,
-    /// Closest gap (m), for the lift-offs.
-    min_gap: Option<f64>,
+    /// Closest gap, for the lift-offs.
+    min_gap: Option<Gap>,
     outcome: String,
 }
 
@@ -100,11 +101,11 @@ pub fn run(args: Args) -> CmdResult {
             c.case.clone(),
             c.metrics
                 .settling_time
-                .map_or("never".into(), |t| num(t, 3)),
+                .map_or("never".into(), |t| num(t.s(), 3)),
             num(c.metrics.overshoot_percent, 3),
             num(c.metrics.steady_state_error * 1e3, 3),
-            num(c.metrics.peak_voltage, 4),
-            c.min_gap.map_or("-".into(), |g| num(g * 1e3, 3)),
+            num(c.metrics.peak_voltage.v(), 4),
+            c.min_gap.map_or("-".into(), |g| num(g.mm(), 3)),
             c.outcome.clone(),
         ]);
     }
@@ -142,11 +143,11 @@ fn point_cases(args: &Args) -> Result<Vec<Case>, Box<dyn std::error::Error>> {
         ("original", DoubleLoopGains::SEED000_ORIGINAL),
         ("optimized", DoubleLoopGains::SEED000_OPTIMIZED),
     ] {
-        for u_max in [None, Some(p.dc_voltage)] {
+        for u_max in [None, Some(p.dc_voltage.v())] {
             let r = point_lift_off(&model, gains, u_max, target, args.duration, args.dt);
             let limit = u_max.map_or("unsaturated".into(), |u| format!("±{u} V"));
             let outcome = match (r.outcome, r.rail_strike_at) {
-                (LiftOffOutcome::RailStrike, Some(t)) => format!("rail strike at {t:.4} s"),
+                (LiftOffOutcome::RailStrike, Some(t)) => format!("rail strike at {:.4} s", t.s()),
                 (LiftOffOutcome::Levitated, _) => "levitated".into(),
                 (LiftOffOutcome::OnSkids, _) => "on skids".into(),
                 _ => "not settled".into(),

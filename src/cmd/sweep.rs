@@ -12,6 +12,7 @@ use crate::recording;
 use crate::sweep_report::{exit_code, print_report, report_table, summary};
 use maglev_control::FaultMode;
 use maglev_model::config::Range;
+use maglev_model::units::{Time, Voltage};
 use maglev_rerun::matrix::{Cell, CellVerdict, VerdictMatrix};
 use maglev_rerun::scenario::{config_for, recorded_bytes};
 use maglev_rerun::MultiRunRecording;
@@ -343,8 +344,10 @@ fn request(args: &Args) -> Result<SweepRequest, String> {
             None => Vec::new(),
         },
         mode_kinds: args.faults.kinds()?,
-        dc_voltages: args.faults.voltages()?.unwrap_or_default(),
-        fault_time: args.fault_time,
+        dc_voltages: (args.faults.voltages()?.unwrap_or_default().into_iter())
+            .map(Voltage::from_v)
+            .collect(),
+        fault_time: Time::from_s(args.fault_time),
         monte_carlo: args.monte_carlo,
         seed: args.seed,
         spread: Spread {
@@ -383,7 +386,7 @@ fn pair_matrix(base: &Setup, results: &[CaseResult]) -> Option<VerdictMatrix> {
         title: format!(
             "double failures: {} at {} V",
             first.case.fault.kind().name(),
-            num(first.dc_voltage, 3)
+            num(first.dc_voltage.v(), 3)
         ),
         channels: sweep::channel_names(base),
         cells,

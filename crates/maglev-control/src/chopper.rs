@@ -139,7 +139,12 @@ impl TripWatch {
     ///
     /// ```
     /// use maglev_control::chopper::{Protection, TripWatch};
-    /// let p = Protection { trip_current: 60.0, trip_delay: 1e-3, current_limit: None };
+    /// use maglev_model::units::{Current, Time};
+    /// let p = Protection {
+    ///     trip_current: Current::from_a(60.0),
+    ///     trip_delay: Time::from_s(1e-3),
+    ///     current_limit: None,
+    /// };
     /// let mut w = TripWatch::default();
     /// assert!(!w.observe(&p, 0.0, 61.0)); // above, but not for long enough
     /// assert!(!w.observe(&p, 0.5e-3, 59.0)); // back below: the timer resets
@@ -151,12 +156,12 @@ impl TripWatch {
         if self.tripped_at.is_some() {
             return false;
         }
-        if i <= p.trip_current {
+        if i <= p.trip_current.a() {
             self.above_since = None;
             return false;
         }
         let since = *self.above_since.get_or_insert(t);
-        if t - since >= p.trip_delay {
+        if t - since >= p.trip_delay.s() {
             self.tripped_at = Some(t);
             return true;
         }
@@ -171,6 +176,7 @@ impl TripWatch {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use maglev_model::units::{Current, Time};
 
     #[test]
     fn each_bridge_failure_leaves_the_states_the_circuit_says() {
@@ -192,8 +198,8 @@ mod tests {
     #[test]
     fn a_tripped_watch_stays_latched() {
         let p = Protection {
-            trip_current: 10.0,
-            trip_delay: 0.0,
+            trip_current: Current::from_a(10.0),
+            trip_delay: Time::ZERO,
             current_limit: None,
         };
         let mut w = TripWatch::default();
@@ -206,7 +212,7 @@ mod tests {
     #[test]
     fn the_current_limit_is_dead_beat() {
         let p = Protection {
-            current_limit: Some(50.0),
+            current_limit: Some(Current::from_a(50.0)),
             ..Protection::NONE
         };
         // At the limit it holds R i; 1 A below it asks L/T more.

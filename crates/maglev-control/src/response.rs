@@ -7,6 +7,7 @@ use maglev_model::ball_rig::BallRigModel;
 use maglev_model::contact::Contact;
 use maglev_model::integrate::rk4_step;
 use maglev_model::point::{PointModel, PointState};
+use maglev_model::units::{Gap, Time, Voltage};
 use nalgebra::{SVector, Vector4};
 
 /// A sampled response: time (s), output (m) and control voltage (V).
@@ -28,15 +29,15 @@ impl Trace {
 /// Figures of a step from `start` to `target`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StepMetrics {
-    /// Time after which the output stays within the band around the target
-    /// (s); `None` if it never settles within the trace.
-    pub settling_time: Option<f64>,
+    /// Time after which the output stays within the band around the
+    /// target; `None` if it never settles within the trace.
+    pub settling_time: Option<Time>,
     /// Overshoot beyond the target, in percent of the step.
     pub overshoot_percent: f64,
     /// `target − final output` (m).
     pub steady_state_error: f64,
-    /// Largest |voltage| (V).
-    pub peak_voltage: f64,
+    /// Largest |voltage|.
+    pub peak_voltage: Voltage,
 }
 
 impl StepMetrics {
@@ -58,10 +59,12 @@ impl StepMetrics {
             .map(|y| (y - target) * step.signum())
             .fold(0.0, f64::max);
         Self {
-            settling_time,
+            settling_time: settling_time.map(Time::from_s),
             overshoot_percent: 100.0 * beyond / step.abs(),
             steady_state_error: target - trace.output.last().copied().unwrap_or(start),
-            peak_voltage: trace.voltage.iter().map(|u| u.abs()).fold(0.0, f64::max),
+            peak_voltage: Voltage::from_v(
+                trace.voltage.iter().map(|u| u.abs()).fold(0.0, f64::max),
+            ),
         }
     }
 }
@@ -85,10 +88,10 @@ pub enum LiftOffOutcome {
 pub struct LiftOff {
     pub trace: Trace,
     pub metrics: StepMetrics,
-    pub min_gap: f64,
+    pub min_gap: Gap,
     pub outcome: LiftOffOutcome,
-    /// First rail contact (s).
-    pub rail_strike_at: Option<f64>,
+    /// First rail contact.
+    pub rail_strike_at: Option<Time>,
 }
 
 /// Lifts the point from its skids to `target` (m) with seed 000's double
@@ -131,9 +134,9 @@ pub fn point_lift_off(
     LiftOff {
         trace,
         metrics,
-        min_gap,
+        min_gap: Gap::from_m(min_gap),
         outcome,
-        rail_strike_at,
+        rail_strike_at: rail_strike_at.map(Time::from_s),
     }
 }
 
@@ -175,8 +178,8 @@ mod tests {
             tr.push(t, 1.0 - (-t / 0.1).exp(), 2.0);
         }
         let m = StepMetrics::from_trace(&tr, 0.0, 1.0, 0.02);
-        assert!((m.settling_time.unwrap() - 0.1 * 50f64.ln()).abs() < 1.5e-3);
+        assert!((m.settling_time.unwrap().s() - 0.1 * 50f64.ln()).abs() < 1.5e-3);
         assert_eq!(m.overshoot_percent, 0.0);
-        assert_eq!(m.peak_voltage, 2.0);
+        assert_eq!(m.peak_voltage.v(), 2.0);
     }
 }

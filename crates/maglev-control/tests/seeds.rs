@@ -124,7 +124,7 @@ fn ball_rig_step_settles_like_the_seed_reports() {
     let model = BallRigModel::corrected(&p);
     let gains = place::place_pi(&model.a, &model.b, &place::seed002_poles()).unwrap();
     let (_, m) = ball_rig_step(&model, &gains, 1e-3, 1.0, 1e-4);
-    let ts = m.settling_time.unwrap();
+    let ts = m.settling_time.unwrap().s();
     // The dominant pole at −15 alone gives ln(50)/15 = 0.26 s; the other
     // poles add a little: the seed's "about 0.35 s" allows ±0.1 s.
     assert!((0.25..0.45).contains(&ts), "settling {ts}");
@@ -179,9 +179,9 @@ fn point_lift_off_reproduces_the_seed000_outcomes() {
     // 2.9 mm against 3.4 mm closest approach: a 0.3 mm margin is far above
     // the 0.01 mm the step size changes it by (1e-5 vs 1e-4 s).
     assert!(
-        original.min_gap + 0.3e-3 < optimized.min_gap,
-        "{} vs {}",
-        original.min_gap,
-        optimized.min_gap
+        original.min_gap.mm() + 0.3 < optimized.min_gap.mm(),
+        "{} vs {} mm",
+        original.min_gap.mm(),
+        optimized.min_gap.mm()
     );
 }

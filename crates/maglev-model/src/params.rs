@@ -11,7 +11,7 @@ use crate::config::{
 };
 use crate::contact::{NOMINAL_GAP, SKID_GAP};
 use crate::magnet::{saturation_force, Magnet, ELECTRICAL_STEEL_SATURATION, G, MU0};
-use crate::units::Gap;
+use crate::units::{Current, Gap, Time, Voltage};
 use serde::{Deserialize, Serialize};
 
 /// The coil of a magnet: either turns and pole area, or the lumped force
@@ -101,20 +101,20 @@ impl Validate for MagnetSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Protection {
-    /// Over-current trip threshold (A).
-    pub trip_current: f64,
-    /// How long the current must stay above the threshold to trip (s).
-    pub trip_delay: f64,
-    /// Commanded current limit (A), if the chopper has one.
+    /// Over-current trip threshold.
+    pub trip_current: Current,
+    /// How long the current must stay above the threshold to trip.
+    pub trip_delay: Time,
+    /// Commanded current limit, if the chopper has one.
     #[serde(default)]
-    pub current_limit: Option<f64>,
+    pub current_limit: Option<Current>,
 }
 
 impl Protection {
     /// No protection at all (an ideal source: the seeds' models).
     pub const NONE: Protection = Protection {
-        trip_current: f64::INFINITY,
-        trip_delay: 0.0,
+        trip_current: Current::from_a(f64::INFINITY),
+        trip_delay: Time::ZERO,
         current_limit: None,
     };
 
@@ -123,7 +123,7 @@ impl Protection {
     /// held for `period` (s); unbounded without a limit.
     pub fn voltage_cap(&self, i: f64, r: f64, l: f64, period: f64) -> f64 {
         match self.current_limit {
-            Some(limit) => r * limit + l * (limit - i) / period,
+            Some(limit) => r * limit.a() + l * (limit.a() - i) / period,
             None => f64::INFINITY,
         }
     }
@@ -134,20 +134,23 @@ impl Protection {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChopperParams {
-    /// DC-link voltage `U_dc` (V); the averaged output is clamped to ±U_dc.
-    pub dc_voltage: f64,
+    /// DC-link voltage `U_dc` (volts in the file); the averaged output is
+    /// clamped to ±U_dc.
+    pub dc_voltage: Voltage,
     /// Chopper gain `α` of seed 001's law `U = L(R − αK'X)`.
     #[serde(default = "one")]
     pub gain: f64,
-    /// Over-current trip threshold (A); none: no protection.
+    /// Over-current trip threshold (amperes in the file); none: no
+    /// protection.
     #[serde(default)]
-    pub trip_current: Option<f64>,
-    /// How long the current must stay above `trip_current` to trip (s).
+    pub trip_current: Option<Current>,
+    /// How long the current must stay above `trip_current` to trip
+    /// (seconds in the file).
     #[serde(default)]
-    pub trip_delay: Option<f64>,
-    /// Commanded current limit (A), if the chopper has one.
+    pub trip_delay: Option<Time>,
+    /// Commanded current limit (amperes in the file), if the chopper has one.
     #[serde(default)]
-    pub current_limit: Option<f64>,
+    pub current_limit: Option<Current>,
 }
 
 fn one() -> f64 {
@@ -156,7 +159,7 @@ fn one() -> f64 {
 
 impl Validate for ChopperParams {
     fn validate(&self) -> Result<(), FieldError> {
-        positive("dc_voltage", self.dc_voltage)?;
+        positive("dc_voltage", self.dc_voltage.v())?;
         positive("gain", self.gain)?;
         validate_protection(self.trip_current, self.trip_delay, self.current_limit)
     }
@@ -165,21 +168,21 @@ impl Validate for ChopperParams {
 /// The protection fields of a chopper, as `[chopper]` of a module and the
 /// point's top level give them.
 fn validate_protection(
-    trip_current: Option<f64>,
-    trip_delay: Option<f64>,
-    current_limit: Option<f64>,
+    trip_current: Option<Current>,
+    trip_delay: Option<Time>,
+    current_limit: Option<Current>,
 ) -> Result<(), FieldError> {
     if let Some(i) = trip_current {
-        positive("trip_current", i)?;
+        positive("trip_current", i.a())?;
     }
     if let Some(t) = trip_delay {
-        non_negative("trip_delay", t)?;
+        non_negative("trip_delay", t.s())?;
         if trip_current.is_none() {
             return Err(FieldError::new("trip_delay", "needs trip_current"));
         }
     }
     if let Some(i) = current_limit {
-        positive("current_limit", i)?;
+        positive("current_limit", i.a())?;
         if trip_current.is_some_and(|t| i >= t) {
             return Err(FieldError::new(
                 "current_limit",
@@ -192,13 +195,13 @@ fn validate_protection(
 
 /// The protection these fields describe (call after validation).
 fn protection(
-    trip_current: Option<f64>,
-    trip_delay: Option<f64>,
-    current_limit: Option<f64>,
+    trip_current: Option<Current>,
+    trip_delay: Option<Time>,
+    current_limit: Option<Current>,
 ) -> Protection {
     Protection {
-        trip_current: trip_current.unwrap_or(f64::INFINITY),
-        trip_delay: trip_delay.unwrap_or(0.0),
+        trip_current: trip_current.unwrap_or(Protection::NONE.trip_current),
+        trip_delay: trip_delay.unwrap_or(Time::ZERO),
         current_limit,
     }
 }
@@ -427,17 +430,19 @@ pub struct PointParams {
     /// Gap on the landing skids (metres in the file): the gap can never exceed it. Above the
     /// nominal gap and below the runaway gap ([`SKID_GAP`]).
     pub skid_gap: Gap,
-    /// Output saturation of the chopper (V).
-    pub dc_voltage: f64,
-    /// Over-current trip threshold (A); none: no protection.
+    /// Output saturation of the chopper (volts in the file).
+    pub dc_voltage: Voltage,
+    /// Over-current trip threshold (amperes in the file); none: no
+    /// protection.
     #[serde(default)]
-    pub trip_current: Option<f64>,
-    /// How long the current must stay above `trip_current` to trip (s).
+    pub trip_current: Option<Current>,
+    /// How long the current must stay above `trip_current` to trip
+    /// (seconds in the file).
     #[serde(default)]
-    pub trip_delay: Option<f64>,
-    /// Commanded current limit (A), if the chopper has one.
+    pub trip_delay: Option<Time>,
+    /// Commanded current limit (amperes in the file), if the chopper has one.
     #[serde(default)]
-    pub current_limit: Option<f64>,
+    pub current_limit: Option<Current>,
 }
 
 impl Validate for PointParams {
@@ -449,7 +454,7 @@ impl Validate for PointParams {
             positive("nominal_current", i)?;
         }
         SKID_GAP.check("skid_gap", self.skid_gap.m())?;
-        positive("dc_voltage", self.dc_voltage)?;
+        positive("dc_voltage", self.dc_voltage.v())?;
         validate_protection(self.trip_current, self.trip_delay, self.current_limit)?;
         if self.skid_gap <= self.nominal_gap {
             return Err(FieldError::new("skid_gap", "must exceed nominal_gap"));

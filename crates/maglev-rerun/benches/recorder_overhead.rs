@@ -33,7 +33,7 @@ use std::time::{Duration, Instant};
 mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use maglev_model::units::{Current, Force, Gap, Voltage};
+use maglev_model::units::{Current, Force, Gap, Time, Voltage};
 use maglev_model::ModuleParams;
 use maglev_rerun::{RerunConfig, RerunRecorder, SeriesLayout, Sink};
 use maglev_sim::recorder::{
@@ -177,7 +177,7 @@ fn run_one_second(
         busy(step_work);
         gen.fill(k);
         let sample = Sample {
-            time: t,
+            time: Time::from_s(t),
             magnets: &gen.magnets,
             spring_forces: &gen.springs,
             bodies: &gen.bodies,

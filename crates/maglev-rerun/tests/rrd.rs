@@ -3,6 +3,7 @@
 
 mod common;
 
+use maglev_model::units::Time;
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -15,7 +16,7 @@ const DT: f64 = 1e-4;
 
 fn fault_event(t: f64, module: usize, magnet: usize) -> Event {
     Event {
-        time: t,
+        time: Time::from_s(t),
         kind: EventKind::Fault,
         level: EventLevel::Error,
         module: Some(module),
@@ -50,7 +51,7 @@ fn one_module_round_trip() {
     let events = [
         fault_event(0.25, 0, 1),
         Event {
-            time: 0.4,
+            time: Time::from_s(0.4),
             kind: EventKind::SkidContact,
             level: EventLevel::Warn,
             module: Some(0),
@@ -466,7 +467,7 @@ fn finish_after_an_error_keeps_the_file() {
     drive(&mut recorder, &layout, 1000, DT, &[], &[]);
     // A sample that does not match the layout is an error value...
     let bad = maglev_sim::recorder::Sample {
-        time: 0.2,
+        time: Time::from_s(0.2),
         magnets: &[],
         spring_forces: &[],
         bodies: &[],

@@ -52,7 +52,7 @@ fn run_arrives_at_a_grpc_server() {
     let mut recorder = RerunRecorder::open(&[Sink::Connect(url)], RerunConfig::default()).unwrap();
     let store_id = recorder.stream().store_info().unwrap().store_id;
     let fault = Event {
-        time: 0.1,
+        time: maglev_model::units::Time::from_s(0.1),
         kind: EventKind::Fault,
         level: EventLevel::Error,
         module: Some(0),

@@ -109,7 +109,7 @@ impl<W: Write> Recorder for CsvRecorder<W> {
 
     fn sample(&mut self, sample: &Sample<'_>) -> Result<(), RecorderError> {
         self.line.clear();
-        let _ = write!(self.line, "{:.7}", sample.time);
+        let _ = write!(self.line, "{:.7}", sample.time.s());
         for m in sample.magnets {
             let _ = write!(
                 self.line,
@@ -136,7 +136,7 @@ impl<W: Write> Recorder for CsvRecorder<W> {
 mod tests {
     use super::*;
     use crate::recorder::{MagnetHealth, MagnetSample, ModuleInfo, Side};
-    use maglev_model::units::{Current, Force, Gap, Voltage};
+    use maglev_model::units::{Current, Force, Gap, Time, Voltage};
 
     #[test]
     fn header_and_rows() {
@@ -165,7 +165,7 @@ mod tests {
             health: MagnetHealth::Healthy,
         };
         rec.sample(&Sample {
-            time: 0.5,
+            time: Time::from_s(0.5),
             magnets: &[m],
             spring_forces: &[],
             bodies: &[],

@@ -8,32 +8,33 @@
 
 use maglev_control::chopper::{FaultKind, TripWatch};
 use maglev_control::FaultMode;
+use maglev_model::units::Time;
 
 /// One fault of one channel at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScheduledFault {
-    /// Time the fault strikes (s).
-    pub time: f64,
+    /// Time the fault strikes.
+    pub time: Time,
     /// Carrier (module) index.
     pub module: usize,
     /// Magnet index within the module, 0-based.
     pub magnet: usize,
     pub kind: FaultKind,
     /// Seed of the noise of a `SensorNoise` fault.
-    pub seed: u64,
+    pub rng_seed: u64,
 }
 
 impl ScheduledFault {
     /// The faults of a mode preset: `kind` at every failed actuator of
     /// `mode` (1-based actuators are magnets 0..4).
-    pub fn mode(time: f64, module: usize, mode: FaultMode, kind: FaultKind) -> Vec<Self> {
+    pub fn mode(time: Time, module: usize, mode: FaultMode, kind: FaultKind) -> Vec<Self> {
         mode.failed()
             .map(|k| Self {
                 time,
                 module,
                 magnet: k - 1,
                 kind,
-                seed: 0,
+                rng_seed: 0,
             })
             .collect()
     }
@@ -123,14 +124,14 @@ pub struct Schedule {
 
 impl Schedule {
     pub fn new(mut faults: Vec<ScheduledFault>) -> Self {
-        faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+        faults.sort_by(|a, b| a.time.s().total_cmp(&b.time.s()));
         Self { faults, next: 0 }
     }
 
     /// The faults due at or before `t` that have not struck yet.
     pub fn due(&mut self, t: f64) -> &[ScheduledFault] {
         let start = self.next;
-        while self.next < self.faults.len() && self.faults[self.next].time <= t {
+        while self.next < self.faults.len() && self.faults[self.next].time.s() <= t {
             self.next += 1;
         }
         &self.faults[start..self.next]
@@ -147,18 +148,23 @@ mod tests {
 
     #[test]
     fn mode_nine_fails_the_outer_magnets() {
-        let f = ScheduledFault::mode(0.1, 0, FaultMode::new(9).unwrap(), FaultKind::SwitchOpen);
+        let f = ScheduledFault::mode(
+            Time::from_s(0.1),
+            0,
+            FaultMode::new(9).unwrap(),
+            FaultKind::SwitchOpen,
+        );
         assert_eq!(f.iter().map(|f| f.magnet).collect::<Vec<_>>(), vec![0, 3]);
     }
 
     #[test]
     fn schedule_releases_faults_in_time_order_once() {
         let at = |time, magnet| ScheduledFault {
-            time,
+            time: Time::from_s(time),
             module: 0,
             magnet,
             kind: FaultKind::SwitchOpen,
-            seed: 0,
+            rng_seed: 0,
         };
         let mut s = Schedule::new(vec![at(0.2, 1), at(0.1, 0)]);
         assert!(s.due(0.05).is_empty());
@@ -179,8 +185,8 @@ mod tests {
     #[test]
     fn a_tripped_channel_de_excites_whatever_its_bridge_fault() {
         let p = maglev_control::chopper::Protection {
-            trip_current: 60.0,
-            trip_delay: 0.0,
+            trip_current: maglev_model::Current::from_a(60.0),
+            trip_delay: maglev_model::Time::ZERO,
             current_limit: None,
         };
         let mut c = Channel::default();

@@ -34,7 +34,7 @@ impl<'t, 'r> Feed<'t, 'r> {
     }
 
     pub(crate) fn sample(&mut self, s: &Sample<'_>) -> Result<(), RecorderError> {
-        let t = s.time;
+        let t = s.time.s();
         for (k, r) in self.tee.recorders_mut().enumerate() {
             if t >= self.next[k] - 1e-9 {
                 r.sample(s)?;
@@ -57,9 +57,9 @@ impl<'t, 'r> Feed<'t, 'r> {
     /// The end state, to every recorder that has not seen this instant.
     pub(crate) fn last_sample(&mut self, s: &Sample<'_>) -> Result<(), RecorderError> {
         for (k, r) in self.tee.recorders_mut().enumerate() {
-            if self.last[k] < s.time - 1e-12 {
+            if self.last[k] < s.time.s() - 1e-12 {
                 r.sample(s)?;
-                self.last[k] = s.time;
+                self.last[k] = s.time.s();
             }
         }
         Ok(())

@@ -71,7 +71,7 @@ impl Recorder for MemoryRecorder {
 
     fn sample(&mut self, sample: &Sample<'_>) -> Result<(), RecorderError> {
         self.samples.push(OwnedSample {
-            time: sample.time,
+            time: sample.time.s(),
             magnets: sample.magnets.to_vec(),
             spring_forces: sample.spring_forces.to_vec(),
             bodies: if self.keep_bodies {

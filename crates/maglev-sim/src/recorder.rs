@@ -7,7 +7,7 @@
 //!
 //! All quantities are SI (m, A, V, N, s); recorders convert for display.
 
-use maglev_model::units::{Current, Force, Gap, Voltage};
+use maglev_model::units::{Current, Force, Gap, Time, Voltage};
 use std::fmt;
 
 /// Which side of the vehicle a module sits on.
@@ -136,8 +136,8 @@ impl BodyPose {
 /// The state of the whole run at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct Sample<'a> {
-    /// Simulated time (s).
-    pub time: f64,
+    /// Simulated time.
+    pub time: Time,
     /// Module-major: module 0 magnets 0..4, module 1 magnets 0..4, ...
     pub magnets: &'a [MagnetSample],
     /// Air-spring forces (N, positive in compression), see [`Layout::springs`].
@@ -180,7 +180,7 @@ pub enum EventKind {
 /// A discrete event at one instant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
-    pub time: f64,
+    pub time: Time,
     pub kind: EventKind,
     pub level: EventLevel,
     /// Index into [`Layout::modules`], when the event belongs to a module.

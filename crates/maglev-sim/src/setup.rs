@@ -10,7 +10,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::{linear, seed001, FaultMode};
 use maglev_model::module::ModuleModel;
 use maglev_model::point::PointModel;
-use maglev_model::{Gap, ModuleParams, PointParams};
+use maglev_model::{Gap, ModuleParams, PointParams, Time, Voltage};
 use nalgebra::DMatrix;
 
 /// How the choppers turn commands into voltages.
@@ -149,7 +149,7 @@ impl Setup {
         kind: maglev_control::chopper::FaultKind,
     ) -> Self {
         self.faults
-            .extend(ScheduledFault::mode(time, module, mode, kind));
+            .extend(ScheduledFault::mode(Time::from_s(time), module, mode, kind));
         self
     }
 
@@ -304,7 +304,7 @@ fn point_double_loop(v: &Vehicle, g: &DoubleLoopGains) -> DMatrix<f64> {
         nominal_gap: Gap::from_m(v.nominal_gap),
         nominal_current: None,
         skid_gap: Gap::from_m(v.skid_gap),
-        dc_voltage: v.dc_voltage,
+        dc_voltage: Voltage::from_v(v.dc_voltage),
         trip_current: None,
         trip_delay: None,
         current_limit: None,

@@ -180,7 +180,7 @@ impl Vehicle {
             },
             nominal_gap: a0,
             skid_gap: p.skid_gap.m(),
-            dc_voltage: p.dc_voltage,
+            dc_voltage: p.dc_voltage.v(),
             protection: p.protection(),
         }
     }
@@ -270,7 +270,7 @@ impl Vehicle {
             },
             nominal_gap: p.module.nominal_gap.m(),
             skid_gap: p.module.skid_gap.m(),
-            dc_voltage: p.chopper.dc_voltage,
+            dc_voltage: p.chopper.dc_voltage.v(),
             protection: p.chopper.protection(),
         }
     }

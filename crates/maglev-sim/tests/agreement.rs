@@ -113,7 +113,7 @@ fn sixteen_fault_modes_agree_with_the_reduced_model_and_the_linear_verdict() {
                 .events
                 .iter()
                 .find(|e| matches!(e.kind, EventKind::SkidContact | EventKind::RailContact))
-                .map_or(f64::INFINITY, |e| e.time);
+                .map_or(f64::INFINITY, |e| e.time.s());
             // Up to 5 ms before the first contact both are contact-free
             // (rapier's contacts act within its 0.2 mm prediction distance,
             // the reduced model's penalty skids from 16 mm on).

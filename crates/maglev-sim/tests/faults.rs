@@ -3,7 +3,7 @@
 mod common;
 
 use maglev_control::chopper::{FaultKind, Protection};
-use maglev_model::{ModuleParams, PointParams};
+use maglev_model::{Current, ModuleParams, PointParams, Time};
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::EventKind;
 use maglev_sim::setup::{ChopperModel, Initial};
@@ -12,11 +12,11 @@ use maglev_sim::{Setup, Verdict};
 
 fn fault(time: f64, magnet: usize, kind: FaultKind) -> ScheduledFault {
     ScheduledFault {
-        time,
+        time: Time::from_s(time),
         module: 0,
         magnet,
         kind,
-        seed: 7,
+        rng_seed: 7,
     }
 }
 
@@ -107,13 +107,16 @@ fn unprotected_bridge_short_drives_its_magnet_into_the_rail() {
         "{strike:?}"
     );
     // +330 V on 0.17 H: the magnet closes its 8 mm gap in tens of ms.
-    assert!(strike.time > 0.05 && strike.time < 0.1, "{strike:?}");
+    assert!(
+        strike.time.s() > 0.05 && strike.time.s() < 0.1,
+        "{strike:?}"
+    );
     assert_eq!(summary.points[0].verdict, Verdict::RailStrike);
     // Until it strikes, magnet 1 sees +U_dc whatever it is asked.
     for s in mem
         .samples
         .iter()
-        .filter(|s| s.time >= 0.05 && s.time < strike.time)
+        .filter(|s| s.time >= 0.05 && s.time < strike.time.s())
     {
         assert_eq!(s.magnets[0].voltage.v(), 330.0, "t = {}", s.time);
     }
@@ -280,8 +283,8 @@ fn mode_five_coil_breaks_need_more_than_330_volts() {
 fn protected(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
     let mut s = module(duration, faults);
     s.vehicle.protection = Protection {
-        trip_current: 60.0,
-        trip_delay: 1e-3,
+        trip_current: Current::from_a(60.0),
+        trip_delay: Time::from_s(1e-3),
         current_limit: None,
     };
     s
@@ -384,20 +387,20 @@ fn bridge_short_drives_until_the_trip_then_de_excites() {
     // gap closes at constant flux the current dips, and the timer restarts).
     let over = trace
         .windows(2)
-        .rfind(|w| w[0].1 <= 60.0 && w[1].1 > 60.0 && w[1].0 < trip.time)
+        .rfind(|w| w[0].1 <= 60.0 && w[1].1 > 60.0 && w[1].0 < trip.time.s())
         .expect("the current passes the trip threshold")[1]
         .0;
     assert_eq!((trip.module, trip.magnet), (Some(0), Some(0)));
     // The watch sees the current at the end of each 0.1 ms step: it trips
     // 1 ms after the first sample above 60 A, within one step.
     assert!(
-        trip.time >= over + 1e-3 - 1e-9 && trip.time <= over + 1e-3 + 1e-4 + 1e-9,
+        trip.time.s() >= over + 1e-3 - 1e-9 && trip.time.s() <= over + 1e-3 + 1e-4 + 1e-9,
         "over at {over}, trip at {}",
-        trip.time
+        trip.time.s()
     );
     for &(t, _, v) in trace
         .iter()
-        .filter(|&&(t, _, _)| t < trip.time - 1e-4 - 1e-9)
+        .filter(|&&(t, _, _)| t < trip.time.s() - 1e-4 - 1e-9)
     {
         assert_eq!(v, 330.0, "t = {t}: shorted switches give +U_dc");
     }
@@ -405,7 +408,7 @@ fn bridge_short_drives_until_the_trip_then_de_excites() {
     // iron saturates (at 8 A at 1 mm), and the model's incremental
     // inductance, which has no leakage term, then lets the current run to
     // U_dc/R within the delay. What the protection guarantees is the time.
-    check_de_excitation(&trace, trip.time);
+    check_de_excitation(&trace, trip.time.s());
 }
 
 /// Every chopper failure, averaged or pulsed: the faulted bridge's average
@@ -439,7 +442,7 @@ fn pwm_and_averaged_choppers_agree_for_every_fault_kind() {
             m.events
                 .iter()
                 .find(|e| matches!(e.kind, EventKind::RailContact | EventKind::SkidContact))
-                .map_or(f64::INFINITY, |e| e.time)
+                .map_or(f64::INFINITY, |e| e.time.s())
         };
         let until = contact(&averaged).min(contact(&pwm));
         let cut = |m: &maglev_sim::memory::MemoryRecorder| {
@@ -495,14 +498,14 @@ fn current_limit_caps_every_coil() {
     let mut s = module(
         0.4,
         ScheduledFault::mode(
-            0.05,
+            Time::from_s(0.05),
             0,
             maglev_control::FaultMode::new(5).unwrap(),
             FaultKind::MagnetOpen,
         ),
     );
     s.vehicle.dc_voltage = 400.0;
-    s.vehicle.protection.current_limit = Some(40.0);
+    s.vehicle.protection.current_limit = Some(Current::from_a(40.0));
     let (mem, result) = common::run(s, 1e-4);
     result.unwrap();
     let peak = mem

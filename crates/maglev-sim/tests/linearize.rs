@@ -165,11 +165,11 @@ fn a_coil_break_settles_where_newton_says() {
     let mut setup = train();
     setup.steps.duration = 8.1;
     setup.faults = vec![ScheduledFault {
-        time: 0.1,
+        time: maglev_model::Time::from_s(0.1),
         module: broken.carrier,
         magnet: broken.magnet,
         kind: FaultKind::MagnetOpen,
-        seed: 0,
+        rng_seed: 0,
     }];
     let (memory, result) = common::run(setup, 0.1);
     assert!(result.unwrap().all_levitated());

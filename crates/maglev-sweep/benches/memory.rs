@@ -61,7 +61,11 @@ fn vehicle(seconds: f64) -> (u64, f64) {
 fn sweep(cases_wanted: usize) -> (u64, usize, f64) {
     let mut base = Setup::module(&ModuleParams::cms3(), CarModel::Body);
     base.steps.duration = 0.02;
-    let mut spec = SweepSpec::modes_of(0, FaultKind::MagnetOpen, 0.01);
+    let mut spec = SweepSpec::modes_of(
+        0,
+        FaultKind::MagnetOpen,
+        maglev_model::units::Time::from_s(0.01),
+    );
     spec.monte_carlo = cases_wanted.div_ceil(16).saturating_sub(1);
     spec.spread = maglev_sweep::Spread {
         magnet: 0.05,

@@ -13,7 +13,11 @@ use std::time::Duration;
 
 fn module_sweep(c: &mut Criterion) {
     let base = Setup::module(&ModuleParams::cms3(), CarModel::Body);
-    let spec = SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1);
+    let spec = SweepSpec::modes_of(
+        0,
+        FaultKind::SwitchOpen,
+        maglev_model::units::Time::from_s(0.1),
+    );
     let all = cases(&spec, 1, 4);
     // The certificates are computed once per sweep; time them with the runs.
     let mut g = c.benchmark_group("sweep");

@@ -8,6 +8,7 @@ use crate::names::case_slug;
 use crate::spec::SweepSpec;
 use maglev_control::{linear, seed001, FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
+use maglev_model::units::Voltage;
 use maglev_robust::certify::{certify_all, Certificate, CertifyOptions, Loop, ModuleCertificate};
 use maglev_robust::mode_view::{self, ModeFigure, ModeView};
 use maglev_robust::proof::reach::ReachOptions;
@@ -92,7 +93,7 @@ impl Analyses {
                 let pc = ProofCase {
                     mode,
                     kind,
-                    dc_voltage: c.dc_voltage.unwrap_or(setup.vehicle.dc_voltage),
+                    dc_voltage: c.dc_voltage.map_or(setup.vehicle.dc_voltage, Voltage::v),
                 };
                 if !wanted.contains(&pc) {
                     wanted.push(pc);

@@ -4,6 +4,7 @@
 use crate::fault::Fault;
 use crate::spec::{SpecError, SweepSpec, CHOPPER_KINDS};
 use maglev_control::chopper::FaultKind;
+use maglev_model::units::Voltage;
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::Setup;
 use serde::{Deserialize, Serialize};
@@ -23,7 +24,7 @@ pub struct Case {
         rename = "dc_voltage_override",
         skip_serializing_if = "Option::is_none"
     )]
-    pub dc_voltage: Option<f64>,
+    pub dc_voltage: Option<Voltage>,
     /// Monte Carlo sample; 0 is the nominal plant.
     pub sample: usize,
 }
@@ -74,7 +75,7 @@ pub fn cases(spec: &SweepSpec, modules: usize, magnets: usize) -> Vec<Case> {
             );
         }
     }
-    let voltages: Vec<Option<f64>> = if spec.dc_voltages.is_empty() {
+    let voltages: Vec<Option<Voltage>> = if spec.dc_voltages.is_empty() {
         vec![None]
     } else {
         spec.dc_voltages.iter().copied().map(Some).collect()
@@ -109,7 +110,7 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
     let mut setup = base.clone();
     let t = spec.fault_time;
     if let Some(u) = case.dc_voltage {
-        setup.vehicle.dc_voltage = u;
+        setup.vehicle.dc_voltage = u.v();
     }
     match case.fault {
         Fault::Mode { module, mode, kind } => {
@@ -126,7 +127,7 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
             module,
             magnet: magnet - 1,
             kind,
-            seed: case.index as u64,
+            rng_seed: case.index as u64,
         }),
         fault @ Fault::Pair { kind, .. } => {
             let channels = fault.pair_channels().into_iter().flatten();
@@ -138,12 +139,14 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
                         module,
                         magnet: magnet - 1,
                         kind,
-                        seed: 2 * case.index as u64 + k,
+                        rng_seed: 2 * case.index as u64 + k,
                     }),
             );
         }
     }
-    setup.faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+    setup
+        .faults
+        .sort_by(|a, b| a.time.s().total_cmp(&b.time.s()));
     setup
 }
 
@@ -151,9 +154,10 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
 mod tests {
     use super::*;
     use crate::names::{label, slug};
+    use maglev_model::units::Time;
 
     fn spec() -> SweepSpec {
-        SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1)
+        SweepSpec::modes_of(0, FaultKind::SwitchOpen, Time::from_s(0.1))
     }
 
     #[test]
@@ -175,7 +179,7 @@ mod tests {
     fn kinds_and_voltages_multiply_the_cases() {
         let s = SweepSpec {
             mode_kinds: vec![FaultKind::SwitchOpen, FaultKind::MagnetOpen],
-            dc_voltages: vec![280.0, 330.0, 400.0],
+            dc_voltages: [280.0, 330.0, 400.0].map(Voltage::from_v).to_vec(),
             ..spec()
         };
         let all = cases(&s, 1, 4);
@@ -189,7 +193,8 @@ mod tests {
         let coil_break = all
             .iter()
             .find(|c| {
-                c.dc_voltage == Some(280.0) && slug(c, 1, &names) == "mode05_magnet_open_280v"
+                c.dc_voltage == Some(Voltage::from_v(280.0))
+                    && slug(c, 1, &names) == "mode05_magnet_open_280v"
             })
             .unwrap();
         assert_eq!(

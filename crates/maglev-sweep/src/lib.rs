@@ -32,7 +32,7 @@
 //! use maglev_control::{chopper::FaultKind, FaultMode};
 //! use maglev_sim::{setup::Setup, vehicle::CarModel};
 //! let base = Setup::module(&maglev_model::ModuleParams::cms3(), CarModel::Body);
-//! let spec = SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1);
+//! let spec = SweepSpec::modes_of(0, FaultKind::SwitchOpen, maglev_model::Time::from_s(0.1));
 //! let all = cases(&spec, 1, 4);
 //! let analyses = Analyses::of(&base).unwrap();
 //! let results = run_cases(&base, &all, &spec, analyses.as_ref(), &Hooks::default()).unwrap();

@@ -229,7 +229,7 @@ mod tests {
             },
             label: String::new(),
             place: None,
-            dc_voltage: 330.0,
+            dc_voltage: maglev_model::units::Voltage::from_v(330.0),
             linear_stable: None,
             vehicle: None,
             max_re: None,

@@ -40,7 +40,7 @@ pub fn label(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> St
         ),
     };
     if let Some(u) = case.dc_voltage {
-        what.push_str(&format!(" at {u} V"));
+        what.push_str(&format!(" at {} V", u.v()));
     }
     if case.sample == 0 {
         what
@@ -88,7 +88,7 @@ pub fn slug(case: &Case, modules: usize, names: &dyn Fn(usize) -> String) -> Str
         ),
     };
     if let Some(u) = case.dc_voltage {
-        what.push_str(&format!(" {u}v"));
+        what.push_str(&format!(" {}v", u.v()));
     }
     let mut slug = String::new();
     for c in what.chars() {
@@ -144,7 +144,11 @@ mod tests {
     use crate::spec::SweepSpec;
 
     fn spec() -> SweepSpec {
-        SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1)
+        SweepSpec::modes_of(
+            0,
+            FaultKind::SwitchOpen,
+            maglev_model::units::Time::from_s(0.1),
+        )
     }
 
     /// Slugs name the recording's subtrees: unique per case, path-safe, and

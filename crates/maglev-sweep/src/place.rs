@@ -93,7 +93,11 @@ mod tests {
     #[test]
     fn every_pair_once_in_its_place() {
         let base = vehicle();
-        let mut spec = SweepSpec::modes_of(0, FaultKind::MagnetOpen, 0.1);
+        let mut spec = SweepSpec::modes_of(
+            0,
+            FaultKind::MagnetOpen,
+            maglev_model::units::Time::from_s(0.1),
+        );
         spec.modes_of = None;
         spec.pair_kinds = vec![FaultKind::MagnetOpen];
         let all = cases(&spec, base.vehicle.carriers.len(), 4);

@@ -7,7 +7,7 @@ use crate::cases::Case;
 use crate::place::PairPlace;
 use crate::shard::Shard;
 use crate::vehicle::VehicleLinear;
-use maglev_model::units::{Current, Voltage};
+use maglev_model::units::{Current, Time, Voltage};
 use serde::{Deserialize, Serialize};
 
 /// Everything a sweep reports about one case.
@@ -19,8 +19,8 @@ pub struct CaseResult {
     /// Where the two channels of a double failure sit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub place: Option<PairPlace>,
-    /// The DC-link voltage the case ran at (V).
-    pub dc_voltage: f64,
+    /// The DC-link voltage the case ran at.
+    pub dc_voltage: Voltage,
     /// Eigenvalue verdict of the lone module(s) in the mode(s) the fault
     /// leaves (`None`: not an actuator-loss fault).
     pub linear_stable: Option<bool>,
@@ -49,10 +49,10 @@ pub struct CaseResult {
     pub max_current: Current,
     pub max_voltage: Voltage,
     /// Time from the fault until every gap stays within [`SETTLE_BAND`](crate::SETTLE_BAND) of
-    /// its final value (s), for a levitated case.
-    pub settle_time: Option<f64>,
-    /// Time from the fault to the first skid or rail contact (s).
-    pub contact_time: Option<f64>,
+    /// its final value, for a levitated case.
+    pub settle_time: Option<Time>,
+    /// Time from the fault to the first skid or rail contact.
+    pub contact_time: Option<Time>,
     /// The analyses and the simulation agree (see [`agreement`](crate::agreement())).
     pub agree: bool,
     /// Why they do not, when they do not.

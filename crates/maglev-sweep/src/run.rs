@@ -12,7 +12,7 @@ use crate::report::CaseResult;
 use crate::spec::SweepSpec;
 use crate::vehicle;
 use crate::watch::CaseWatch;
-use maglev_model::units::{Current, Voltage};
+use maglev_model::units::{Current, Time, Voltage};
 use maglev_sim::recorder::{Recorder, Tee};
 use maglev_sim::summary::Outcome;
 use maglev_sim::{RunControl, Setup, SimError, Simulation};
@@ -49,10 +49,10 @@ pub fn run_case(
     stop: Option<&AtomicBool>,
 ) -> Result<Option<CaseResult>, SimError> {
     let nominal = setup.vehicle.nominal_gap;
-    let dc_voltage = setup.vehicle.dc_voltage;
+    let dc_voltage = Voltage::from_v(setup.vehicle.dc_voltage);
     let place = PairPlace::of(&setup, &case.fault);
     let vehicle = vehicle::analyse(&setup, &case.fault);
-    let mut watch = CaseWatch::new(spec.fault_time, nominal);
+    let mut watch = CaseWatch::new(spec.fault_time.s(), nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
     tee.push(&mut watch);
@@ -77,7 +77,7 @@ pub fn run_case(
     drop(tee);
     let lone = LoneModules::of(&case.fault, analyses);
     let (linear_stable, certified) = (lone.stable, lone.certified);
-    let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
+    let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage.v()));
     let disagreement = agreement(
         vehicle.map(|v| v.stable).or(linear_stable),
         certified,
@@ -111,8 +111,11 @@ pub fn run_case(
             .fold(Voltage::ZERO, Voltage::max),
         settle_time: (outcome == SimOutcome::Levitated)
             .then(|| watch.settle_time())
-            .flatten(),
-        contact_time: watch.first_contact.map(|t| t - spec.fault_time),
+            .flatten()
+            .map(Time::from_s),
+        contact_time: watch
+            .first_contact
+            .map(|t| Time::from_s(t - spec.fault_time.s())),
         agree: disagreement.is_none(),
         disagreement,
     }))

@@ -62,7 +62,15 @@ mod tests {
 
     #[test]
     fn shards_partition_the_cases() {
-        let all = cases(&SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1), 1, 4);
+        let all = cases(
+            &SweepSpec::modes_of(
+                0,
+                FaultKind::SwitchOpen,
+                maglev_model::units::Time::from_s(0.1),
+            ),
+            1,
+            4,
+        );
         assert_eq!(all.len(), 16);
         let shards: Vec<Shard> = (0..3).map(|k| Shard { index: k, count: 3 }).collect();
         for c in &all {

@@ -5,6 +5,7 @@
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
 use maglev_model::config::Range;
+use maglev_model::units::{Time, Voltage};
 use maglev_sim::Setup;
 use serde::{Deserialize, Serialize};
 
@@ -23,10 +24,10 @@ pub struct SweepSpec {
     pub pair_kinds: Vec<FaultKind>,
     /// The fault kinds a mode's failed actuators get, one case each.
     pub mode_kinds: Vec<FaultKind>,
-    /// DC-link voltages (V), one case each; empty: the scenario's.
-    pub dc_voltages: Vec<f64>,
-    /// When the faults strike (s).
-    pub fault_time: f64,
+    /// DC-link voltages, one case each; empty: the scenario's.
+    pub dc_voltages: Vec<Voltage>,
+    /// When the faults strike.
+    pub fault_time: Time,
     /// Monte Carlo samples per fault case beyond the nominal one.
     pub monte_carlo: usize,
     pub seed: u64,
@@ -36,7 +37,7 @@ pub struct SweepSpec {
 
 impl SweepSpec {
     /// All 16 modes of module `module`, nominal plant only.
-    pub fn modes_of(module: usize, mode_kind: FaultKind, fault_time: f64) -> Self {
+    pub fn modes_of(module: usize, mode_kind: FaultKind, fault_time: Time) -> Self {
         Self {
             modes_of: Some(module),
             modes: FaultMode::all().collect(),
@@ -94,10 +95,10 @@ pub struct SweepRequest {
     /// Every pair of magnet channels, under each of these kinds.
     pub pair_kinds: Vec<FaultKind>,
     pub mode_kinds: Vec<FaultKind>,
-    /// DC-link voltages (V), one case each; empty: the scenario's.
-    pub dc_voltages: Vec<f64>,
-    /// When the faults strike (s): at or after 0, before the run ends.
-    pub fault_time: f64,
+    /// DC-link voltages, one case each; empty: the scenario's.
+    pub dc_voltages: Vec<Voltage>,
+    /// When the faults strike: at or after 0, before the run ends.
+    pub fault_time: Time,
     pub monte_carlo: usize,
     pub seed: u64,
     /// Each relative standard deviation in `[0, 0.5]`.
@@ -155,7 +156,11 @@ impl SweepRequest {
             pair_kinds: self.pair_kinds.clone(),
             mode_kinds: self.mode_kinds.clone(),
             dc_voltages: self.dc_voltages.clone(),
-            fault_time: checked("--fault-time", self.fault_time, Range::NON_NEGATIVE)?,
+            fault_time: Time::from_s(checked(
+                "--fault-time",
+                self.fault_time.s(),
+                Range::NON_NEGATIVE,
+            )?),
             monte_carlo: self.monte_carlo,
             seed: self.seed,
             spread: Spread {
@@ -164,9 +169,9 @@ impl SweepRequest {
                 car_mass: checked("--spread-car-mass", self.spread.car_mass, spread)?,
             },
         };
-        if spec.fault_time >= base.steps.duration {
+        if spec.fault_time.s() >= base.steps.duration {
             return Err(SpecError::FaultAfterEnd {
-                fault_time: spec.fault_time,
+                fault_time: spec.fault_time.s(),
                 duration: base.steps.duration,
             });
         }

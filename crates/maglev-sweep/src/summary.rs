@@ -34,8 +34,8 @@ pub fn outcome_matrix(results: &[CaseResult]) -> Option<OutcomeMatrix> {
     let mut modes: Vec<FaultMode> = Vec::new();
     for (_, c) in nominal() {
         if let Fault::Mode { mode, kind, .. } = c.case.fault {
-            if !columns.contains(&(kind, c.dc_voltage)) {
-                columns.push((kind, c.dc_voltage));
+            if !columns.contains(&(kind, c.dc_voltage.v())) {
+                columns.push((kind, c.dc_voltage.v()));
             }
             if !modes.contains(&mode) {
                 modes.push(mode);
@@ -53,7 +53,7 @@ pub fn outcome_matrix(results: &[CaseResult]) -> Option<OutcomeMatrix> {
                 .map(|&(kind, u)| {
                     nominal()
                         .find(|(_, c)| {
-                            c.dc_voltage == u
+                            c.dc_voltage.v() == u
                                 && matches!(c.case.fault, Fault::Mode { mode: m, kind: k, .. } if m == mode && k == kind)
                         })
                         .map(|(i, _)| i)

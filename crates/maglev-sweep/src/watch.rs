@@ -61,17 +61,17 @@ impl Recorder for CaseWatch {
     }
 
     fn sample(&mut self, s: &Sample<'_>) -> Result<(), RecorderError> {
-        if s.time >= self.fault_time {
+        if s.time.s() >= self.fault_time {
             self.history
-                .push((s.time, s.magnets.iter().map(|m| m.gap.m()).collect()));
+                .push((s.time.s(), s.magnets.iter().map(|m| m.gap.m()).collect()));
         }
         Ok(())
     }
 
     fn event(&mut self, e: &Event) -> Result<(), RecorderError> {
         let contact = matches!(e.kind, EventKind::SkidContact | EventKind::RailContact);
-        if contact && e.time >= self.fault_time && self.first_contact.is_none() {
-            self.first_contact = Some(e.time);
+        if contact && e.time.s() >= self.fault_time && self.first_contact.is_none() {
+            self.first_contact = Some(e.time.s());
         }
         Ok(())
     }

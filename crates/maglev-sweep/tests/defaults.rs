@@ -85,7 +85,7 @@ fn impossible_sweeps_are_refused_by_name() {
     );
 
     let mut r = cli_request();
-    r.fault_time = 5.0;
+    r.fault_time = maglev_model::units::Time::from_s(5.0);
     let err = r.spec(&base).unwrap_err().to_string();
     assert!(
         err.starts_with("--fault-time 5 s is not before the end of the run"),

@@ -3,11 +3,12 @@
 //! sweep proves with are the ones its fingerprint names.
 
 use maglev_control::chopper::FaultKind;
+use maglev_model::units::Time;
 use maglev_robust::proof::ProofOptions;
 use maglev_sweep::{realized_spread, Proving, Spread, SweepSpec};
 
 fn spec() -> SweepSpec {
-    let mut spec = SweepSpec::modes_of(0, FaultKind::MagnetOpen, 0.1);
+    let mut spec = SweepSpec::modes_of(0, FaultKind::MagnetOpen, Time::from_s(0.1));
     spec.monte_carlo = 4;
     spec.seed = 7;
     spec.spread = Spread {

@@ -7,6 +7,7 @@ mod common;
 use common::mode_result;
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
+use maglev_model::units::Time;
 use maglev_sweep::{
     cases, merge, owned_cases, CaseResult, MergeError, Shard, ShardRun, SweepReport, SweepSpec,
 };
@@ -15,7 +16,7 @@ use maglev_sweep::{
 /// sweep's order, and the whole sweep (`None`) runs them all.
 #[test]
 fn shards_split_the_cases_in_order() {
-    let mut spec = SweepSpec::modes_of(0, FaultKind::SwitchOpen, 0.1);
+    let mut spec = SweepSpec::modes_of(0, FaultKind::SwitchOpen, Time::from_s(0.1));
     spec.monte_carlo = 2;
     let all = cases(&spec, 1, 4);
     assert_eq!(owned_cases(None, &all), all);

@@ -28,7 +28,7 @@ impl Run {
                 .with_color(color)
                 .columns_of_unit_batches()
         };
-        let time = time_column(&[event.time]);
+        let time = time_column(&[event.time.s()]);
         rec.send_columns(self.events_path.clone(), [time.clone()], log()?)?;
         if let Some(i) = module {
             rec.send_columns(self.module_event_paths[i].clone(), [time], log()?)?;
@@ -42,12 +42,12 @@ impl Run {
         let magnet = if module.is_some() { event.magnet } else { None };
         for i in targets {
             if self.have_sample {
-                self.send_marker(rec, i, magnet, event.time, color)?;
+                self.send_marker(rec, i, magnet, event.time.s(), color)?;
             } else {
                 self.pending_markers.push(PendingMarker {
                     module: i,
                     magnet,
-                    time: event.time,
+                    time: event.time.s(),
                     color,
                 });
             }

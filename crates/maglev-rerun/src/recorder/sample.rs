@@ -36,7 +36,7 @@ impl Run {
             }
         }
 
-        let t = sample.time;
+        let t = sample.time.s();
         if let Some(dt) = self.interval {
             let tol = 1e-6 * dt;
             if t < self.next_due - tol {
@@ -77,7 +77,7 @@ impl Run {
 
     fn sample_bodies(&mut self, sample: &Sample<'_>, cfg: &RerunConfig) {
         let up = cfg.up_axis.vector();
-        let t = sample.time;
+        let t = sample.time.s();
         let vehicle_gap = if self.magnets > 0 {
             self.last_gaps.iter().sum::<f64>() / self.magnets as f64
         } else {

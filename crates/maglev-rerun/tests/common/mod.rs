@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use maglev_model::units::{Current, Force, Gap, Voltage};
+use maglev_model::units::{Current, Force, Gap, Time, Voltage};
 /// Like [`read_rrd`], tolerant of decode errors (for files being written).
 #[allow(unused_imports)] // only tests/rrd.rs reads files being written
 pub use maglev_rerun::readback::read_rrd as try_read_rrd;
@@ -184,7 +184,7 @@ impl SampleGen {
 
     pub fn sample(&self, t: f64) -> Sample<'_> {
         Sample {
-            time: t,
+            time: Time::from_s(t),
             magnets: &self.magnets,
             spring_forces: &self.springs,
             bodies: &self.bodies,
@@ -210,7 +210,7 @@ pub fn drive(
         let t = k as f64 * dt;
         gen.fill(t);
         recorder.sample(&gen.sample(t)).expect("sample");
-        while next_event < events.len() && events[next_event].time <= t + 1e-12 {
+        while next_event < events.len() && events[next_event].time.s() <= t + 1e-12 {
             recorder.event(&events[next_event]).expect("event");
             next_event += 1;
         }

@@ -95,7 +95,7 @@ impl VehicleModel {
         let gaps = self.gaps(x);
         let currents = self.currents(x);
         let commands = self.commands(&gaps, &currents);
-        let trip = self.protection.trip_current;
+        let trip = self.protection.trip_current.a();
         for (g, m) in self.magnets.iter().enumerate() {
             let name = self.magnet_name(&m.id);
             let a = gaps[g].0;

@@ -146,7 +146,7 @@ impl VehicleModel {
         if let (Some(limit), true) = (self.protection.current_limit, cap < cmd) {
             // cap = R i_max + L (i_max − i)/T.
             let (l_i, l_a) = magnet.incremental_inductance_slopes(i, a);
-            let headroom = limit - i;
+            let headroom = limit.a() - i;
             return (d_i * (l_i * headroom - l) + d_a * (l_a * headroom)) / self.period;
         }
         self.command_row(g, rows)

@@ -18,7 +18,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::file::{ControllerFile, LawKind};
 use maglev_control::seed001;
 use maglev_model::config::{ConfigError, FieldError, Validate};
-use maglev_model::{ModuleParams, PointParams};
+use maglev_model::{Current, Gap, ModuleParams, PointParams};
 use std::path::Path;
 
 /// Command-line overrides of a scenario's steps, and the limits its cost is
@@ -147,7 +147,7 @@ impl ScenarioFile {
         };
         if v.initial == Some(InitialKind::Skids) {
             setup.initial = Initial::OnSkids {
-                current: v.initial_current.unwrap_or(0.0),
+                current: v.initial_current.map_or(0.0, Current::a),
             };
         }
         Ok(setup)
@@ -172,7 +172,7 @@ impl ScenarioFile {
         if let Some(r) = c.rate {
             setup.control_rate = r;
         }
-        if let Some(g) = c.gap_reference {
+        if let Some(g) = c.gap_reference.map(Gap::m) {
             if g >= setup.vehicle.skid_gap {
                 return Err(self.locate(FieldError::new(
                     "controller.gap_reference",
@@ -243,7 +243,7 @@ impl ScenarioFile {
 
     fn apply_chopper(&self, s: &Scenario, setup: &mut Setup) {
         if let Some(u) = s.chopper.dc_voltage {
-            setup.vehicle.dc_voltage = u;
+            setup.vehicle.dc_voltage = u.v();
         }
         setup.chopper = match s.chopper.model {
             ChopperKind::Averaged => ChopperModel::Averaged,
@@ -267,7 +267,7 @@ impl ScenarioFile {
                     module,
                     magnet: m - 1,
                     kind,
-                    seed: rng_seed,
+                    rng_seed,
                 }),
                 (None, Some(mode)) => out.extend(ScheduledFault::mode(f.time, module, mode, kind)),
                 (None, None) => {}

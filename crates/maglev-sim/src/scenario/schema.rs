@@ -7,6 +7,7 @@ use crate::vehicle::CarModel;
 use maglev_control::FaultMode;
 use maglev_model::config::Range;
 use maglev_model::contact::RUNAWAY_GAP;
+use maglev_model::units::{Current, Gap, Time, Voltage};
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -129,9 +130,10 @@ pub struct VehicleSection {
     pub car: Option<CarModel>,
     #[serde(default)]
     pub initial: Option<InitialKind>,
-    /// Coil current when starting on the skids (A), in [`CURRENT`].
+    /// Coil current when starting on the skids (amperes in the file), in
+    /// [`CURRENT`].
     #[serde(default)]
-    pub initial_current: Option<f64>,
+    pub initial_current: Option<Current>,
 }
 
 /// The gains the scenarios can name.
@@ -157,9 +159,10 @@ pub struct ControllerSection {
     /// Sample rate (Hz), in [`CONTROL_RATE`], a whole number of `dt` per sample.
     #[serde(default)]
     pub rate: Option<f64>,
-    /// Gap reference (m): above the force floor and below the skid gap.
+    /// Gap reference (metres in the file): above the force floor and below
+    /// the skid gap.
     #[serde(default)]
-    pub gap_reference: Option<f64>,
+    pub gap_reference: Option<Gap>,
     /// Ramp of the reference from the starting gap (s), in [`RAMP`].
     #[serde(default)]
     pub reference_ramp: Option<f64>,
@@ -182,9 +185,10 @@ pub struct ChopperSection {
     /// [`MAX_CARRIER_PERIODS_PER_STEP`] periods per `dt`; default 10 kHz.
     #[serde(default)]
     pub carrier_frequency: Option<f64>,
-    /// DC-link voltage (V), overriding the parameter file's; [`DC_VOLTAGE`].
+    /// DC-link voltage (volts in the file), overriding the parameter file's;
+    /// [`DC_VOLTAGE`].
     #[serde(default)]
-    pub dc_voltage: Option<f64>,
+    pub dc_voltage: Option<Voltage>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -260,8 +264,9 @@ pub enum FaultKindName {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FaultEntry {
-    /// When the fault strikes (s): from 0 to the end of the run.
-    pub time: f64,
+    /// When the fault strikes (seconds in the file): from 0 to the end of
+    /// the run.
+    pub time: Time,
     /// Vehicle only, and there required: bogie (0-based) and side of the
     /// module (no module is a better guess than another).
     #[serde(default)]

@@ -53,7 +53,7 @@ impl Scenario {
             return Err(FieldError::new("car", "only a lone module has a car model"));
         }
         if let Some(i) = v.initial_current {
-            CURRENT.check("initial_current", i)?;
+            CURRENT.check("initial_current", i.a())?;
             if v.initial != Some(InitialKind::Skids) {
                 return Err(FieldError::new(
                     "initial_current",
@@ -93,7 +93,7 @@ impl Scenario {
             ));
         }
         if let Some(g) = c.gap_reference {
-            NOMINAL_GAP.check("gap_reference", g)?;
+            NOMINAL_GAP.check("gap_reference", g.m())?;
         }
         if let Some(r) = c.reference_ramp {
             RAMP.check("reference_ramp", r)?;
@@ -123,19 +123,20 @@ impl Scenario {
             }
         }
         if let Some(u) = c.dc_voltage {
-            DC_VOLTAGE.check("dc_voltage", u)?;
+            DC_VOLTAGE.check("dc_voltage", u.v())?;
         }
         Ok(())
     }
 
     fn validate_fault(&self, f: &FaultEntry) -> Result<(), FieldError> {
-        Range::NON_NEGATIVE.check("time", f.time)?;
-        if f.time > self.duration {
+        let time = f.time.s();
+        Range::NON_NEGATIVE.check("time", time)?;
+        if time > self.duration {
             return Err(FieldError::new(
                 "time",
                 format!(
                     "fault at {} s is after the end of the run ({} s)",
-                    f.time, self.duration
+                    time, self.duration
                 ),
             ));
         }

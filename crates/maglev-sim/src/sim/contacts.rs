@@ -9,6 +9,7 @@ use crate::setup::{Initial, Setup};
 use crate::summary::SummaryBuilder;
 use crate::vehicle::Vehicle;
 use crate::world::{ContactPoint, SimWorld};
+use maglev_model::units::Time;
 
 /// A contact counts as lost after this long without force (s): bounces
 /// within it are one contact.
@@ -123,7 +124,7 @@ impl Simulation {
             }
         };
         Event {
-            time: t,
+            time: Time::from_s(t),
             kind,
             level,
             module: Some(module),

@@ -6,6 +6,7 @@ use super::{SimError, Simulation};
 use crate::feed::Feed;
 use crate::recorder::{Event, EventKind, EventLevel};
 use crate::setup::Setup;
+use maglev_model::units::Time;
 
 /// Every fault must name a magnet the vehicle has.
 pub(super) fn check_faults(setup: &Setup) -> Result<(), SimError> {
@@ -34,7 +35,7 @@ impl Simulation {
                 self.magnets.current[g] = 0.0;
             }
             feed.event(&Event {
-                time: t,
+                time: Time::from_s(t),
                 kind: EventKind::Fault,
                 level: EventLevel::Warn,
                 module: Some(f.module),
@@ -48,11 +49,11 @@ impl Simulation {
 
     /// Logs the trips of the last electrical step, at time `t`.
     pub(super) fn report_trips(&mut self, t: f64, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
-        let limit = self.setup.vehicle.protection.trip_current;
+        let limit = self.setup.vehicle.protection.trip_current.a();
         for (g, current) in self.trips.drain(..) {
             let (module, magnet) = self.magnets.owner[g];
             feed.event(&Event {
-                time: t,
+                time: Time::from_s(t),
                 kind: EventKind::Trip,
                 level: EventLevel::Warn,
                 module: Some(module),

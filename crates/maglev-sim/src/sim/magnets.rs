@@ -65,7 +65,7 @@ impl Magnets {
         let offsets = v.magnet_offsets();
         let mut rng_seeds = vec![0u64; n];
         for f in &setup.faults {
-            rng_seeds[offsets[f.module] + f.magnet] = f.seed;
+            rng_seeds[offsets[f.module] + f.magnet] = f.rng_seed;
         }
         let owner = v
             .carriers

@@ -6,7 +6,7 @@ use super::{SimError, Simulation};
 use crate::feed::Feed;
 use crate::recorder::{Event, EventKind, EventLevel, Sample, Tee};
 use crate::summary::{Outcome, Summary};
-use maglev_model::units::{Current, Force, Gap};
+use maglev_model::units::{Current, Force, Gap, Time};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How the caller steers a run: a stop flag (set from Ctrl-C) and a
@@ -42,7 +42,7 @@ impl Simulation {
             // The recorders hear why before they finish; a recorder failing
             // here has nothing left to lose.
             let _ = feed.event(&Event {
-                time: self.time(),
+                time: Time::from_s(self.time()),
                 kind: EventKind::Diverged,
                 level: EventLevel::Error,
                 module: *module,
@@ -90,7 +90,7 @@ impl Simulation {
             if control.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
                 let t = self.time();
                 feed.event(&Event {
-                    time: t,
+                    time: Time::from_s(t),
                     kind: EventKind::Interrupted,
                     level: EventLevel::Warn,
                     module: None,
@@ -150,7 +150,7 @@ impl Simulation {
         self.summary.observe(t, &self.magnets.samples);
         let poses = self.poses(0.0);
         feed.last_sample(&Sample {
-            time: t,
+            time: Time::from_s(t),
             magnets: &self.magnets.samples,
             spring_forces: &self.spring_forces,
             bodies: &poses,

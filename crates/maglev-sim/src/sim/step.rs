@@ -9,6 +9,7 @@ use super::Simulation;
 use crate::feed::Feed;
 use crate::recorder::Sample;
 use crate::track::RailSpan;
+use maglev_model::units::Time;
 use rapier3d::math::Vector;
 
 /// A carrier whose gaps are all this far from the rail and from the skid
@@ -39,7 +40,7 @@ impl Simulation {
             if feed.wants(t) {
                 let poses = self.poses(tau);
                 feed.sample(&Sample {
-                    time: t,
+                    time: Time::from_s(t),
                     magnets: &self.magnets.samples,
                     spring_forces: &self.spring_forces,
                     bodies: &poses,

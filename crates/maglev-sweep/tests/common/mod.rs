@@ -5,7 +5,7 @@
 
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
-use maglev_model::units::{Current, Voltage};
+use maglev_model::units::{Current, Time, Voltage};
 use maglev_sim::scenario::Overrides;
 use maglev_sim::{ScenarioFile, Setup};
 use maglev_sweep::{Case, CaseResult, Fault, SimOutcome, Spread, SweepRequest};
@@ -38,7 +38,7 @@ pub fn cli_request() -> SweepRequest {
         pair_kinds: Vec::new(),
         mode_kinds: vec![FaultKind::SwitchOpen],
         dc_voltages: Vec::new(),
-        fault_time: 0.1,
+        fault_time: Time::from_s(0.1),
         monte_carlo: 0,
         seed: 1,
         spread: Spread {
@@ -51,6 +51,7 @@ pub fn cli_request() -> SweepRequest {
 
 /// A levitated, agreeing result of a mode case of module 0.
 pub fn mode_result(index: usize, mode: FaultMode, kind: FaultKind, dc_voltage: f64) -> CaseResult {
+    let dc_voltage = Voltage::from_v(dc_voltage);
     CaseResult {
         case: Case {
             index,
@@ -77,7 +78,7 @@ pub fn mode_result(index: usize, mode: FaultMode, kind: FaultKind, dc_voltage: f
         max_gap_deviation_mm: 0.5,
         max_current: Current::from_a(30.0),
         max_voltage: Voltage::from_v(100.0),
-        settle_time: Some(0.1),
+        settle_time: Some(Time::from_s(0.1)),
         contact_time: None,
         agree: true,
         disagreement: None,

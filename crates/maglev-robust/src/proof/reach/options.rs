@@ -1,5 +1,6 @@
 //! How the enclosure is integrated.
 
+use maglev_model::units::Current;
 use serde::Serialize;
 
 /// How the enclosure is integrated.
@@ -30,8 +31,8 @@ impl ReachOptions {
     /// These options for a chopper with protection `p`.
     pub fn protected_by(self, p: &maglev_model::params::Protection) -> Self {
         Self {
-            trip_current: p.trip_current.is_finite().then_some(p.trip_current),
-            current_limit: p.current_limit,
+            trip_current: p.trip_current.is_finite().then_some(p.trip_current.a()),
+            current_limit: p.current_limit.map(Current::a),
             ..self
         }
     }
