@@ -177,7 +177,7 @@ fn outcome_matrix(report: &SweepReport) -> Option<Table> {
             matrix
                 .columns
                 .iter()
-                .map(|(k, u)| format!("{} {} V", k.name(), num(*u, 3))),
+                .map(|(k, u)| format!("{} {} V", k.name(), num(u.v(), 3))),
         )
         .collect();
     let mut table = Table::new(&headers.iter().map(String::as_str).collect::<Vec<_>>());

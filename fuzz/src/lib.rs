@@ -166,7 +166,7 @@ pub fn scenario_resolve(data: &[u8]) {
 pub fn short_run(data: &[u8]) {
     // The cost estimate refuses the inputs over the step budget.
     let Some(setup) = resolve(data, |file| Overrides {
-        duration: Some(file.scenario.duration.min(SHORT_RUN_DURATION)),
+        duration: Some(file.scenario.duration.s().min(SHORT_RUN_DURATION)),
         dt: None,
         limits: Limits {
             max_steps: SHORT_RUN_MAX_STEPS,

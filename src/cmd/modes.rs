@@ -59,7 +59,7 @@ pub fn run(args: Args) -> CmdResult {
             "\n{stable} of 16 modes stable (max Re < 0 with and without seed 001's dA); \
              1/s, at a0 = {:.1} mm, i0 = {} A, alpha = {alpha}.",
             params.module.nominal_gap.mm(),
-            params.module.nominal_current
+            params.module.nominal_current.a()
         );
     }
     Ok(ExitCode::SUCCESS)

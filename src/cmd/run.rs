@@ -103,7 +103,7 @@ pub fn run(args: Args) -> CmdResult {
         let held = recorded_bytes(&setup, &config_for(&file));
         file.check_cost(&file.cost(&setup).holding(held), &overrides.limits)?;
     }
-    let duration = setup.steps.duration;
+    let duration = setup.steps.duration.s();
     let mut sim = Simulation::new(setup)?;
 
     let mut csv = match args.csv.as_deref().or(file.csv_path()) {

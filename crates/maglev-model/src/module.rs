@@ -91,7 +91,7 @@ impl ModuleModel {
             spring_stiffness: p.secondary.stiffness,
             spring_damping: p.secondary.damping,
             nominal_gap: p.nominal_gap(),
-            nominal_current: p.module.nominal_current,
+            nominal_current: p.module.nominal_current.a(),
             contact: ContactLaw::for_mass(p.module.beam_mass + p.module.car_mass, p.skid_gap()),
         }
     }

@@ -243,8 +243,8 @@ pub struct ModuleBody {
     /// Nominal gap `a0` (metres in the file), in [`NOMINAL_GAP`]: above the
     /// force floor.
     pub nominal_gap: Gap,
-    /// Nominal current `i0` (A) of seed 001 (26 A).
-    pub nominal_current: f64,
+    /// Nominal current `i0` of seed 001 (26 A; amperes in the file).
+    pub nominal_current: Current,
     /// Gap when the module rests on its landing skids (metres in the file), above the
     /// nominal gap and below the runaway gap ([`SKID_GAP`]).
     pub skid_gap: Gap,
@@ -258,7 +258,7 @@ impl Validate for ModuleBody {
             ("magnet_spacing", self.magnet_spacing),
         ])?;
         NOMINAL_GAP.check("nominal_gap", self.nominal_gap.m())?;
-        positive("nominal_current", self.nominal_current)?;
+        positive("nominal_current", self.nominal_current.a())?;
         SKID_GAP.check("skid_gap", self.skid_gap.m())?;
         if self.skid_gap <= self.nominal_gap {
             return Err(FieldError::new(
@@ -425,8 +425,9 @@ pub struct PointParams {
     /// Equilibrium gap `z_e` (metres in the file), in [`NOMINAL_GAP`]: above
     /// the force floor.
     pub nominal_gap: Gap,
-    /// Equilibrium current `i_e` (A); `None` means the force balance `m g = C i²/z²`.
-    pub nominal_current: Option<f64>,
+    /// Equilibrium current `i_e` (amperes in the file); `None` means the
+    /// force balance `m g = C i²/z²`.
+    pub nominal_current: Option<Current>,
     /// Gap on the landing skids (metres in the file): the gap can never exceed it. Above the
     /// nominal gap and below the runaway gap ([`SKID_GAP`]).
     pub skid_gap: Gap,
@@ -451,7 +452,7 @@ impl Validate for PointParams {
         self.magnet.validate().map_err(|e| e.within("magnet"))?;
         NOMINAL_GAP.check("nominal_gap", self.nominal_gap.m())?;
         if let Some(i) = self.nominal_current {
-            positive("nominal_current", i)?;
+            positive("nominal_current", i.a())?;
         }
         SKID_GAP.check("skid_gap", self.skid_gap.m())?;
         positive("dc_voltage", self.dc_voltage.v())?;
@@ -487,8 +488,10 @@ impl PointParams {
 
     /// The equilibrium current: the file's value, or the force balance.
     pub fn equilibrium_current(&self) -> f64 {
-        self.nominal_current
-            .unwrap_or_else(|| self.magnet().current_for(self.mass * G, self.nominal_gap()))
+        self.nominal_current.map_or_else(
+            || self.magnet().current_for(self.mass * G, self.nominal_gap()),
+            Current::a,
+        )
     }
 }
 

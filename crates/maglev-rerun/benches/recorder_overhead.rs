@@ -275,7 +275,7 @@ fn bench(c: &mut Criterion) {
     // and blueprint chunks), without and with the recorder.
     for seconds in [1.0, 4.0] {
         let mut setup = Setup::train(&ModuleParams::cms3());
-        setup.steps.duration = seconds;
+        setup.steps.duration = maglev_model::Time::from_s(seconds);
         let run = |rec: Option<&mut RerunRecorder>| {
             let mut sim = Simulation::new(setup.clone()).unwrap();
             let mut tee = Tee::new();

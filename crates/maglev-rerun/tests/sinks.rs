@@ -62,14 +62,16 @@ fn run_arrives_at_a_grpc_server() {
     drive(&mut recorder, &layout, 2000, DT, &[fault], &[(0, 0.1)]);
     recorder.finish("over gRPC").unwrap();
 
-    // Read what the server received until the summary (logged last) is there.
+    // Read what the server received until the summary (logged last) and the
+    // blueprint are there: the blueprint travels on its own stream, so under
+    // load it may arrive after the recording's last message.
     let mut back = Readback::default();
     let deadline = Instant::now() + Duration::from_secs(30);
     let mut saw_other_store = false;
-    while !back.has("summary") {
+    while !back.has("summary") || back.blueprint.is_empty() {
         let remaining = deadline
             .checked_duration_since(Instant::now())
-            .expect("timed out waiting for the run at the server");
+            .expect("timed out waiting for the run and its blueprint at the server");
         let msg = receiver.recv_timeout(remaining).expect("server channel");
         if let Some(DataSourceMessage::LogMsg(msg)) = msg.into_data() {
             if let LogMsg::ArrowMsg(id, _) = &msg {

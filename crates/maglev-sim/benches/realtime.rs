@@ -48,7 +48,7 @@ fn quarter_step_deviation(setup: &Setup) -> f64 {
     let (mut a, mut b) = (MemoryRecorder::every(1e-3), MemoryRecorder::every(1e-3));
     run(setup, Some(&mut a));
     run(&fine, Some(&mut b));
-    let nominal = setup.vehicle.nominal_gap;
+    let nominal = setup.vehicle.nominal_gap.m();
     let gaps = |r: &MemoryRecorder| -> Vec<f64> {
         r.samples
             .iter()

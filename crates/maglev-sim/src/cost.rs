@@ -92,7 +92,7 @@ impl RunCost {
     ) -> Self {
         let steps = setup.steps.electrical_steps();
         let traces = match trace_interval {
-            Some(dt) if dt > 0.0 => count(setup.steps.duration / dt).saturating_add(2),
+            Some(dt) if dt > 0.0 => count(setup.steps.duration.s() / dt).saturating_add(2),
             _ => u64::MAX,
         };
         let points: u64 = setup
@@ -101,7 +101,8 @@ impl RunCost {
             .iter()
             .map(|c| c.points.len() as u64)
             .sum();
-        let history = count(setup.steps.duration / crate::summary::HISTORY_STEP).saturating_add(2);
+        let history =
+            count(setup.steps.duration.s() / crate::summary::HISTORY_STEP).saturating_add(2);
         Self {
             steps,
             trace_samples: traces.min(steps.saturating_add(1)),

@@ -151,8 +151,8 @@ mod tests {
             }],
             bodies: Vec::new(),
             springs: 0,
-            dt: 1e-4,
-            duration: 1.0,
+            dt: Time::from_s(1e-4),
+            duration: Time::from_s(1.0),
         };
         let mut rec = CsvRecorder::new(Vec::new(), None);
         rec.begin(&layout).unwrap();

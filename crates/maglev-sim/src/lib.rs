@@ -27,7 +27,7 @@
 //! use maglev_model::ModuleParams;
 //!
 //! let mut setup = Setup::module(&ModuleParams::cms3(), CarModel::Load);
-//! setup.steps.duration = 0.05;
+//! setup.steps.duration = maglev_model::Time::from_s(0.05);
 //! let mut sim = Simulation::new(setup)?;
 //! let mut memory = MemoryRecorder::every(1e-3);
 //! let mut tee = Tee::new();

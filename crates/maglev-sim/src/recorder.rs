@@ -78,10 +78,10 @@ pub struct Layout {
     pub bodies: Vec<BodyInfo>,
     /// Number of air springs, in the order of [`Sample::spring_forces`].
     pub springs: usize,
-    /// Simulation step (s).
-    pub dt: f64,
-    /// Planned duration (s).
-    pub duration: f64,
+    /// Simulation step.
+    pub dt: Time,
+    /// Planned duration.
+    pub duration: Time,
 }
 
 impl Layout {

@@ -10,7 +10,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::{linear, seed001, FaultMode};
 use maglev_model::module::ModuleModel;
 use maglev_model::point::PointModel;
-use maglev_model::{Gap, ModuleParams, PointParams, Time, Voltage};
+use maglev_model::{ModuleParams, PointParams, Time};
 use nalgebra::DMatrix;
 
 /// How the choppers turn commands into voltages.
@@ -34,20 +34,20 @@ pub enum Initial {
 /// The steps of the time loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Steps {
-    /// Electrical step `h` (s): currents, choppers, sensors, forces.
-    pub dt: f64,
-    /// Rapier's step `H` (s), a whole multiple of `dt`.
-    pub mechanical_dt: f64,
-    /// Simulated time (s).
-    pub duration: f64,
+    /// Electrical step `h`: currents, choppers, sensors, forces.
+    pub dt: Time,
+    /// Rapier's step `H`, a whole multiple of `dt`.
+    pub mechanical_dt: Time,
+    /// Simulated time.
+    pub duration: Time,
 }
 
 impl Steps {
     /// Default: `h` = 0.1 ms (the 10 kHz of docs/simulation.md), `H` = 1 ms.
     pub const DEFAULT: Steps = Steps {
-        dt: 1e-4,
-        mechanical_dt: 1e-3,
-        duration: 1.0,
+        dt: Time::from_s(1e-4),
+        mechanical_dt: Time::from_s(1e-3),
+        duration: Time::from_s(1.0),
     };
 
     /// Electrical steps per mechanical step.
@@ -95,7 +95,7 @@ impl Setup {
         Self {
             name: name.to_owned(),
             scenario_text: None,
-            gap_reference: vehicle.nominal_gap,
+            gap_reference: vehicle.nominal_gap.m(),
             vehicle,
             module_model,
             law,
@@ -215,8 +215,8 @@ impl Setup {
     /// The controllers' gap reference at time `t`.
     pub fn reference_at(&self, t: f64) -> f64 {
         let start = match self.initial {
-            Initial::Levitated => self.vehicle.nominal_gap,
-            Initial::OnSkids { .. } => self.vehicle.skid_gap,
+            Initial::Levitated => self.vehicle.nominal_gap.m(),
+            Initial::OnSkids { .. } => self.vehicle.skid_gap.m(),
         };
         if self.reference_ramp <= 0.0 || t >= self.reference_ramp {
             self.gap_reference
@@ -228,14 +228,14 @@ impl Setup {
     /// Electrical steps per controller sample (the law holds its output
     /// in between).
     pub fn control_steps(&self) -> u64 {
-        let steps = 1.0 / (self.control_rate * self.steps.dt);
+        let steps = 1.0 / (self.control_rate * self.steps.dt.s());
         steps.round().max(1.0) as u64
     }
 
     /// The coil time constant `L/R` at the nominal gap (s).
     pub fn coil_time_constant(&self) -> f64 {
         let m = &self.vehicle.coil.magnet;
-        m.inductance(Gap::from_m(self.vehicle.nominal_gap)) / m.resistance
+        m.inductance(self.vehicle.nominal_gap) / m.resistance
     }
 
     /// The magnitude of the fastest pole (rad/s) of the healthy closed loop
@@ -301,10 +301,10 @@ fn point_double_loop(v: &Vehicle, g: &DoubleLoopGains) -> DMatrix<f64> {
             resistance: v.coil.magnet.resistance,
             saturation_flux_density: None,
         },
-        nominal_gap: Gap::from_m(v.nominal_gap),
+        nominal_gap: v.nominal_gap,
         nominal_current: None,
-        skid_gap: Gap::from_m(v.skid_gap),
-        dc_voltage: Voltage::from_v(v.dc_voltage),
+        skid_gap: v.skid_gap,
+        dc_voltage: v.dc_voltage,
         trip_current: None,
         trip_delay: None,
         current_limit: None,

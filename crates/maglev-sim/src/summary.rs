@@ -199,7 +199,7 @@ impl SummaryBuilder {
         Self {
             name: name.to_owned(),
             duration,
-            skid_gap: vehicle.skid_gap,
+            skid_gap: vehicle.skid_gap.m(),
             points,
             point_of_magnet,
             next_history: 0.0,

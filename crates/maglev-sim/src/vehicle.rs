@@ -11,7 +11,7 @@ use crate::coil::Coil;
 use crate::recorder::{ModuleInfo, Side};
 use maglev_control::chopper::Protection;
 use maglev_model::contact::ContactLaw;
-use maglev_model::{ModuleParams, PointParams, G};
+use maglev_model::{Gap, ModuleParams, PointParams, Voltage, G};
 
 /// How a lone module carries its car-body share.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -129,10 +129,10 @@ pub struct Vehicle {
     pub loads: Vec<EndLoad>,
     /// The magnets' circuit (identical for every magnet of a vehicle).
     pub coil: Coil,
-    pub nominal_gap: f64,
-    pub skid_gap: f64,
-    /// DC-link voltage of every chopper (V).
-    pub dc_voltage: f64,
+    pub nominal_gap: Gap,
+    pub skid_gap: Gap,
+    /// DC-link voltage of every chopper.
+    pub dc_voltage: Voltage,
     /// Every chopper's over-current protection and current limit.
     pub protection: Protection,
 }
@@ -178,9 +178,9 @@ impl Vehicle {
                 magnet: p.magnet(),
                 contact: ContactLaw::for_mass(p.mass, p.skid_gap),
             },
-            nominal_gap: a0,
-            skid_gap: p.skid_gap.m(),
-            dc_voltage: p.dc_voltage.v(),
+            nominal_gap: p.nominal_gap,
+            skid_gap: p.skid_gap,
+            dc_voltage: p.dc_voltage,
             protection: p.protection(),
         }
     }
@@ -268,9 +268,9 @@ impl Vehicle {
                 magnet: p.magnet(),
                 contact: ContactLaw::for_mass(p.module.beam_mass + p.module.car_mass, p.skid_gap()),
             },
-            nominal_gap: p.module.nominal_gap.m(),
-            skid_gap: p.module.skid_gap.m(),
-            dc_voltage: p.chopper.dc_voltage.v(),
+            nominal_gap: p.module.nominal_gap,
+            skid_gap: p.module.skid_gap,
+            dc_voltage: p.chopper.dc_voltage,
             protection: p.chopper.protection(),
         }
     }
@@ -333,7 +333,7 @@ impl Vehicle {
     /// taking an equal share of its carrier's load (which balances pitch too,
     /// the magnets and springs being symmetric about the centre).
     pub fn levitation_currents(&self) -> Vec<f64> {
-        let gap = maglev_model::Gap::from_m(self.nominal_gap);
+        let gap = self.nominal_gap;
         (0..self.carriers.len())
             .flat_map(|c| {
                 let n = self.carriers[c].magnet_x.len();

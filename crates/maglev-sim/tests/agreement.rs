@@ -49,7 +49,7 @@ fn small_reference_step_agrees_with_the_reduced_model() {
     for car in [CarModel::Load, CarModel::Body] {
         let mut setup = Setup::module(&p, car);
         setup.gap_reference = 0.0085;
-        setup.steps.duration = 0.4;
+        setup.steps.duration = maglev_model::Time::from_s(0.4);
         let (sim, result) = common::run(setup, 1e-3);
         assert!(result.unwrap().all_levitated());
         let red = reduced(
@@ -94,7 +94,7 @@ fn sixteen_fault_modes_agree_with_the_reduced_model_and_the_linear_verdict() {
     for car in [CarModel::Load, CarModel::Body] {
         for mode in FaultMode::all() {
             let mut setup = Setup::module(&p, car).with_mode(0.05, 0, mode, FaultKind::SwitchOpen);
-            setup.steps.duration = 1.0;
+            setup.steps.duration = maglev_model::Time::from_s(1.0);
             let (sim, result) = common::run(setup, 1e-3);
             let summary = result.unwrap();
             let red = reduced(

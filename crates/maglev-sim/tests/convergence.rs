@@ -36,7 +36,7 @@ fn results_converge_as_the_step_halves() {
     // A 0.5 mm reference step with the car as a load: smooth, no contacts.
     let mut step = Setup::module(&p, CarModel::Load);
     step.gap_reference = 0.0085;
-    step.steps.duration = 0.2;
+    step.steps.duration = maglev_model::Time::from_s(0.2);
     let (d1, d2) = halvings(&step);
     eprintln!("reference step: successive differences {d1:.3e}, {d2:.3e}");
     // Second order: the ratio is 0.25 (observed 0.251); 0.3 allows for the
@@ -51,7 +51,7 @@ fn results_converge_as_the_step_halves() {
         FaultKind::MagnetOpen,
     );
     let mut brk = brk;
-    brk.steps.duration = 0.4;
+    brk.steps.duration = maglev_model::Time::from_s(0.4);
     let (e1, e2) = halvings(&brk);
     eprintln!("coil break: successive differences {e1:.3e}, {e2:.3e}");
     // Second order too (observed ratio 0.25); 0.35 allows for the fault
@@ -69,7 +69,7 @@ fn results_converge_as_the_step_halves() {
 fn default_step_is_within_one_percent_of_a_quarter_step() {
     for (name, duration) in [("default.toml", 1.0), ("vehicle-cruise.toml", 1.3)] {
         let setup = common::scenario(name, Some(duration));
-        let nominal = setup.vehicle.nominal_gap;
+        let nominal = setup.vehicle.nominal_gap.m();
         let mut fine = setup.clone();
         fine.steps = fine.steps.refined(4.0);
         let (coarse, r1) = common::run(setup, 1e-3);

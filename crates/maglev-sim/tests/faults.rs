@@ -22,7 +22,7 @@ fn fault(time: f64, magnet: usize, kind: FaultKind) -> ScheduledFault {
 
 fn module(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
     let mut s = Setup::module(&ModuleParams::cms3(), CarModel::Body);
-    s.steps.duration = duration;
+    s.steps.duration = maglev_model::Time::from_s(duration);
     s.faults = faults;
     s
 }
@@ -67,7 +67,7 @@ fn switch_open_decays_with_the_coil_time_constant() {
     // 8 A pulls 490 N against a 4385 N weight: the point stays on its skids.
     s.initial = Initial::OnSkids { current: 8.0 };
     s.faults = vec![fault(0.0, 0, FaultKind::SwitchOpen)];
-    s.steps.duration = 0.6;
+    s.steps.duration = maglev_model::Time::from_s(0.6);
     let magnet = s.vehicle.coil.magnet;
     let (mem, result) = common::run(s, 1e-3);
     assert_eq!(result.unwrap().points[0].verdict, Verdict::LandedOnSkids);
@@ -262,8 +262,8 @@ fn mode_five_coil_breaks_need_more_than_330_volts() {
             maglev_control::FaultMode::new(5).unwrap(),
             kind,
         );
-        s.vehicle.dc_voltage = dc;
-        s.steps.duration = 1.0;
+        s.vehicle.dc_voltage = maglev_model::Voltage::from_v(dc);
+        s.steps.duration = maglev_model::Time::from_s(1.0);
         common::run(s, 1e-3).1.unwrap()
     };
     assert!(run(330.0, FaultKind::SwitchOpen).all_levitated());
@@ -504,7 +504,7 @@ fn current_limit_caps_every_coil() {
             FaultKind::MagnetOpen,
         ),
     );
-    s.vehicle.dc_voltage = 400.0;
+    s.vehicle.dc_voltage = maglev_model::Voltage::from_v(400.0);
     s.vehicle.protection.current_limit = Some(Current::from_a(40.0));
     let (mem, result) = common::run(s, 1e-4);
     result.unwrap();

@@ -163,7 +163,7 @@ fn a_coil_break_settles_where_newton_says() {
     let model = VehicleModel::new(&train(), &[broken]).unwrap();
     let eq = model.equilibrium().unwrap();
     let mut setup = train();
-    setup.steps.duration = 8.1;
+    setup.steps.duration = maglev_model::Time::from_s(8.1);
     setup.faults = vec![ScheduledFault {
         time: maglev_model::Time::from_s(0.1),
         module: broken.carrier,

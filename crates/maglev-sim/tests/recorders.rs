@@ -78,7 +78,7 @@ fn diverged_run_reports_where_and_when_and_keeps_its_trace() {
         ki: 0.0,
         kc: 0.0,
     });
-    setup.vehicle.dc_voltage = f64::MAX;
+    setup.vehicle.dc_voltage = maglev_model::Voltage::from_v(f64::MAX);
     setup.gap_reference = 0.007;
     let mut sim = Simulation::new(setup).unwrap();
     let mut csv = CsvRecorder::new(Vec::new(), None);
@@ -129,7 +129,7 @@ fn a_non_finite_command_is_caught_within_one_step() {
         ki: 0.0,
         kc: 0.0,
     });
-    let mechanical_dt = setup.steps.mechanical_dt;
+    let mechanical_dt = setup.steps.mechanical_dt.s();
     let mut sim = Simulation::new(setup).unwrap();
     let err = sim.run(&mut Tee::new(), RunControl::default()).unwrap_err();
     let SimError::Diverged {

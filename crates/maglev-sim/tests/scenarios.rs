@@ -38,7 +38,7 @@ fn every_shipped_scenario_resolves() {
     assert!(names.len() >= 9, "{names:?}");
     for name in &names {
         let setup = common::scenario(name, None);
-        assert!(setup.steps.duration > 0.0, "{name}");
+        assert!(setup.steps.duration.s() > 0.0, "{name}");
     }
 }
 
@@ -153,7 +153,7 @@ fn overrides_shorten_the_run_and_are_checked() {
         ..Overrides::default()
     };
     let setup = file.resolve(&dir(), &short, read).unwrap();
-    assert_eq!(setup.steps.duration, 0.2);
+    assert_eq!(setup.steps.duration.s(), 0.2);
     // A step that does not divide the 0.1 ms controller period.
     let odd = Overrides {
         duration: None,
@@ -169,7 +169,7 @@ fn overrides_shorten_the_run_and_are_checked() {
     };
     let setup = file.resolve(&dir(), &fine, read).unwrap();
     // The rapier step keeps its multiple of the electrical one.
-    assert!((setup.steps.mechanical_dt - 2.5e-4).abs() < 1e-15);
+    assert!((setup.steps.mechanical_dt.s() - 2.5e-4).abs() < 1e-15);
 }
 
 /// No run does more than its cost estimate says: the steps the simulation
@@ -236,7 +236,7 @@ fn seed_000_lift_offs() {
     let run = |name: &str, dc: Option<f64>| {
         let mut setup = common::scenario(name, None);
         if let Some(u) = dc {
-            setup.vehicle.dc_voltage = u;
+            setup.vehicle.dc_voltage = maglev_model::Voltage::from_v(u);
         }
         let (_, result) = common::run(setup, 1e-3);
         let s = result.unwrap();

@@ -46,7 +46,7 @@ fn reset_peak() {
 
 fn vehicle(seconds: f64) -> (u64, f64) {
     let mut setup = Setup::train(&ModuleParams::cms3());
-    setup.steps.duration = seconds;
+    setup.steps.duration = maglev_model::Time::from_s(seconds);
     reset_peak();
     let start = Instant::now();
     let mut sim = Simulation::new(setup).expect("the train is a valid setup");
@@ -60,7 +60,7 @@ fn vehicle(seconds: f64) -> (u64, f64) {
 
 fn sweep(cases_wanted: usize) -> (u64, usize, f64) {
     let mut base = Setup::module(&ModuleParams::cms3(), CarModel::Body);
-    base.steps.duration = 0.02;
+    base.steps.duration = maglev_model::Time::from_s(0.02);
     let mut spec = SweepSpec::modes_of(
         0,
         FaultKind::MagnetOpen,

@@ -35,7 +35,7 @@ fn module_sweep(c: &mut Criterion) {
     // counts): ≤ 10 ms per simulated second is 100× real time.
     for (name, seconds) in [("vehicle_1s", 1.0), ("vehicle_10s", 10.0)] {
         let mut setup = Setup::train(&ModuleParams::cms3());
-        setup.steps.duration = seconds;
+        setup.steps.duration = maglev_model::Time::from_s(seconds);
         g.bench_function(name, |b| {
             b.iter(|| {
                 let mut sim = Simulation::new(setup.clone()).unwrap();

@@ -93,7 +93,9 @@ impl Analyses {
                 let pc = ProofCase {
                     mode,
                     kind,
-                    dc_voltage: c.dc_voltage.map_or(setup.vehicle.dc_voltage, Voltage::v),
+                    dc_voltage: c
+                        .dc_voltage
+                        .map_or(setup.vehicle.dc_voltage.v(), Voltage::v),
                 };
                 if !wanted.contains(&pc) {
                     wanted.push(pc);

@@ -110,7 +110,7 @@ pub fn case_setup(base: &Setup, case: &Case, spec: &SweepSpec) -> Setup {
     let mut setup = base.clone();
     let t = spec.fault_time;
     if let Some(u) = case.dc_voltage {
-        setup.vehicle.dc_voltage = u.v();
+        setup.vehicle.dc_voltage = u;
     }
     match case.fault {
         Fault::Mode { module, mode, kind } => {

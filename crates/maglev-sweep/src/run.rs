@@ -48,8 +48,8 @@ pub fn run_case(
     traces: Option<&mut dyn Recorder>,
     stop: Option<&AtomicBool>,
 ) -> Result<Option<CaseResult>, SimError> {
-    let nominal = setup.vehicle.nominal_gap;
-    let dc_voltage = Voltage::from_v(setup.vehicle.dc_voltage);
+    let nominal = setup.vehicle.nominal_gap.m();
+    let dc_voltage = Voltage::from_v(setup.vehicle.dc_voltage.v());
     let place = PairPlace::of(&setup, &case.fault);
     let vehicle = vehicle::analyse(&setup, &case.fault);
     let mut watch = CaseWatch::new(spec.fault_time.s(), nominal);

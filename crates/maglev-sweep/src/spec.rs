@@ -169,10 +169,10 @@ impl SweepRequest {
                 car_mass: checked("--spread-car-mass", self.spread.car_mass, spread)?,
             },
         };
-        if spec.fault_time.s() >= base.steps.duration {
+        if spec.fault_time.s() >= base.steps.duration.s() {
             return Err(SpecError::FaultAfterEnd {
                 fault_time: spec.fault_time.s(),
-                duration: base.steps.duration,
+                duration: base.steps.duration.s(),
             });
         }
         Ok(spec)

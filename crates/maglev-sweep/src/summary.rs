@@ -6,6 +6,7 @@ use crate::fault::Fault;
 use crate::report::CaseResult;
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
+use maglev_model::units::Voltage;
 
 /// The nominal mode cases of a sweep on a grid: one row per mode, one
 /// column per fault kind and DC-link voltage, each in the order the cases
@@ -13,7 +14,7 @@ use maglev_control::FaultMode;
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutcomeMatrix {
     /// (kind, U_dc in V) of each column.
-    pub columns: Vec<(FaultKind, f64)>,
+    pub columns: Vec<(FaultKind, Voltage)>,
     pub modes: Vec<FaultMode>,
     /// `cells[row][column]`: the index of the case among the results, if
     /// the sweep ran it.
@@ -30,12 +31,12 @@ pub fn outcome_matrix(results: &[CaseResult]) -> Option<OutcomeMatrix> {
             .enumerate()
             .filter(|(_, c)| c.case.sample == 0)
     };
-    let mut columns: Vec<(FaultKind, f64)> = Vec::new();
+    let mut columns: Vec<(FaultKind, Voltage)> = Vec::new();
     let mut modes: Vec<FaultMode> = Vec::new();
     for (_, c) in nominal() {
         if let Fault::Mode { mode, kind, .. } = c.case.fault {
-            if !columns.contains(&(kind, c.dc_voltage.v())) {
-                columns.push((kind, c.dc_voltage.v()));
+            if !columns.contains(&(kind, c.dc_voltage)) {
+                columns.push((kind, c.dc_voltage));
             }
             if !modes.contains(&mode) {
                 modes.push(mode);
@@ -53,7 +54,7 @@ pub fn outcome_matrix(results: &[CaseResult]) -> Option<OutcomeMatrix> {
                 .map(|&(kind, u)| {
                     nominal()
                         .find(|(_, c)| {
-                            c.dc_voltage.v() == u
+                            c.dc_voltage == u
                                 && matches!(c.case.fault, Fault::Mode { mode: m, kind: k, .. } if m == mode && k == kind)
                         })
                         .map(|(i, _)| i)

@@ -63,7 +63,7 @@ fn what_changes_the_results_changes_the_fingerprint() {
         reference
     );
     let mut shorter = base.clone();
-    shorter.steps.duration /= 2.0;
+    shorter.steps.duration = shorter.steps.duration / 2.0;
     assert_ne!(fingerprint_of(&file.text, &spec, &shorter, None), reference);
     let edited = format!("{}\n# edited\n", file.text);
     assert_ne!(fingerprint_of(&edited, &spec, &base, None), reference);

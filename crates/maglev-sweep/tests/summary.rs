@@ -31,7 +31,8 @@ fn the_outcome_matrix_puts_each_nominal_case_in_its_cell() {
     results.push(sample);
     assert!(outcome_matrix(&results[..2]).is_none());
     let m = outcome_matrix(&results).unwrap();
-    assert_eq!(m.columns, vec![(open, 280.0), (coil, 280.0)]);
+    let u = maglev_model::units::Voltage::from_v(280.0);
+    assert_eq!(m.columns, vec![(open, u), (coil, u)]);
     assert_eq!(m.modes, vec![mode(0), mode(9)]);
     assert_eq!(
         m.cells,

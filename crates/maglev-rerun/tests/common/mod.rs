@@ -100,8 +100,8 @@ pub fn layout(name: &str, modules: &[(usize, Side)], bodies: bool) -> Layout {
         springs: 2 * modules.len(),
         modules,
         bodies: body_list,
-        dt: 1e-4,
-        duration: 1.0,
+        dt: Time::from_s(1e-4),
+        duration: Time::from_s(1.0),
     }
 }
 

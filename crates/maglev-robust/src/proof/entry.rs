@@ -128,7 +128,7 @@ pub(super) fn transient(
                         reached.steps,
                         set.label,
                         set.cert.decay_rate,
-                        reached.time * 1e3,
+                        reached.time.s() * 1e3,
                         rep.bound
                     ),
                 }
@@ -146,7 +146,7 @@ pub(super) fn transient(
             reason: format!(
                 "every trajectory from the state at the fault strikes the rail: magnet \
                  {magnet}'s gap reaches 0 by t = {:.1} ms (validated enclosure, {} steps)",
-                reached.time * 1e3,
+                reached.time.s() * 1e3,
                 reached.steps
             ),
         },

@@ -89,8 +89,8 @@ impl VehicleModel {
     pub fn new(setup: &Setup, open: &[MagnetId]) -> Result<Self, LinearizeError> {
         let v = &setup.vehicle;
         let world = WorldBuilder::new(v)
-            .step(setup.steps.mechanical_dt)
-            .start_gap(v.nominal_gap)
+            .step(setup.steps.mechanical_dt.s())
+            .start_gap(v.nominal_gap.m())
             .build();
         let mut handles: Vec<_> = world.carriers.iter().map(|c| c.body).collect();
         handles.extend(world.car);
@@ -170,11 +170,11 @@ impl VehicleModel {
                 })
             })
             .collect::<Result<_, LinearizeError>>()?;
-        let period = setup.control_steps() as f64 * setup.steps.dt;
+        let period = setup.control_steps() as f64 * setup.steps.dt.s();
         Ok(Self {
             coil: v.coil,
             chopper: AveragedChopper {
-                dc_voltage: v.dc_voltage,
+                dc_voltage: v.dc_voltage.v(),
             },
             protection: v.protection,
             period,
@@ -191,7 +191,7 @@ impl VehicleModel {
                 .iter()
                 .map(|c| format!("b{}_{}", c.info.bogie, c.info.side))
                 .collect(),
-            skid_gap: v.skid_gap,
+            skid_gap: v.skid_gap.m(),
             states,
             start_currents: v.levitation_currents(),
         })

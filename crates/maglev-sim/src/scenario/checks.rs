@@ -14,7 +14,7 @@ use maglev_model::config::FieldError;
 /// gap below saturation: otherwise there is no levitation current (and no
 /// equilibrium to linearize, which the step check needs).
 pub(super) fn check_lift(v: &Vehicle) -> Result<(), FieldError> {
-    let gap = maglev_model::Gap::from_m(v.nominal_gap);
+    let gap = v.nominal_gap;
     let magnet = &v.coil.magnet;
     for (c, carrier) in v.carriers.iter().enumerate() {
         let share = v.carrier_load(c) / carrier.magnet_x.len() as f64;
@@ -36,7 +36,7 @@ pub(super) fn check_lift(v: &Vehicle) -> Result<(), FieldError> {
 /// The electrical step against the current loop: `dt ≤ (L/R)/10` and
 /// `dt · |fastest closed-loop pole| ≤ 0.25`.
 pub(super) fn check_step(setup: &Setup) -> Result<(), FieldError> {
-    let dt = setup.steps.dt;
+    let dt = setup.steps.dt.s();
     let tau = setup.coil_time_constant();
     if dt > tau / MIN_STEPS_PER_TIME_CONSTANT {
         return Err(FieldError::new(
@@ -64,7 +64,7 @@ pub(super) fn check_step(setup: &Setup) -> Result<(), FieldError> {
 /// feature must span [`MIN_STEPS_PER_FEATURE`] steps of travel.
 pub(super) fn check_track(s: &Scenario) -> Result<(), FieldError> {
     let t = &s.track;
-    let travel = t.speed * s.mechanical_dt();
+    let travel = t.speed * s.mechanical_dt().s();
     let (field, feature) = match t.profile {
         ProfileKind::Flat => return Ok(()),
         ProfileKind::Step => ("length", t.length.unwrap_or(Profile::STEP_LENGTH)),

@@ -68,5 +68,5 @@ pub(super) fn random_spec(s: &Scenario, v: &Vehicle) -> Option<(RandomSpec, f64,
         start,
         taper: t.taper.unwrap_or(RandomSpec::TAPER),
     };
-    Some((spec, rear - 1.0, front + t.speed * s.duration + 1.0))
+    Some((spec, rear - 1.0, front + t.speed * s.duration.s() + 1.0))
 }

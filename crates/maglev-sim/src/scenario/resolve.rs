@@ -18,7 +18,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::file::{ControllerFile, LawKind};
 use maglev_control::seed001;
 use maglev_model::config::{ConfigError, FieldError, Validate};
-use maglev_model::{Current, Gap, ModuleParams, PointParams};
+use maglev_model::{Current, Gap, ModuleParams, PointParams, Time};
 use std::path::Path;
 
 /// Command-line overrides of a scenario's steps, and the limits its cost is
@@ -50,12 +50,12 @@ impl ScenarioFile {
                     format!("--duration {d}: {}", e.reason),
                 ))
             })?;
-            s.duration = d;
+            s.duration = Time::from_s(d);
         }
         if let Some(dt) = overrides.dt {
             let ratio = s.mechanical_dt() / s.dt;
-            s.mechanical_dt = Some(dt * ratio);
-            s.dt = dt;
+            s.mechanical_dt = Some(Time::from_s(dt * ratio));
+            s.dt = Time::from_s(dt);
         }
         if overrides.duration.is_some() || overrides.dt.is_some() {
             // A shorter run is a choice: its late faults just do not strike.
@@ -173,12 +173,12 @@ impl ScenarioFile {
             setup.control_rate = r;
         }
         if let Some(g) = c.gap_reference.map(Gap::m) {
-            if g >= setup.vehicle.skid_gap {
+            if g >= setup.vehicle.skid_gap.m() {
                 return Err(self.locate(FieldError::new(
                     "controller.gap_reference",
                     format!(
                         "must be below the skid gap ({} m), got {g} m",
-                        setup.vehicle.skid_gap
+                        setup.vehicle.skid_gap.m()
                     ),
                 )));
             }
@@ -243,7 +243,7 @@ impl ScenarioFile {
 
     fn apply_chopper(&self, s: &Scenario, setup: &mut Setup) {
         if let Some(u) = s.chopper.dc_voltage {
-            setup.vehicle.dc_voltage = u.v();
+            setup.vehicle.dc_voltage = u;
         }
         setup.chopper = match s.chopper.model {
             ChopperKind::Averaged => ChopperModel::Averaged,

@@ -74,16 +74,16 @@ pub struct Scenario {
     pub name: String,
     #[serde(default)]
     pub description: Option<String>,
-    /// Simulated time (s), in [`DURATION`].
-    pub duration: f64,
+    /// Simulated time (seconds in the file), in [`DURATION`].
+    pub duration: Time,
     /// Electrical step (s), in [`STEP`] (and small enough for the current
     /// loop: see [`MAX_STEP_POLE`]).
     #[serde(default = "default_dt")]
-    pub dt: f64,
+    pub dt: Time,
     /// Rapier's step (s); default 1 ms (or `dt` when that is longer). In
     /// [`STEP`] and a whole multiple of `dt`.
     #[serde(default)]
-    pub mechanical_dt: Option<f64>,
+    pub mechanical_dt: Option<Time>,
     pub vehicle: VehicleSection,
     #[serde(default)]
     pub controller: ControllerSection,
@@ -97,7 +97,7 @@ pub struct Scenario {
     pub output: OutputSection,
 }
 
-fn default_dt() -> f64 {
+fn default_dt() -> Time {
     Steps::DEFAULT.dt
 }
 
@@ -308,7 +308,7 @@ pub struct OutputSection {
 }
 
 impl Scenario {
-    pub fn mechanical_dt(&self) -> f64 {
+    pub fn mechanical_dt(&self) -> Time {
         self.mechanical_dt
             .unwrap_or(Steps::DEFAULT.mechanical_dt.max(self.dt))
     }

@@ -14,16 +14,16 @@ fn multiple_of(a: f64, b: f64) -> bool {
 
 impl Validate for Scenario {
     fn validate(&self) -> Result<(), FieldError> {
-        DURATION.check("duration", self.duration)?;
-        STEP.check("dt", self.dt)?;
-        let mech = self.mechanical_dt();
+        DURATION.check("duration", self.duration.s())?;
+        STEP.check("dt", self.dt.s())?;
+        let mech = self.mechanical_dt().s();
         STEP.check("mechanical_dt", mech)?;
-        if !multiple_of(mech, self.dt) {
+        if !multiple_of(mech, self.dt.s()) {
             return Err(FieldError::new(
                 "mechanical_dt",
                 format!(
                     "must be a whole multiple of dt ({} s), got {mech} s",
-                    self.dt
+                    self.dt.s()
                 ),
             ));
         }
@@ -38,7 +38,7 @@ impl Validate for Scenario {
         }
         if let Some(r) = self.output.trace_rate {
             // Beyond a sample per step the decimation finds no next time.
-            Range::positive(1.0 / self.dt, "Hz (one sample per step dt)")
+            Range::positive(1.0 / self.dt.s(), "Hz (one sample per step dt)")
                 .check("trace_rate", r)
                 .map_err(|e| e.within("output"))?;
         }
@@ -74,21 +74,21 @@ impl Scenario {
         }
         if let Some(rate) = c.rate {
             CONTROL_RATE.check("rate", rate)?;
-            if !multiple_of(1.0 / rate, self.dt) {
+            if !multiple_of(1.0 / rate, self.dt.s()) {
                 return Err(FieldError::new(
                     "rate",
                     format!(
                         "the sample period 1/{rate} s must be a whole multiple of dt ({} s)",
-                        self.dt
+                        self.dt.s()
                     ),
                 ));
             }
-        } else if !multiple_of(1e-4, self.dt) {
+        } else if !multiple_of(1e-4, self.dt.s()) {
             return Err(FieldError::new(
                 "rate",
                 format!(
                     "the default 10 kHz needs dt to divide 0.1 ms, got dt = {} s: give a rate",
-                    self.dt
+                    self.dt.s()
                 ),
             ));
         }
@@ -111,13 +111,13 @@ impl Scenario {
                 ));
             }
             CARRIER_FREQUENCY.check("carrier_frequency", f)?;
-            if f * self.dt > MAX_CARRIER_PERIODS_PER_STEP {
+            if f * self.dt.s() > MAX_CARRIER_PERIODS_PER_STEP {
                 return Err(FieldError::new(
                     "carrier_frequency",
                     format!(
                         "{f} Hz is {} carrier periods per step dt = {} s, at most {MAX_CARRIER_PERIODS_PER_STEP} (each is walked edge by edge): lower it or dt",
-                        f * self.dt,
-                        self.dt
+                        f * self.dt.s(),
+                        self.dt.s()
                     ),
                 ));
             }
@@ -131,12 +131,13 @@ impl Scenario {
     fn validate_fault(&self, f: &FaultEntry) -> Result<(), FieldError> {
         let time = f.time.s();
         Range::NON_NEGATIVE.check("time", time)?;
-        if time > self.duration {
+        if time > self.duration.s() {
             return Err(FieldError::new(
                 "time",
                 format!(
                     "fault at {} s is after the end of the run ({} s)",
-                    time, self.duration
+                    time,
+                    self.duration.s()
                 ),
             ));
         }

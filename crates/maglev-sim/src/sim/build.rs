@@ -19,11 +19,11 @@ impl Simulation {
         let controllers = setup.controllers().map_err(SimError::Setup)?;
         let v = &setup.vehicle;
         let start_gap = match setup.initial {
-            Initial::Levitated => v.nominal_gap,
-            Initial::OnSkids { .. } => v.skid_gap,
+            Initial::Levitated => v.nominal_gap.m(),
+            Initial::OnSkids { .. } => v.skid_gap.m(),
         };
         let world = WorldBuilder::new(v)
-            .step(setup.steps.mechanical_dt)
+            .step(setup.steps.mechanical_dt.s())
             .solver_substeps(setup.solver_substeps)
             .start_gap(start_gap)
             .build();
@@ -40,7 +40,7 @@ impl Simulation {
             bodies.push(body_step(&world, h));
             bodies.len() - 1
         });
-        let mut summary = SummaryBuilder::new(&setup.name, v, setup.steps.duration);
+        let mut summary = SummaryBuilder::new(&setup.name, v, setup.steps.duration.s());
         let contacts = world_contacts(&world, &setup, &mut summary);
         let max_magnets = v.carriers.iter().map(|c| c.magnet_x.len()).max();
         Ok(Self {

@@ -13,7 +13,7 @@ impl Simulation {
     /// Advances every coil over `[t, t + h]` and fills the samples at `t`;
     /// the protection watches each current at `t + h`.
     pub(super) fn advance_coils(&mut self, t: f64, tau: f64, h: f64) {
-        let dc = self.setup.vehicle.dc_voltage;
+        let dc = self.setup.vehicle.dc_voltage.v();
         let coil = self.setup.vehicle.coil;
         let protection = self.setup.vehicle.protection;
         let period = self.control_period() as f64 * h;

@@ -9,7 +9,7 @@ impl Simulation {
     /// Samples the sensors and runs every controller.
     pub(super) fn control(&mut self, t: f64) {
         let reference = self.setup.reference_at(t);
-        let period = self.control_period() as f64 * self.setup.steps.dt;
+        let period = self.control_period() as f64 * self.setup.steps.dt.s();
         for (c, carrier) in self.setup.vehicle.carriers.iter().enumerate() {
             let off = self.offsets[c];
             self.readings.clear();

@@ -90,7 +90,7 @@ impl Magnets {
             point: vec![Vector::ZERO; n],
             lever: vec![Vector::ZERO; n],
             velocity: vec![Vector::ZERO; n],
-            bounds: vec![(0.0, v.skid_gap); n],
+            bounds: vec![(0.0, v.skid_gap.m()); n],
             rail: vec![RailSpan::default(); n],
             gap: vec![gap; n],
             rate: vec![0.0; n],

@@ -122,6 +122,6 @@ impl Simulation {
 
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
-        self.step as f64 * self.setup.steps.dt
+        self.step as f64 * self.setup.steps.dt.s()
     }
 }

@@ -63,7 +63,9 @@ impl Simulation {
     fn start_lift(&self) -> f64 {
         match self.setup.initial {
             Initial::Levitated => 0.0,
-            Initial::OnSkids { .. } => self.setup.vehicle.nominal_gap - self.setup.vehicle.skid_gap,
+            Initial::OnSkids { .. } => {
+                self.setup.vehicle.nominal_gap.m() - self.setup.vehicle.skid_gap.m()
+            }
         }
     }
 }

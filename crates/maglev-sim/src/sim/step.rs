@@ -23,7 +23,7 @@ const COLLIDER_LAG: f64 = 5e-4;
 impl Simulation {
     /// One mechanical step, its electrical steps inside (see [`Simulation`]).
     pub(super) fn mechanical_step(&mut self, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
-        let h = self.setup.steps.dt;
+        let h = self.setup.steps.dt.s();
         let m = self.setup.steps.substeps();
         self.begin_step();
         for sub in 0..m {
@@ -86,12 +86,16 @@ impl Simulation {
                 self.magnets.lever[g] = r;
                 self.magnets.velocity[g] = st.linvel + st.angvel.cross(r);
                 self.magnets.impulse[g] = 0.0;
-                let rail =
-                    RailSpan::new(&self.setup.track, p.x, t0, self.setup.steps.mechanical_dt);
+                let rail = RailSpan::new(
+                    &self.setup.track,
+                    p.x,
+                    t0,
+                    self.setup.steps.mechanical_dt.s(),
+                );
                 self.magnets.rail[g] = rail;
                 let a0 = rail.start_height() - p.z;
-                self.magnets.bounds[g] = (a0.min(0.0), a0.max(v.skid_gap));
-                carrier_near |= a0 < NEAR_CONTACT || a0 > v.skid_gap - NEAR_CONTACT;
+                self.magnets.bounds[g] = (a0.min(0.0), a0.max(v.skid_gap.m()));
+                carrier_near |= a0 < NEAR_CONTACT || a0 > v.skid_gap.m() - NEAR_CONTACT;
             }
             self.world.watch(c, carrier_near);
             near |= carrier_near;
@@ -118,7 +122,7 @@ impl Simulation {
             let skids: Vec<f64> = carrier.skid_x.iter().map(|&x| under(x).0).collect();
             let near = magnets.iter().zip(&faces).any(|(rail, face)| {
                 let gap = rail - face;
-                gap < NEAR_CONTACT || gap > v.skid_gap - NEAR_CONTACT
+                gap < NEAR_CONTACT || gap > v.skid_gap.m() - NEAR_CONTACT
             });
             let lag = if near { 0.0 } else { COLLIDER_LAG };
             self.world.shift_colliders(c, &magnets, &skids, lag);
@@ -128,7 +132,7 @@ impl Simulation {
     /// Hands rapier the held forces and the step's mean magnet and spring
     /// forces, at their points.
     pub(super) fn apply_forces(&mut self) {
-        let mech = self.setup.steps.mechanical_dt;
+        let mech = self.setup.steps.mechanical_dt.s();
         self.world.reset_forces();
         for b in &self.bodies {
             // Held forces went in as (force, torque) about the centre.

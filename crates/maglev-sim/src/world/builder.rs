@@ -26,7 +26,7 @@ impl<'v> WorldBuilder<'v> {
             vehicle,
             step: 1e-3,
             solver_substeps: 4,
-            start_gap: vehicle.nominal_gap,
+            start_gap: vehicle.nominal_gap.m(),
         }
     }
 
@@ -53,7 +53,7 @@ impl<'v> WorldBuilder<'v> {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -maglev_model::G);
         self.integration_parameters(&mut physics.integration_parameters);
-        let lift = v.nominal_gap - self.start_gap;
+        let lift = v.nominal_gap.m() - self.start_gap;
         let guideway = self.guideway(&mut physics);
         let carriers = v
             .carriers
@@ -126,7 +126,7 @@ impl<'v> WorldBuilder<'v> {
                 .friction(0.0)
                 .restitution(0.0);
             physics.insert_collider(rail, Some(ground));
-            let top = -v.skid_gap - SKID_DEPTH;
+            let top = -v.skid_gap.m() - SKID_DEPTH;
             let landing = ColliderBuilder::cuboid(hx, 0.3, 0.05)
                 .translation(Vector::new(cx, y, top - 0.05))
                 .collision_groups(groups(Group::GROUP_4, Group::GROUP_3))

@@ -9,6 +9,7 @@ use crate::proof::field::Field;
 use crate::proof::interval::Interval;
 use crate::proof::transient::lift_bound;
 use maglev_control::chopper::FaultKind;
+use maglev_model::units::{Current, Time};
 use nalgebra::DMatrix;
 
 /// What the targets are asked at a check: the set's hull (SI, reduced
@@ -88,15 +89,15 @@ pub(crate) fn reach(
         end: ReachEnd::Undecided {
             reason: String::new(),
         },
-        time: 0.0,
+        time: Time::ZERO,
         steps: 0,
         gap_range_mm: [[f64::INFINITY, f64::NEG_INFINITY]; 4],
-        peak_current: 0.0,
+        peak_current: Current::ZERO,
         best_level: f64::INFINITY,
     };
     let undecided = |mut r: ReachReport, t: f64, reason: String| {
         r.end = ReachEnd::Undecided { reason };
-        r.time = t;
+        r.time = Time::from_s(t);
         r
     };
     if let Some(limit) = opts.current_limit {
@@ -135,7 +136,7 @@ pub(crate) fn reach(
         for j in 0..4 {
             if field.gap(j, &hull).hi <= 0.0 {
                 report.end = ReachEnd::StruckRail { magnet: j + 1 };
-                report.time = t;
+                report.time = Time::from_s(t);
                 return report;
             }
         }
@@ -152,7 +153,7 @@ pub(crate) fn reach(
                         target: which,
                         level,
                     };
-                    report.time = t;
+                    report.time = Time::from_s(t);
                     return report;
                 }
             }
@@ -197,7 +198,9 @@ pub(crate) fn reach(
                     touched_rail |= a.lo <= 0.0;
                 }
                 for kk in 0..lay.nw() {
-                    report.peak_current = report.peak_current.max(b_si[lay.cur(kk)].hi);
+                    report.peak_current = report
+                        .peak_current
+                        .max(Current::from_a(b_si[lay.cur(kk)].hi));
                 }
                 psi = next_psi(field, &psi, kind, dc_voltage, &b_si, h);
                 set = next;

@@ -1,5 +1,6 @@
 //! How the enclosure ended and what it proved on the way.
 
+use maglev_model::units::{Current, Time};
 use serde::Serialize;
 
 /// How the enclosure ended.
@@ -19,13 +20,13 @@ pub enum ReachEnd {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReachReport {
     pub end: ReachEnd,
-    /// Time of the end (s after the fault).
-    pub time: f64,
+    /// Time of the end, after the fault.
+    pub time: Time,
     pub steps: usize,
     /// Each magnet's gap range over the enclosure (mm, raw gap).
     pub gap_range_mm: [[f64; 2]; 4],
-    /// The largest working current on the enclosure (A).
-    pub peak_current: f64,
+    /// The largest working current on the enclosure.
+    pub peak_current: Current,
     /// The best (smallest) target bound seen (∞ if never finite).
     pub best_level: f64,
 }
