@@ -175,7 +175,7 @@ fn proof_table(proofs: &[ProofReport]) -> Table {
         table.push(vec![
             p.case.mode.to_string(),
             p.case.kind.name().to_owned(),
-            num(p.case.dc_voltage, 3),
+            num(p.case.dc_voltage.v(), 3),
             p.verdict.tag().to_owned(),
             p.verdict.reason().to_owned(),
         ]);

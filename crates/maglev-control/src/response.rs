@@ -10,19 +10,20 @@ use maglev_model::point::{PointModel, PointState};
 use maglev_model::units::{Gap, Time, Voltage};
 use nalgebra::{SVector, Vector4};
 
-/// A sampled response: time (s), output (m) and control voltage (V).
+/// A sampled response: time, output (the model's: a gap in m for the
+/// point, a position in m for the ball rig) and control voltage.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {
-    pub time: Vec<f64>,
+    pub time: Vec<Time>,
     pub output: Vec<f64>,
-    pub voltage: Vec<f64>,
+    pub voltage: Vec<Voltage>,
 }
 
 impl Trace {
     fn push(&mut self, t: f64, y: f64, u: f64) {
-        self.time.push(t);
+        self.time.push(Time::from_s(t));
         self.output.push(y);
-        self.voltage.push(u);
+        self.voltage.push(Voltage::from_v(u));
     }
 }
 
@@ -48,7 +49,7 @@ impl StepMetrics {
         let tol = band * step.abs();
         let last_out = trace.output.iter().rposition(|y| (y - target).abs() > tol);
         let settling_time = match last_out {
-            None => Some(0.0),
+            None => Some(Time::ZERO),
             Some(k) if k + 1 < trace.time.len() => Some(trace.time[k + 1]),
             Some(_) => None,
         };
@@ -59,11 +60,15 @@ impl StepMetrics {
             .map(|y| (y - target) * step.signum())
             .fold(0.0, f64::max);
         Self {
-            settling_time: settling_time.map(Time::from_s),
+            settling_time,
             overshoot_percent: 100.0 * beyond / step.abs(),
             steady_state_error: target - trace.output.last().copied().unwrap_or(start),
             peak_voltage: Voltage::from_v(
-                trace.voltage.iter().map(|u| u.abs()).fold(0.0, f64::max),
+                trace
+                    .voltage
+                    .iter()
+                    .map(|u| u.v().abs())
+                    .fold(0.0, f64::max),
             ),
         }
     }

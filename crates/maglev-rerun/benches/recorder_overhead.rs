@@ -58,7 +58,7 @@ fn vehicle_layout(bogies: usize) -> Layout {
 /// step), so the measured time is the recorder's.
 struct Gen {
     magnets: Vec<MagnetSample>,
-    springs: Vec<f64>,
+    springs: Vec<Force>,
     bodies: Vec<BodyPose>,
     table: Vec<f64>,
 }
@@ -77,7 +77,7 @@ impl Gen {
                 };
                 layout.magnet_count()
             ],
-            springs: vec![0.0; layout.springs],
+            springs: vec![Force::ZERO; layout.springs],
             bodies: vec![BodyPose::IDENTITY; layout.bodies.len()],
             table: (0..1024)
                 .map(|i| (i as f64 * std::f64::consts::TAU / 1024.0).sin())
@@ -106,7 +106,7 @@ impl Gen {
             };
         }
         for j in 0..self.springs.len() {
-            self.springs[j] = 7000.0 + self.wave(k, j + 100);
+            self.springs[j] = Force::from_n(7000.0 + self.wave(k, j + 100));
         }
         for b in 1..self.bodies.len() {
             let s = self.wave(k, b + 200);

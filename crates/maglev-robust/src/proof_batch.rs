@@ -11,6 +11,7 @@ use maglev_control::chopper::FaultKind;
 use maglev_control::{seed001, FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
 use maglev_model::params::Protection;
+use maglev_model::units::Voltage;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -24,7 +25,7 @@ pub fn cases(modes: &[FaultMode], kinds: &[FaultKind], voltages: &[f64]) -> Vec<
                 modes.iter().map(move |&mode| ProofCase {
                     mode,
                     kind,
-                    dc_voltage,
+                    dc_voltage: Voltage::from_v(dc_voltage),
                 })
             })
         })

@@ -25,7 +25,7 @@ fn case(mode: u8, kind: FaultKind, dc_voltage: f64) -> ProofCase {
     ProofCase {
         mode: FaultMode::new(mode).unwrap(),
         kind,
-        dc_voltage,
+        dc_voltage: maglev_model::units::Voltage::from_v(dc_voltage),
     }
 }
 

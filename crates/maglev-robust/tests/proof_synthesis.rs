@@ -17,7 +17,7 @@ fn case(mode: u8, kind: FaultKind) -> ProofCase {
     ProofCase {
         mode: FaultMode::new(mode).unwrap(),
         kind,
-        dc_voltage: 330.0,
+        dc_voltage: maglev_model::units::Voltage::from_v(330.0),
     }
 }
 

@@ -73,7 +73,7 @@ impl Recorder for MemoryRecorder {
         self.samples.push(OwnedSample {
             time: sample.time.s(),
             magnets: sample.magnets.to_vec(),
-            spring_forces: sample.spring_forces.to_vec(),
+            spring_forces: sample.spring_forces.iter().map(|f| f.n()).collect(),
             bodies: if self.keep_bodies {
                 sample.bodies.to_vec()
             } else {

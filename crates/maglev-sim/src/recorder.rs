@@ -140,8 +140,8 @@ pub struct Sample<'a> {
     pub time: Time,
     /// Module-major: module 0 magnets 0..4, module 1 magnets 0..4, ...
     pub magnets: &'a [MagnetSample],
-    /// Air-spring forces (N, positive in compression), see [`Layout::springs`].
-    pub spring_forces: &'a [f64],
+    /// Air-spring forces (positive in compression), see [`Layout::springs`].
+    pub spring_forces: &'a [Force],
     /// Poses in the order of [`Layout::bodies`].
     pub bodies: &'a [BodyPose],
 }

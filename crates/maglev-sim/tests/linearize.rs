@@ -143,7 +143,7 @@ fn the_simulations_start_is_the_healthy_equilibrium() {
     // 40 currents and 10 × 2 + 3 mechanical degrees of freedom.
     assert_eq!(model.states().len(), 2 * 23 + 40);
     for a in &eq.gaps {
-        assert!((a - 0.008).abs() < 1e-12, "{a}");
+        assert!((a.m() - 0.008).abs() < 1e-12, "{a:?}");
     }
 }
 
@@ -176,8 +176,8 @@ fn a_coil_break_settles_where_newton_says() {
     let last = memory.samples.last().unwrap();
     let (mut da, mut di) = (0.0f64, 0.0f64);
     for (g, s) in last.magnets.iter().enumerate() {
-        da = da.max((s.gap.m() - eq.gaps[g]).abs());
-        di = di.max((s.current.a() - eq.currents[g]).abs());
+        da = da.max((s.gap - eq.gaps[g]).abs().m());
+        di = di.max((s.current - eq.currents[g]).abs().a());
     }
     eprintln!("settled: gap {da:.2e} m, current {di:.2e} A from Newton's equilibrium");
     assert!(da < 1e-6 && di < 5e-3, "gap {da:e} m, current {di:e} A");

@@ -100,6 +100,7 @@ fn diverged_run_reports_where_and_when_and_keeps_its_trace() {
         panic!("{err}")
     };
     assert_eq!((module, magnet), (Some(0), Some(0)));
+    let time = time.s();
     assert!(time > 0.0 && time < 0.01, "{time}");
     assert_eq!(summary.outcome, Outcome::Diverged);
     assert_eq!(summary.points[0].verdict, Verdict::Diverged);
@@ -143,6 +144,7 @@ fn a_non_finite_command_is_caught_within_one_step() {
     };
     assert_eq!((module, magnet), (Some(0), Some(0)));
     // The first check is at the end of the first mechanical step.
+    let time = time.s();
     assert!(time <= mechanical_dt * (1.0 + 1e-9), "{time}");
     assert!(
         err.to_string()

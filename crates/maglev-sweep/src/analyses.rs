@@ -93,9 +93,7 @@ impl Analyses {
                 let pc = ProofCase {
                     mode,
                     kind,
-                    dc_voltage: c
-                        .dc_voltage
-                        .map_or(setup.vehicle.dc_voltage.v(), Voltage::v),
+                    dc_voltage: c.dc_voltage.unwrap_or(setup.vehicle.dc_voltage),
                 };
                 if !wanted.contains(&pc) {
                     wanted.push(pc);
@@ -115,7 +113,7 @@ impl Analyses {
     }
 
     /// The proof of a mode case, if one was made and covers its plant.
-    pub fn proof_of(&self, case: &Case, dc_voltage: f64) -> Option<&ProofReport> {
+    pub fn proof_of(&self, case: &Case, dc_voltage: Voltage) -> Option<&ProofReport> {
         let Fault::Mode { mode, kind, .. } = case.fault else {
             return None;
         };

@@ -77,7 +77,7 @@ pub fn run_case(
     drop(tee);
     let lone = LoneModules::of(&case.fault, analyses);
     let (linear_stable, certified) = (lone.stable, lone.certified);
-    let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage.v()));
+    let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
     let disagreement = agreement(
         vehicle.map(|v| v.stable).or(linear_stable),
         certified,

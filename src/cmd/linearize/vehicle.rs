@@ -207,8 +207,8 @@ fn analyse(
 fn equilibrium(a: &Analysis) -> Equilibrium {
     let e = &a.equilibrium;
     Equilibrium {
-        gaps_mm: e.gaps.iter().map(|g| g * 1e3).collect(),
-        currents: e.currents.clone(),
+        gaps_mm: e.gaps.iter().map(|g| g.mm()).collect(),
+        currents: e.currents.iter().map(|i| i.a()).collect(),
         newton_steps: e.steps,
     }
 }

@@ -59,7 +59,7 @@ impl Run {
                             Quantity::Command => m.command.v(),
                         }
                     }
-                    ValueSource::Spring(k) => sample.spring_forces[k],
+                    ValueSource::Spring(k) => sample.spring_forces[k].n(),
                 });
             }
         }

@@ -117,7 +117,7 @@ pub fn current(t: f64, g: usize) -> f64 {
 /// Generates the samples of a run and keeps their buffers.
 pub struct SampleGen {
     pub magnets: Vec<MagnetSample>,
-    pub springs: Vec<f64>,
+    pub springs: Vec<Force>,
     pub bodies: Vec<BodyPose>,
     layout: Layout,
     /// (global magnet, time from which it is failed)
@@ -139,7 +139,7 @@ impl SampleGen {
                 };
                 n
             ],
-            springs: vec![0.0; layout.springs],
+            springs: vec![Force::ZERO; layout.springs],
             bodies: vec![BodyPose::IDENTITY; layout.bodies.len()],
             layout: layout.clone(),
             failed_from: Vec::new(),
@@ -163,7 +163,7 @@ impl SampleGen {
             };
         }
         for (k, s) in self.springs.iter_mut().enumerate() {
-            *s = 1000.0 * k as f64 + t;
+            *s = Force::from_n(1000.0 * k as f64 + t);
         }
         for (b, (pose, info)) in self.bodies.iter_mut().zip(&self.layout.bodies).enumerate() {
             *pose = match info.kind {

@@ -3,6 +3,7 @@
 
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
+use maglev_model::units::Voltage;
 use serde::{Deserialize, Serialize};
 
 /// The fault kinds a proof covers: the failed coil's current goes to zero
@@ -21,8 +22,8 @@ pub const PROVABLE_KINDS: [FaultKind; 3] = [
 pub struct ProofCase {
     pub mode: FaultMode,
     pub kind: FaultKind,
-    /// `U_dc` (V).
-    pub dc_voltage: f64,
+    /// `U_dc`.
+    pub dc_voltage: Voltage,
 }
 
 /// Relative half-widths of the parameter spread one proof covers: every

@@ -75,7 +75,7 @@ pub(super) fn transient(
         model,
         &posed.law,
         &posed.layout,
-        case.dc_voltage,
+        case.dc_voltage.v(),
         &opts.spread,
     );
     let psi0: Vec<f64> = posed.flux.iter().map(|f| f.1.hi).collect();
@@ -86,13 +86,13 @@ pub(super) fn transient(
         &posed.x_fault,
         &psi0,
         posed.kind,
-        case.dc_voltage,
+        case.dc_voltage.v(),
         model.contact.skid_gap.m(),
         reach_opts,
         |probe| {
             let mut best: Option<(usize, f64, check::Transient)> = None;
             for (k, set) in sets.iter().enumerate() {
-                let tr = set.transient_at(posed, probe.hull, probe.psi, c_lo, case.dc_voltage);
+                let tr = set.transient_at(posed, probe.hull, probe.psi, c_lo, case.dc_voltage.v());
                 let bound = check::transient_levels(&set.sys, &set.cert, &tr).bound;
                 if best.as_ref().is_none_or(|b| bound < b.1) {
                     best = Some((k, bound, tr));

@@ -32,7 +32,11 @@
 //! use maglev_control::chopper::FaultKind;
 //! use maglev_robust::proof::{prove, ProofCase, ProofOptions};
 //! let model = ModuleModel::new(&ModuleParams::cms3());
-//! let case = ProofCase { mode: FaultMode::new(3).unwrap(), kind: FaultKind::MagnetOpen, dc_voltage: 330.0 };
+//! let case = ProofCase {
+//!     mode: FaultMode::new(3).unwrap(),
+//!     kind: FaultKind::MagnetOpen,
+//!     dc_voltage: maglev_model::Voltage::from_v(330.0),
+//! };
 //! let report = prove(&model, &seed001::k_prime(), seed001::ALPHA, &case, &ProofOptions::default()).unwrap();
 //! // Magnets 1 and 2 lost: the front end has no lift.
 //! assert!(report.verdict.is_lost());

@@ -158,7 +158,7 @@ pub(crate) fn pose<'a>(
             return Ok(Posing::Decided(Verdict::ProvenLost { reason }));
         }
     }
-    let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage)
+    let pre = closed_loop_equilibrium(model, gain, alpha, &[0, 1, 2, 3], case.dc_voltage.v())
         .map_err(|e| ProofError::PreFault(format!("{e:?}")))?;
     let law = LawData::of(model, gain, alpha);
     // The fault strikes the module at rest at its healthy equilibrium, for
@@ -196,7 +196,7 @@ pub(crate) fn pose<'a>(
     if let Some(reason) = moment_argument(model, &working, lasting, spread) {
         return Ok(Posing::Decided(Verdict::ProvenLost { reason }));
     }
-    let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage) {
+    let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage.v()) {
         Ok(e) => e,
         Err(NoEquilibrium::NoConvergence { residual }) => {
             return not_proven(format!(

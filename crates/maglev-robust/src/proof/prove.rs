@@ -14,6 +14,7 @@ use super::{lmi, transient};
 use maglev_control::chopper::FaultKind;
 use maglev_control::{FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
+use maglev_model::units::Voltage;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -89,7 +90,7 @@ pub fn prove(
         } = match posed.enclosed(
             model,
             opts,
-            case.dc_voltage,
+            case.dc_voltage.v(),
             (scale, fit),
             Voltages::Commanded,
         ) {
@@ -274,7 +275,7 @@ pub fn prove_all(
             kinds.iter().map(move |&kind| ProofCase {
                 mode,
                 kind,
-                dc_voltage,
+                dc_voltage: Voltage::from_v(dc_voltage),
             })
         })
         .collect();

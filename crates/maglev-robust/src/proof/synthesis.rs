@@ -159,7 +159,7 @@ pub fn relax(
         }) = posed.enclosed(
             model,
             opts,
-            case.dc_voltage,
+            case.dc_voltage.v(),
             (scale, true),
             Voltages::AnyGain,
         )

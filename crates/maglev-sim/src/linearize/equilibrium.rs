@@ -3,6 +3,7 @@
 
 use super::error::LinearizeError;
 use super::model::VehicleModel;
+use maglev_model::units::Current;
 use maglev_model::{Gap, G};
 use nalgebra::DVector;
 
@@ -18,9 +19,9 @@ const TOLERANCE: f64 = 1e-10;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Equilibrium {
     pub state: DVector<f64>,
-    /// Gap (m) and current (A) of every magnet, module-major.
-    pub gaps: Vec<f64>,
-    pub currents: Vec<f64>,
+    /// Gap and current of every magnet, module-major.
+    pub gaps: Vec<Gap>,
+    pub currents: Vec<Current>,
     /// Newton steps taken.
     pub steps: usize,
     /// The scaled residual left.
@@ -70,8 +71,12 @@ impl VehicleModel {
         }
         self.check(&x)?;
         Ok(Equilibrium {
-            gaps: self.gaps(&x).into_iter().map(|(a, _)| a).collect(),
-            currents: self.currents(&x),
+            gaps: self
+                .gaps(&x)
+                .into_iter()
+                .map(|(a, _)| Gap::from_m(a))
+                .collect(),
+            currents: self.currents(&x).into_iter().map(Current::from_a).collect(),
             state: x,
             steps,
             residual: r.amax(),

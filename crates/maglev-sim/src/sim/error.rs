@@ -2,13 +2,14 @@
 
 use crate::recorder::RecorderError;
 use crate::summary::Summary;
+use maglev_model::units::Time;
 
 /// Why a run stopped early, as an error value carrying what it got to.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    #[error("simulation diverged at t = {time:.5} s in {place}: {reason}")]
+    #[error("simulation diverged at t = {t:.5} s in {place}: {reason}", t = .time.s())]
     Diverged {
-        time: f64,
+        time: Time,
         module: Option<usize>,
         magnet: Option<usize>,
         /// `module 3 (b1_right) magnet 2`, or `vehicle`.
@@ -16,9 +17,9 @@ pub enum SimError {
         reason: String,
         summary: Box<Summary>,
     },
-    #[error("recorder failed at t = {time:.5} s: {source}")]
+    #[error("recorder failed at t = {t:.5} s: {source}", t = .time.s())]
     Recorder {
-        time: f64,
+        time: Time,
         #[source]
         source: RecorderError,
         summary: Box<Summary>,

@@ -27,6 +27,7 @@ use crate::summary::SummaryBuilder;
 use crate::world::{Motion, SimWorld};
 use bodies::BodyStep;
 use contacts::ContactState;
+use maglev_model::units::Force;
 use magnets::Magnets;
 use rapier3d::math::Vector;
 use rapier3d::prelude::RigidBodyHandle;
@@ -85,7 +86,7 @@ pub struct Simulation {
     bodies: Vec<BodyStep>,
     /// Index of the car body in `bodies`.
     car: Option<usize>,
-    spring_forces: Vec<f64>,
+    spring_forces: Vec<Force>,
     springs: Vec<SpringStep>,
     contacts: Vec<ContactState>,
     summary: SummaryBuilder,

@@ -2,6 +2,7 @@
 //! electrical step by the magnet forces, the air springs and the held forces.
 
 use super::Simulation;
+use maglev_model::units::Force;
 use rapier3d::math::Vector;
 
 impl Simulation {
@@ -30,7 +31,7 @@ impl Simulation {
                 - bcar.motion.displacement(r_car).z;
             let rate = sp.rate + bc.motion.velocity(r_c).z - bcar.motion.velocity(r_car).z;
             let f = spec.force(compression, rate);
-            self.spring_forces[k] = f;
+            self.spring_forces[k] = Force::from_n(f);
             // The mean over the step: the spring at its middle, the rate
             // moved on by last step's accelerations.
             let accel =

@@ -61,7 +61,7 @@ impl Simulation {
                 }),
                 _,
             ) => Err(SimError::Diverged {
-                time: self.time(),
+                time: Time::from_s(self.time()),
                 module,
                 magnet,
                 place: self.place(module, magnet),
@@ -69,7 +69,7 @@ impl Simulation {
                 summary: Box::new(summary),
             }),
             (Some(Stop::Recorder(source)), _) | (None, Err(source)) => Err(SimError::Recorder {
-                time: self.time(),
+                time: Time::from_s(self.time()),
                 source,
                 summary: Box::new(summary),
             }),
