@@ -84,7 +84,7 @@ pub fn params_parse(data: &[u8]) {
     }
     match PointParams::from_toml(&text, "fuzz.toml") {
         Ok(p) => {
-            let _ = (p.magnet(), p.nominal_gap(), p.protection());
+            let _ = (p.magnet(), p.protection());
             let _ = p.equilibrium_current();
         }
         Err(e) => {

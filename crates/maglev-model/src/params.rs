@@ -482,14 +482,10 @@ impl PointParams {
         self.magnet.magnet()
     }
 
-    pub fn nominal_gap(&self) -> Gap {
-        self.nominal_gap
-    }
-
     /// The equilibrium current: the file's value, or the force balance.
     pub fn equilibrium_current(&self) -> f64 {
         self.nominal_current.map_or_else(
-            || self.magnet().current_for(self.mass * G, self.nominal_gap()),
+            || self.magnet().current_for(self.mass * G, self.nominal_gap),
             Current::a,
         )
     }

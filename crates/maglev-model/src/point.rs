@@ -34,7 +34,7 @@ impl PointModel {
         Self {
             magnet: p.magnet(),
             mass: p.mass,
-            nominal_gap: p.nominal_gap(),
+            nominal_gap: p.nominal_gap,
             nominal_current: p.equilibrium_current(),
             contact,
             current_reverses: false,

@@ -49,7 +49,7 @@ pub fn run_case(
     stop: Option<&AtomicBool>,
 ) -> Result<Option<CaseResult>, SimError> {
     let nominal = setup.vehicle.nominal_gap.m();
-    let dc_voltage = Voltage::from_v(setup.vehicle.dc_voltage.v());
+    let dc_voltage = setup.vehicle.dc_voltage;
     let place = PairPlace::of(&setup, &case.fault);
     let vehicle = vehicle::analyse(&setup, &case.fault);
     let mut watch = CaseWatch::new(spec.fault_time.s(), nominal);
