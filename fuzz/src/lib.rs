@@ -7,7 +7,7 @@
 //! correct answer.
 
 use maglev_control::file::ControllerFile;
-use maglev_model::{BallRigParams, ModuleParams, PointParams};
+use maglev_model::{BallRigParams, ModuleParams, PointParams, Time};
 use maglev_sim::cost::Limits;
 use maglev_sim::memory::MemoryRecorder;
 use maglev_sim::recorder::Tee;
@@ -166,7 +166,9 @@ pub fn scenario_resolve(data: &[u8]) {
 pub fn short_run(data: &[u8]) {
     // The cost estimate refuses the inputs over the step budget.
     let Some(setup) = resolve(data, |file| Overrides {
-        duration: Some(file.scenario.duration.s().min(SHORT_RUN_DURATION)),
+        duration: Some(Time::from_s(
+            file.scenario.duration.s().min(SHORT_RUN_DURATION),
+        )),
         dt: None,
         limits: Limits {
             max_steps: SHORT_RUN_MAX_STEPS,

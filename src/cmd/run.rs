@@ -4,6 +4,7 @@ use super::CmdResult;
 use crate::args::{LimitArgs, ViewerArgs};
 use crate::files::{check_outputs, load_scenario, Scenario};
 use crate::output::{num, print, progress_bar, Format, Table};
+use maglev_model::Time;
 use maglev_rerun::scenario::{config_for, recorded_bytes};
 use maglev_rerun::RerunRecorder;
 use maglev_sim::atomic::AtomicFile;
@@ -79,8 +80,8 @@ struct Report {
 
 pub fn run(args: Args) -> CmdResult {
     let overrides = Overrides {
-        duration: args.duration,
-        dt: args.dt,
+        duration: args.duration.map(Time::from_s),
+        dt: args.dt.map(Time::from_s),
         limits: args.limits.limits(),
     };
     let scenario = load_scenario(&args.scenario, &overrides)?;

@@ -161,7 +161,7 @@ pub enum ProgressStyle {
 
 pub fn run(args: Args) -> CmdResult {
     let overrides = Overrides {
-        duration: args.duration,
+        duration: args.duration.map(Time::from_s),
         dt: None,
         limits: args.limits.limits(),
     };

@@ -1,6 +1,7 @@
 //! The averaged two-quadrant chopper, the fault kinds of a magnet channel
 //! and the chopper's over-current protection.
 
+use maglev_model::units::{Time, Voltage};
 use serde::{Deserialize, Serialize};
 
 /// A two-quadrant chopper averaged over its switching period: it applies
@@ -8,13 +9,15 @@ use serde::{Deserialize, Serialize};
 /// (the coil models enforce `i ≥ 0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AveragedChopper {
-    pub dc_voltage: f64,
+    /// DC-link voltage `U_dc`.
+    pub dc_voltage: Voltage,
 }
 
 impl AveragedChopper {
     /// The output voltage for command `u`, and whether it saturated.
     pub fn output(&self, u: f64) -> (f64, bool) {
-        let v = u.clamp(-self.dc_voltage, self.dc_voltage);
+        let u_dc = self.dc_voltage.v();
+        let v = u.clamp(-u_dc, u_dc);
         (v, v != u)
     }
 }
@@ -130,7 +133,7 @@ pub struct TripWatch {
     /// When the current last rose above the threshold, while it stays there.
     above_since: Option<f64>,
     /// When the protection tripped (latched).
-    pub tripped_at: Option<f64>,
+    pub tripped_at: Option<Time>,
 }
 
 impl TripWatch {
@@ -150,7 +153,7 @@ impl TripWatch {
     /// assert!(!w.observe(&p, 0.5e-3, 59.0)); // back below: the timer resets
     /// assert!(!w.observe(&p, 0.6e-3, 61.0));
     /// assert!(w.observe(&p, 1.6e-3, 62.0)); // 1 ms above: trips
-    /// assert_eq!(w.tripped_at, Some(1.6e-3));
+    /// assert_eq!(w.tripped_at, Some(Time::from_s(1.6e-3)));
     /// ```
     pub fn observe(&mut self, p: &Protection, t: f64, i: f64) -> bool {
         if self.tripped_at.is_some() {
@@ -162,7 +165,7 @@ impl TripWatch {
         }
         let since = *self.above_since.get_or_insert(t);
         if t - since >= p.trip_delay.s() {
-            self.tripped_at = Some(t);
+            self.tripped_at = Some(Time::from_s(t));
             return true;
         }
         false
@@ -176,7 +179,7 @@ impl TripWatch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use maglev_model::units::{Current, Time};
+    use maglev_model::units::Current;
 
     #[test]
     fn each_bridge_failure_leaves_the_states_the_circuit_says() {

@@ -10,11 +10,14 @@
 //! period is `v`, so it differs from [`crate::chopper::AveragedChopper`] only
 //! by the ripple.
 
+use maglev_model::units::Voltage;
+
 /// A pulse-width-modulated two-quadrant chopper.
 ///
 /// ```
 /// use maglev_control::pwm::PwmChopper;
-/// let pwm = PwmChopper { dc_voltage: 300.0, carrier_frequency: 1e4 };
+/// use maglev_model::units::Voltage;
+/// let pwm = PwmChopper { dc_voltage: Voltage::from_v(300.0), carrier_frequency: 1e4 };
 /// let mut pattern = Vec::new();
 /// // 75 V is a quarter duty: 0 V, then +300 V for 25 µs, then 0 V.
 /// pwm.pattern(75.0, 0.0, 1e-4, |dt, v| pattern.push((dt, v)));
@@ -25,8 +28,8 @@
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PwmChopper {
-    /// DC-link voltage `U_dc` (V).
-    pub dc_voltage: f64,
+    /// DC-link voltage `U_dc`.
+    pub dc_voltage: Voltage,
     /// Carrier frequency (Hz), 10 kHz in the scenarios.
     pub carrier_frequency: f64,
 }
@@ -42,8 +45,9 @@ impl PwmChopper {
     /// over the interval (clamped to ±U_dc). The durations sum to `h`.
     pub fn pattern(&self, v: f64, t0: f64, h: f64, mut segment: impl FnMut(f64, f64)) {
         let period = 1.0 / self.carrier_frequency;
-        let duty = (v.abs() / self.dc_voltage).min(1.0);
-        let level = self.dc_voltage.copysign(v);
+        let u_dc = self.dc_voltage.v();
+        let duty = (v.abs() / u_dc).min(1.0);
+        let level = u_dc.copysign(v);
         // Pulse edges as phases within a period.
         let (on, off) = ((1.0 - duty) / 2.0, (1.0 + duty) / 2.0);
         let end = t0 + h;
@@ -96,7 +100,7 @@ mod tests {
     }
 
     const PWM: PwmChopper = PwmChopper {
-        dc_voltage: 330.0,
+        dc_voltage: Voltage::from_v(330.0),
         carrier_frequency: 1e4,
     };
 

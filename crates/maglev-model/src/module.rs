@@ -12,7 +12,7 @@
 use crate::contact::{Contact, ContactLaw};
 use crate::magnet::{Magnet, G};
 use crate::params::ModuleParams;
-use crate::units::Gap;
+use crate::units::{Current, Gap};
 use nalgebra::{SMatrix, SVector};
 
 /// `[c1, c2, ċ1, ċ2, i1, i2, i3, i4]`: end gaps (m), their rates (m/s) and
@@ -40,8 +40,8 @@ pub struct OperatingPoint {
     pub ends: [Gap; 2],
     /// Gaps at the four magnets, interpolated from the ends.
     pub gaps: [Gap; 4],
-    /// Currents (A).
-    pub currents: [f64; 4],
+    /// Coil currents.
+    pub currents: [Current; 4],
 }
 
 /// The reduced module model built from a parameter set.
@@ -63,7 +63,7 @@ pub struct ModuleModel {
     pub spring_stiffness: f64,
     pub spring_damping: f64,
     pub nominal_gap: Gap,
-    pub nominal_current: f64,
+    pub nominal_current: Current,
     /// Landing skids (at the module ends) and rail contact.
     pub contact: ContactLaw,
 }
@@ -91,7 +91,7 @@ impl ModuleModel {
             spring_stiffness: p.secondary.stiffness,
             spring_damping: p.secondary.damping,
             nominal_gap: p.nominal_gap(),
-            nominal_current: p.module.nominal_current.a(),
+            nominal_current: p.module.nominal_current,
             contact: ContactLaw::for_mass(p.module.beam_mass + p.module.car_mass, p.skid_gap()),
         }
     }
@@ -136,7 +136,7 @@ impl ModuleModel {
         OperatingPoint {
             ends: [c1, c2],
             gaps,
-            currents: gaps.map(|a| self.magnet.current_for(quarter, a)),
+            currents: gaps.map(|a| Current::from_a(self.magnet.current_for(quarter, a))),
         }
     }
 
@@ -145,13 +145,14 @@ impl ModuleModel {
         let mut x = ModuleState::zeros();
         x[0] = op.ends[0].m();
         x[1] = op.ends[1].m();
-        x.fixed_rows_mut::<4>(4).copy_from_slice(&op.currents);
+        x.fixed_rows_mut::<4>(4)
+            .copy_from_slice(&op.currents.map(Current::a));
         x
     }
 
     /// The voltages that hold an operating point (`R i`).
     pub fn holding_voltage(&self, op: &OperatingPoint) -> ModuleInput {
-        ModuleInput::from(op.currents.map(|i| self.magnet.resistance * i))
+        ModuleInput::from(op.currents.map(|i| self.magnet.resistance * i.a()))
     }
 
     /// Magnet forces (N, upwards) at a state.
@@ -245,7 +246,7 @@ impl ModuleModel {
         a[(0, 2)] = 1.0;
         a[(1, 3)] = 1.0;
         for j in 0..4 {
-            let (i, gap) = (op.currents[j], op.gaps[j]);
+            let (i, gap) = (op.currents[j].a(), op.gaps[j]);
             let (k_i, k_z) = (self.magnet.k_i(i, gap), self.magnet.k_z(i, gap));
             // Incremental inductance and motional back-EMF of the coil.
             let l = self.magnet.incremental_inductance(i, gap);

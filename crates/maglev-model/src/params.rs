@@ -504,10 +504,10 @@ pub struct BallRigParams {
     pub resistance: f64,
     /// Coil inductance at the operating point `L0` (H).
     pub inductance: f64,
-    /// Operating current `i0` (A).
-    pub current: f64,
-    /// Operating gap `x0` (m).
-    pub gap: f64,
+    /// Operating current `i0`.
+    pub current: Current,
+    /// Operating gap `x0`.
+    pub gap: Gap,
     /// The mass the seed prints (kg); see [`BallRigParams::equilibrium_mass`].
     pub printed_mass: f64,
 }
@@ -522,8 +522,8 @@ impl Validate for BallRigParams {
         all_positive(&[
             ("resistance", self.resistance),
             ("inductance", self.inductance),
-            ("current", self.current),
-            ("gap", self.gap),
+            ("current", self.current.a()),
+            ("gap", self.gap.m()),
             ("printed_mass", self.printed_mass),
         ])
     }
@@ -543,7 +543,7 @@ impl BallRigParams {
     /// With `F = C i²/x²`, `k_i = 2 C i0 / x0²`, so `F(i0) = k_i i0 / 2`.
     /// The printed 0.629 kg does not reproduce the seed's gains; this does.
     pub fn equilibrium_mass(&self) -> f64 {
-        self.k_i * self.current / (2.0 * G)
+        self.k_i * self.current.a() / (2.0 * G)
     }
 }
 

@@ -6,7 +6,7 @@
 use crate::contact::{Contact, ContactLaw};
 use crate::magnet::{Magnet, G};
 use crate::params::PointParams;
-use crate::units::Gap;
+use crate::units::{Current, Gap};
 use nalgebra::{Matrix3, SVector, Vector3};
 
 /// `[z, ż, i]`: gap (m), gap rate (m/s), current (A).
@@ -18,7 +18,7 @@ pub struct PointModel {
     pub magnet: Magnet,
     pub mass: f64,
     pub nominal_gap: Gap,
-    pub nominal_current: f64,
+    pub nominal_current: Current,
     pub contact: ContactLaw,
     /// Whether the coil current may reverse (a four-quadrant H-bridge).
     /// The seeds' two-quadrant chopper has freewheel diodes: `false`.
@@ -35,7 +35,7 @@ impl PointModel {
             magnet: p.magnet(),
             mass: p.mass,
             nominal_gap: p.nominal_gap,
-            nominal_current: p.equilibrium_current(),
+            nominal_current: Current::from_a(p.equilibrium_current()),
             contact,
             current_reverses: false,
         }
@@ -73,7 +73,7 @@ impl PointModel {
     /// inductance and back-EMF).
     pub fn linearize(&self) -> (Matrix3<f64>, Vector3<f64>) {
         let (mg, m) = (&self.magnet, self.mass);
-        let (z, i) = (self.nominal_gap, self.nominal_current);
+        let (z, i) = (self.nominal_gap, self.nominal_current.a());
         let l = mg.incremental_inductance(i, z);
         let a = Matrix3::new(
             0.0,

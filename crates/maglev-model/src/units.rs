@@ -32,7 +32,7 @@
 //! ```
 
 use std::fmt;
-use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 macro_rules! quantity {
     ($(#[$doc:meta])* $name:ident, $from:ident, $get:ident, $unit:literal) => {
@@ -125,6 +125,12 @@ macro_rules! quantity {
             type Output = Self;
             fn mul(self, rhs: f64) -> Self {
                 Self(self.0 * rhs)
+            }
+        }
+
+        impl MulAssign<f64> for $name {
+            fn mul_assign(&mut self, rhs: f64) {
+                self.0 *= rhs;
             }
         }
 
@@ -221,6 +227,9 @@ mod tests {
         assert_eq!((Current::from_a(x) + Current::from_a(y)).a(), x + y);
         assert_eq!((Voltage::from_v(x) - Voltage::from_v(y)).v(), x - y);
         assert_eq!((Force::from_n(x) * 3.0).n(), x * 3.0);
+        let mut f = Force::from_n(x);
+        f *= 3.0;
+        assert_eq!(f.n(), x * 3.0);
         assert_eq!((Time::from_s(x) / 3.0).s(), x / 3.0);
         assert_eq!(Gap::from_m(x) / Gap::from_m(y), x / y);
         assert_eq!(Current::from_a(-x).abs().a(), x);

@@ -57,8 +57,8 @@ fn module_linearization_matches_the_numerical_jacobian() {
 #[test]
 fn point_linearization_matches_the_numerical_jacobian() {
     let model = PointModel::new(&PointParams::nudt());
-    let x0 = PointState::new(model.nominal_gap.m(), 0.0, model.nominal_current);
-    let v0 = model.magnet.resistance * model.nominal_current;
+    let x0 = PointState::new(model.nominal_gap.m(), 0.0, model.nominal_current.a());
+    let v0 = model.magnet.resistance * model.nominal_current.a();
     let (a, b) = model.linearize();
     let ja = jacobian(
         |x| model.derivative(x, v0),

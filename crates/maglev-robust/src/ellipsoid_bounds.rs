@@ -8,5 +8,5 @@ use maglev_model::point::PointModel;
 /// for either), and a current that cannot reverse (the two-quadrant
 /// chopper's diodes), so that it falls at most by the nominal current.
 pub fn physical(model: &PointModel, gap_bound: f64) -> [Option<f64>; 3] {
-    [Some(gap_bound), None, Some(model.nominal_current)]
+    [Some(gap_bound), None, Some(model.nominal_current.a())]
 }

@@ -56,7 +56,8 @@ pub const SEARCH_FACTOR: f64 = 2.0;
 /// The synthesis for the proof at one voltage.
 #[derive(Debug, Serialize)]
 pub struct AtVoltage {
-    pub dc_voltage: f64,
+    /// The DC link the synthesis proves at.
+    pub dc_voltage: Voltage,
     /// What any gain can prove of each case (the free-gain relaxation).
     pub relaxations: Vec<Relaxation>,
     /// Starts from K' (`search.start`).
@@ -102,7 +103,7 @@ pub fn design_at(
         evaluations,
     )?;
     Ok(AtVoltage {
-        dc_voltage,
+        dc_voltage: Voltage::from_v(dc_voltage),
         relaxations,
         search,
     })

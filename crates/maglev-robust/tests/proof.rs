@@ -5,7 +5,7 @@
 use maglev_control::chopper::FaultKind;
 use maglev_control::{seed001, FaultMode};
 use maglev_model::module::{ModuleCarState, ModuleInput, ModuleModel};
-use maglev_model::ModuleParams;
+use maglev_model::{Current, Gap, ModuleParams};
 use maglev_robust::proof::check::{check, neg_psi, Certificate, Transient};
 use maglev_robust::proof::enclosure::{
     enclose, BoxShape, Centre, Factor, LawData, Layout, Voltages,
@@ -101,7 +101,11 @@ fn centre_and_law<'a>(
     };
     let centre = Centre {
         x,
-        u: layout.working.iter().map(|&j| post.voltage[j]).collect(),
+        u: layout
+            .working
+            .iter()
+            .map(|&j| post.voltage[j].v())
+            .collect(),
     };
     (centre, law)
 }
@@ -191,14 +195,14 @@ fn enclosure_contains_the_model_vector_field() {
     // a wrong partial or centre shows).
     for shape in [
         BoxShape {
-            gap: 1.5e-3,
+            gap: Gap::from_m(1.5e-3),
             rate: 0.1,
-            current: 12.0,
+            current: Current::from_a(12.0),
         },
         BoxShape {
-            gap: 1e-7,
+            gap: Gap::from_m(1e-7),
             rate: 1e-5,
-            current: 1e-3,
+            current: Current::from_a(1e-3),
         },
     ] {
         enclosure_holds_on(&m, &k, mode, &layout, &centre, &law, shape);

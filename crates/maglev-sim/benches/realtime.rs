@@ -20,7 +20,7 @@ fn scenario(name: &str, duration: f64) -> Setup {
     let text = std::fs::read_to_string(&path).expect("scenario file");
     let file = ScenarioFile::parse(&text, &path.display().to_string()).expect("valid scenario");
     let overrides = Overrides {
-        duration: Some(duration),
+        duration: Some(maglev_model::Time::from_s(duration)),
         dt: None,
         ..Overrides::default()
     };

@@ -91,8 +91,8 @@ fn build(v: &Vehicle, model: Springs, h: f64) -> Suspension {
     for s in &v.springs {
         let at = Vector::from(s.at);
         let car_at = Vector::from(s.car_at) + Vector::new(0.0, 0.0, LENGTH);
-        springs.push((s.carrier, at, car_at, s.preload, s.stiffness, s.damping));
-        let rest = LENGTH + s.preload / s.stiffness;
+        springs.push((s.carrier, at, car_at, s.preload.n(), s.stiffness, s.damping));
+        let rest = LENGTH + s.preload.n() / s.stiffness;
         let joint: Option<GenericJoint> = match model {
             Springs::Explicit => None,
             Springs::VerticalJoint => Some(

@@ -1,13 +1,14 @@
 //! [`MemoryRecorder`]: keeps a run in memory, for tests and post-processing.
 
 use crate::recorder::{BodyPose, Event, Layout, MagnetSample, Recorder, RecorderError, Sample};
+use maglev_model::{Force, Time};
 
 /// One sample, owned.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OwnedSample {
-    pub time: f64,
+    pub time: Time,
     pub magnets: Vec<MagnetSample>,
-    pub spring_forces: Vec<f64>,
+    pub spring_forces: Vec<Force>,
     pub bodies: Vec<BodyPose>,
 }
 
@@ -45,7 +46,7 @@ impl MemoryRecorder {
 
     /// The times of the samples (s).
     pub fn times(&self) -> Vec<f64> {
-        self.samples.iter().map(|s| s.time).collect()
+        self.samples.iter().map(|s| s.time.s()).collect()
     }
 
     /// One quantity of global magnet `g` over the run.
@@ -55,7 +56,7 @@ impl MemoryRecorder {
 
     /// The first sample at or after `t`.
     pub fn at(&self, t: f64) -> Option<&OwnedSample> {
-        self.samples.iter().find(|s| s.time >= t - 1e-12)
+        self.samples.iter().find(|s| s.time.s() >= t - 1e-12)
     }
 }
 
@@ -71,9 +72,9 @@ impl Recorder for MemoryRecorder {
 
     fn sample(&mut self, sample: &Sample<'_>) -> Result<(), RecorderError> {
         self.samples.push(OwnedSample {
-            time: sample.time.s(),
+            time: sample.time,
             magnets: sample.magnets.to_vec(),
-            spring_forces: sample.spring_forces.iter().map(|f| f.n()).collect(),
+            spring_forces: sample.spring_forces.to_vec(),
             bodies: if self.keep_bodies {
                 sample.bodies.to_vec()
             } else {

@@ -10,7 +10,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::{linear, seed001, FaultMode};
 use maglev_model::module::ModuleModel;
 use maglev_model::point::PointModel;
-use maglev_model::{ModuleParams, PointParams, Time};
+use maglev_model::{Gap, ModuleParams, PointParams, Time};
 use nalgebra::DMatrix;
 
 /// How the choppers turn commands into voltages.
@@ -77,10 +77,10 @@ pub struct Setup {
     pub law: LawSpec,
     /// Controller sample rate (Hz), zero-order hold between samples.
     pub control_rate: f64,
-    /// Gap the controllers regulate to (m).
-    pub gap_reference: f64,
-    /// Time over which the reference ramps from the starting gap (s); 0 is a step.
-    pub reference_ramp: f64,
+    /// Gap the controllers regulate to.
+    pub gap_reference: Gap,
+    /// Time over which the reference ramps from the starting gap; 0 is a step.
+    pub reference_ramp: Time,
     pub chopper: ChopperModel,
     pub track: Track,
     pub faults: Vec<ScheduledFault>,
@@ -95,12 +95,12 @@ impl Setup {
         Self {
             name: name.to_owned(),
             scenario_text: None,
-            gap_reference: vehicle.nominal_gap.m(),
+            gap_reference: vehicle.nominal_gap,
             vehicle,
             module_model,
             law,
             control_rate: 1e4,
-            reference_ramp: 0.0,
+            reference_ramp: Time::ZERO,
             chopper: ChopperModel::Averaged,
             track: Track::flat(),
             faults: Vec::new(),
@@ -212,16 +212,17 @@ impl Setup {
             .collect()
     }
 
-    /// The controllers' gap reference at time `t`.
+    /// The controllers' gap reference (m) at time `t` (s).
     pub fn reference_at(&self, t: f64) -> f64 {
         let start = match self.initial {
             Initial::Levitated => self.vehicle.nominal_gap.m(),
             Initial::OnSkids { .. } => self.vehicle.skid_gap.m(),
         };
-        if self.reference_ramp <= 0.0 || t >= self.reference_ramp {
-            self.gap_reference
+        let (reference, ramp) = (self.gap_reference.m(), self.reference_ramp.s());
+        if ramp <= 0.0 || t >= ramp {
+            reference
         } else {
-            start + (self.gap_reference - start) * t / self.reference_ramp
+            start + (reference - start) * t / ramp
         }
     }
 
@@ -312,9 +313,11 @@ fn point_double_loop(v: &Vehicle, g: &DoubleLoopGains) -> DMatrix<f64> {
     // The vehicle's own magnet, saturation included.
     let mut model = PointModel::new(&params);
     model.magnet = v.coil.magnet;
-    model.nominal_current = model
-        .magnet
-        .current_for(c.mass * maglev_model::G, model.nominal_gap);
+    model.nominal_current = maglev_model::Current::from_a(
+        model
+            .magnet
+            .current_for(c.mass * maglev_model::G, model.nominal_gap),
+    );
     let (a, b) = model.linearize();
     let mut cl = DMatrix::zeros(4, 4);
     for r in 0..3 {

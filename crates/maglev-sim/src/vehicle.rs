@@ -11,7 +11,7 @@ use crate::coil::Coil;
 use crate::recorder::{ModuleInfo, Side};
 use maglev_control::chopper::Protection;
 use maglev_model::contact::ContactLaw;
-use maglev_model::{Gap, ModuleParams, PointParams, Voltage, G};
+use maglev_model::{Force, Gap, ModuleParams, PointParams, Voltage, G};
 
 /// How a lone module carries its car-body share.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -97,8 +97,8 @@ pub struct AirSpring {
     pub at: [f64; 3],
     /// Attachment on the car body (m, car-local).
     pub car_at: [f64; 3],
-    /// Static load (N) carried at the starting configuration.
-    pub preload: f64,
+    /// Static load carried at the starting configuration.
+    pub preload: Force,
     pub stiffness: f64,
     pub damping: f64,
 }
@@ -108,7 +108,7 @@ impl AirSpring {
     /// `compression` (m, the carrier point risen relative to the car point
     /// since the start) and its rate (m/s): linear about the preload.
     pub fn force(&self, compression: f64, rate: f64) -> f64 {
-        self.preload + self.stiffness * compression + self.damping * rate
+        self.preload.n() + self.stiffness * compression + self.damping * rate
     }
 }
 
@@ -117,7 +117,8 @@ impl AirSpring {
 pub struct EndLoad {
     pub carrier: usize,
     pub at: [f64; 3],
-    pub force: f64,
+    /// The downward force.
+    pub force: Force,
 }
 
 /// The whole suspended system.
@@ -207,14 +208,14 @@ impl Vehicle {
                     rolls: false,
                     half_extents: [length / 2.0, 0.5, 0.3],
                 });
-                v.add_springs(p, 0, [0.0, 0.0], p.module.car_mass * G / 2.0);
+                v.add_springs(p, 0, [0.0, 0.0], Force::from_n(p.module.car_mass * G / 2.0));
             }
             CarModel::Load => {
                 for x in end_x(p) {
                     v.loads.push(EndLoad {
                         carrier: 0,
                         at: [x, 0.0, 0.0],
-                        force: p.module.car_mass * G / 2.0,
+                        force: Force::from_n(p.module.car_mass * G / 2.0),
                     });
                 }
             }
@@ -243,7 +244,7 @@ impl Vehicle {
             rolls: true,
             half_extents: [length / 2.0, veh.track_gauge / 2.0 + 0.3, 0.8],
         });
-        let preload = car_mass * G / (4.0 * n as f64);
+        let preload = Force::from_n(car_mass * G / (4.0 * n as f64));
         for b in 0..n {
             let x = (b as f64 - (n as f64 - 1.0) / 2.0) * veh.bogie_pitch;
             for (side, y) in [
@@ -276,7 +277,7 @@ impl Vehicle {
     }
 
     /// Air springs at both ends of carrier `c`, whose centre is at `(x, y)`.
-    fn add_springs(&mut self, p: &ModuleParams, c: usize, [x, y]: [f64; 2], preload: f64) {
+    fn add_springs(&mut self, p: &ModuleParams, c: usize, [x, y]: [f64; 2], preload: Force) {
         let car_z = CAR_HEIGHT - p.module.nominal_gap.m();
         let car = self.car.as_ref().map_or([0.0; 3], |c| c.centre);
         for ex in end_x(p) {
@@ -318,13 +319,13 @@ impl Vehicle {
             .springs
             .iter()
             .filter(|s| s.carrier == c)
-            .map(|s| s.preload)
+            .map(|s| s.preload.n())
             .sum();
         let loads: f64 = self
             .loads
             .iter()
             .filter(|l| l.carrier == c)
-            .map(|l| l.force)
+            .map(|l| l.force.n())
             .sum();
         self.carriers[c].mass * G + springs + loads
     }
@@ -395,7 +396,7 @@ mod tests {
         assert_eq!(v.carriers.len(), 10);
         assert_eq!(v.springs.len(), 20);
         assert_eq!(v.magnet_count(), 40);
-        let total: f64 = v.springs.iter().map(|s| s.preload).sum();
+        let total: f64 = v.springs.iter().map(|s| s.preload.n()).sum();
         assert!((total - 20_000.0 * G).abs() < 1e-6);
         // Every magnet carries a quarter of (M_B + M_C) g: 26.07 A at 8 mm,
         // the force balance the seed rounds to 26 A.

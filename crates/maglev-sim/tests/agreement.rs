@@ -12,7 +12,7 @@ use common::{reduced, Reduced};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
 use maglev_model::module::{ModuleModel, ModuleState};
-use maglev_model::ModuleParams;
+use maglev_model::{Gap, ModuleParams};
 use maglev_sim::recorder::EventKind;
 use maglev_sim::vehicle::CarModel;
 use maglev_sim::{Setup, Verdict};
@@ -28,8 +28,12 @@ fn compare(
     let mut diff: f64 = 0.0;
     let mut excursion: f64 = 0.0;
     for (s, (t, x)) in sim.samples.iter().zip(red) {
-        assert!((s.time - t).abs() < 1e-9, "sample times {} vs {t}", s.time);
-        if s.time >= until {
+        assert!(
+            (s.time.s() - t).abs() < 1e-9,
+            "sample times {} vs {t}",
+            s.time.s()
+        );
+        if s.time.s() >= until {
             break;
         }
         diff = diff
@@ -48,7 +52,7 @@ fn small_reference_step_agrees_with_the_reduced_model() {
     let model = ModuleModel::new(&p);
     for car in [CarModel::Load, CarModel::Body] {
         let mut setup = Setup::module(&p, car);
-        setup.gap_reference = 0.0085;
+        setup.gap_reference = Gap::from_m(0.0085);
         setup.steps.duration = maglev_model::Time::from_s(0.4);
         let (sim, result) = common::run(setup, 1e-3);
         assert!(result.unwrap().all_levitated());

@@ -7,7 +7,7 @@ mod common;
 use common::{max_excursion, max_gap_difference};
 use maglev_control::chopper::FaultKind;
 use maglev_control::FaultMode;
-use maglev_model::ModuleParams;
+use maglev_model::{Gap, ModuleParams};
 use maglev_sim::vehicle::CarModel;
 use maglev_sim::Setup;
 
@@ -35,7 +35,7 @@ fn results_converge_as_the_step_halves() {
     let p = ModuleParams::cms3();
     // A 0.5 mm reference step with the car as a load: smooth, no contacts.
     let mut step = Setup::module(&p, CarModel::Load);
-    step.gap_reference = 0.0085;
+    step.gap_reference = Gap::from_m(0.0085);
     step.steps.duration = maglev_model::Time::from_s(0.2);
     let (d1, d2) = halvings(&step);
     eprintln!("reference step: successive differences {d1:.3e}, {d2:.3e}");

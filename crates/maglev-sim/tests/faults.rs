@@ -3,7 +3,7 @@
 mod common;
 
 use maglev_control::chopper::{FaultKind, Protection};
-use maglev_model::{Current, ModuleParams, PointParams, Time};
+use maglev_model::{Current, Gap, ModuleParams, PointParams, Time};
 use maglev_sim::fault::ScheduledFault;
 use maglev_sim::recorder::EventKind;
 use maglev_sim::setup::{ChopperModel, Initial};
@@ -43,17 +43,22 @@ fn open_coil_loses_its_current_at_once() {
     result.unwrap();
     for s in &mem.samples {
         let m = &s.magnets[0];
-        if s.time < 0.1 - 1e-9 {
+        if s.time.s() < 0.1 - 1e-9 {
             // Levitating on the balanced current until the fault.
             assert!(
                 (m.current.a() - 26.07).abs() < 0.01,
                 "{}: {}",
-                s.time,
+                s.time.s(),
                 m.current.a()
             );
         } else {
             // From the fault's step on: no current, no force, exactly.
-            assert_eq!((m.current.a(), m.force.n()), (0.0, 0.0), "t = {}", s.time);
+            assert_eq!(
+                (m.current.a(), m.force.n()),
+                (0.0, 0.0),
+                "t = {}",
+                s.time.s()
+            );
         }
     }
 }
@@ -75,8 +80,8 @@ fn switch_open_decays_with_the_coil_time_constant() {
     let tau = magnet.inductance(gap) / magnet.resistance;
     // τ = 2C/(aR) = 0.487 s at 16 mm.
     assert!((tau - 0.487).abs() < 2e-3, "{tau}");
-    for s in mem.samples.iter().filter(|s| s.time > 0.0) {
-        let expect = 8.0 * (-s.time / tau).exp();
+    for s in mem.samples.iter().filter(|s| s.time.s() > 0.0) {
+        let expect = 8.0 * (-s.time.s() / tau).exp();
         let i = s.magnets[0].current.a();
         assert_eq!(s.magnets[0].voltage.v(), 0.0);
         // The coil step is exact at a fixed gap; the skid contact lets the
@@ -84,7 +89,7 @@ fn switch_open_decays_with_the_coil_time_constant() {
         assert!(
             (i / expect - 1.0).abs() < 1e-3,
             "t = {}: {i} vs {expect}",
-            s.time
+            s.time.s()
         );
     }
 }
@@ -116,9 +121,9 @@ fn unprotected_bridge_short_drives_its_magnet_into_the_rail() {
     for s in mem
         .samples
         .iter()
-        .filter(|s| s.time >= 0.05 && s.time < strike.time.s())
+        .filter(|s| s.time.s() >= 0.05 && s.time.s() < strike.time.s())
     {
-        assert_eq!(s.magnets[0].voltage.v(), 330.0, "t = {}", s.time);
+        assert_eq!(s.magnets[0].voltage.v(), 330.0, "t = {}", s.time.s());
     }
 }
 
@@ -128,13 +133,13 @@ fn gain_loss_delivers_its_fraction_of_the_command() {
         0.2,
         vec![fault(0.05, 1, FaultKind::ChopperGainLoss { fraction: 0.4 })],
     );
-    setup.gap_reference = 0.0085;
+    setup.gap_reference = Gap::from_m(0.0085);
     let (mem, result) = common::run(setup, 1e-4);
     assert!(result.unwrap().all_levitated());
     for s in &mem.samples {
         let m = &s.magnets[1];
         let healthy = m.command.v().clamp(-330.0, 330.0);
-        let want = if s.time >= 0.05 - 1e-12 {
+        let want = if s.time.s() >= 0.05 - 1e-12 {
             0.4 * healthy
         } else {
             healthy
@@ -144,7 +149,7 @@ fn gain_loss_delivers_its_fraction_of_the_command() {
         assert!(
             (m.voltage.v() - want).abs() <= 1e-9 * want.abs().max(1.0),
             "t = {}: {} vs {want}",
-            s.time,
+            s.time.s(),
             m.voltage.v()
         );
     }
@@ -157,8 +162,8 @@ fn gain_loss_delivers_its_fraction_of_the_command() {
 fn stuck_sensor_loses_its_end() {
     let run = |faults| {
         let mut s = module(0.6, faults);
-        s.gap_reference = 0.0085;
-        s.reference_ramp = 0.3;
+        s.gap_reference = Gap::from_m(0.0085);
+        s.reference_ramp = Time::from_s(0.3);
         common::run(s, 1e-3).1.unwrap()
     };
     let healthy = run(vec![]);
@@ -294,8 +299,14 @@ fn protected(duration: f64, faults: Vec<ScheduledFault>) -> Setup {
 fn magnet1_from(mem: &maglev_sim::memory::MemoryRecorder, t0: f64) -> Vec<(f64, f64, f64)> {
     mem.samples
         .iter()
-        .filter(|s| s.time >= t0 - 1e-9)
-        .map(|s| (s.time, s.magnets[0].current.a(), s.magnets[0].voltage.v()))
+        .filter(|s| s.time.s() >= t0 - 1e-9)
+        .map(|s| {
+            (
+                s.time.s(),
+                s.magnets[0].current.a(),
+                s.magnets[0].voltage.v(),
+            )
+        })
         .collect()
 }
 
@@ -343,7 +354,7 @@ fn switch_short_cannot_de_excite() {
     let mut setup = module(0.3, vec![fault(0.0, 0, FaultKind::SwitchShort)]);
     // Raising the gap from the start asks for less current: the loop wants
     // negative voltages.
-    setup.gap_reference = 0.0085;
+    setup.gap_reference = Gap::from_m(0.0085);
     let (mem, result) = common::run(setup, 1e-4);
     let summary = result.unwrap();
     let mut negative_asked = 0;
@@ -356,7 +367,7 @@ fn switch_short_cannot_de_excite() {
         assert!(
             (m.voltage.v() - want).abs() < 1e-9,
             "t = {}: {} vs {want}",
-            s.time,
+            s.time.s(),
             m.voltage.v()
         );
     }
@@ -447,7 +458,7 @@ fn pwm_and_averaged_choppers_agree_for_every_fault_kind() {
         let until = contact(&averaged).min(contact(&pwm));
         let cut = |m: &maglev_sim::memory::MemoryRecorder| {
             let mut m = m.clone();
-            m.samples.retain(|s| s.time < until);
+            m.samples.retain(|s| s.time.s() < until);
             m
         };
         let (a, p) = (cut(&averaged), cut(&pwm));

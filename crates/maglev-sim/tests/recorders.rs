@@ -79,7 +79,7 @@ fn diverged_run_reports_where_and_when_and_keeps_its_trace() {
         kc: 0.0,
     });
     setup.vehicle.dc_voltage = maglev_model::Voltage::from_v(f64::MAX);
-    setup.gap_reference = 0.007;
+    setup.gap_reference = maglev_model::Gap::from_m(0.007);
     let mut sim = Simulation::new(setup).unwrap();
     let mut csv = CsvRecorder::new(Vec::new(), None);
     let mut memory = MemoryRecorder::new();

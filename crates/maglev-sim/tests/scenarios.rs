@@ -3,6 +3,7 @@
 
 mod common;
 
+use maglev_model::Time;
 use maglev_sim::scenario::Overrides;
 use maglev_sim::{ScenarioFile, Verdict};
 use std::path::Path;
@@ -148,7 +149,7 @@ fn overrides_shorten_the_run_and_are_checked() {
     let read = &mut |p: &Path| std::fs::read_to_string(p);
     // Shorter than the fault: the run ends before it strikes.
     let short = Overrides {
-        duration: Some(0.2),
+        duration: Some(Time::from_s(0.2)),
         dt: None,
         ..Overrides::default()
     };
@@ -157,14 +158,14 @@ fn overrides_shorten_the_run_and_are_checked() {
     // A step that does not divide the 0.1 ms controller period.
     let odd = Overrides {
         duration: None,
-        dt: Some(3e-5),
+        dt: Some(Time::from_s(3e-5)),
         ..Overrides::default()
     };
     let err = file.resolve(&dir(), &odd, read).unwrap_err();
     assert_eq!(err.field, "controller.rate", "{err}");
     let fine = Overrides {
         duration: None,
-        dt: Some(2.5e-5),
+        dt: Some(Time::from_s(2.5e-5)),
         ..Overrides::default()
     };
     let setup = file.resolve(&dir(), &fine, read).unwrap();
@@ -194,7 +195,7 @@ fn runs_stay_within_their_cost_estimate() {
     for (text, duration) in cases {
         let file = ScenarioFile::parse(&text, "s.toml").unwrap();
         let overrides = Overrides {
-            duration: Some(duration),
+            duration: Some(Time::from_s(duration)),
             ..Overrides::default()
         };
         let setup = file

@@ -144,7 +144,7 @@ fn linearize(args: &Args) -> Result<Linearization, Box<dyn std::error::Error>> {
                 params.name,
                 op.ends[0].mm(),
                 op.ends[1].mm(),
-                op.currents.map(|i| (i * 1e3).round() / 1e3)
+                op.currents.map(|i| (i.a() * 1e3).round() / 1e3)
             );
             let states = vec!["c1", "c2", "c1'", "c2'", "i1", "i2", "i3", "i4"];
             (name, states, dyn_of(&a), dyn_of(&b))

@@ -321,7 +321,7 @@ fn mode_table(case: &Case) -> Table {
 
 fn footer(setup: &Setup, cases: &[Case], detail: bool) -> String {
     let law = setup.law.name();
-    let gap = setup.gap_reference * 1e3;
+    let gap = setup.gap_reference.mm();
     if detail {
         let c = &cases[0];
         return match &c.reason {

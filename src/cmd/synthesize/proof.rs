@@ -80,7 +80,7 @@ pub fn run(
     let file = ControllerFile::weighted(
         format!(
             "seed 001's K' scaled for the proof at {} V (gaps x{}, rates x{}, currents x{})",
-            first.dc_voltage,
+            first.dc_voltage.v(),
             num(best.scales.gap, 4),
             num(best.scales.rate, 4),
             num(best.scales.current, 4)
@@ -93,7 +93,7 @@ pub fn run(
     for o in &outcomes {
         text.push_str(&format!(
             "\n## U_dc = {} V\n{}{}\n",
-            o.dc_voltage,
+            o.dc_voltage.v(),
             table(o).to_text(),
             summary(o)
         ));
@@ -209,7 +209,7 @@ fn notes(o: &AtVoltage, kinds: &[FaultKind], modes: &[FaultMode]) -> String {
         "Made by `maglev synthesize --prove` for modes {} under {} at {} V: {}",
         list(modes),
         names.join(", "),
-        o.dc_voltage,
+        o.dc_voltage.v(),
         summary(o)
     )
 }

@@ -15,7 +15,7 @@ use super::case::Spread;
 use maglev_control::ModuleGain;
 use maglev_model::contact::FORCE_FLOOR;
 use maglev_model::module::{ModuleModel, ModuleState};
-use maglev_model::{Gap, G};
+use maglev_model::{Gap, Voltage, G};
 use nalgebra::{DMatrix, DVector};
 
 /// An approximate equilibrium of the closed loop with the magnets in
@@ -25,7 +25,7 @@ pub struct Equilibrium {
     /// The 8-state module state (rates zero, failed currents zero).
     pub x: ModuleState,
     /// The law's voltages `u*` of the working magnets (unsaturated).
-    pub voltage: [f64; 4],
+    pub voltage: [Voltage; 4],
     /// Largest residual of the Newton equations (m/s², V).
     pub residual: f64,
 }
@@ -116,7 +116,7 @@ pub fn closed_loop_equilibrium(
     z[0] = law_ref[0];
     z[1] = law_ref[1];
     for k in 0..m {
-        z[2 + k] = model.nominal_current;
+        z[2 + k] = model.nominal_current.a();
     }
     // Residual scales: accelerations (m/s²) and volts.
     let scale = |h: &DVector<f64>| {
@@ -188,7 +188,7 @@ fn accept(
     }
     Ok(Equilibrium {
         x,
-        voltage,
+        voltage: voltage.map(Voltage::from_v),
         residual,
     })
 }

@@ -4,6 +4,7 @@ use super::case::Spread;
 use super::enclosure::BoxShape;
 use super::reach;
 use crate::lmi::SolveOptions;
+use maglev_model::units::{Current, Gap};
 
 /// How hard [`prove`](super::prove) tries.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,9 +41,9 @@ impl Default for ProofOptions {
         Self {
             spread: Spread::default(),
             box_shape: BoxShape {
-                gap: 2.0e-3,
+                gap: Gap::from_m(2.0e-3),
                 rate: 0.08,
-                current: 15.0,
+                current: Current::from_a(15.0),
             },
             box_scales: vec![1.0, 0.5, 0.2, 0.1],
             box_fit: 1.5,

@@ -224,7 +224,7 @@ pub(crate) fn pose<'a>(
     };
     let centre = Centre {
         x: reduced(&post.x),
-        u: working.iter().map(|&j| post.voltage[j]).collect(),
+        u: working.iter().map(|&j| post.voltage[j].v()).collect(),
     };
     // The fault-instant state (interval): beam at rest at the healthy
     // equilibrium, the car on its static springs (y = c).

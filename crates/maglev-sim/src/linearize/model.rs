@@ -153,7 +153,7 @@ impl VehicleModel {
         let loads = v
             .loads
             .iter()
-            .map(|l| (point(l.carrier, l.at).0, l.force))
+            .map(|l| (point(l.carrier, l.at).0, l.force.n()))
             .collect();
         let controllers = setup.controllers().map_err(LinearizeError::Law)?;
         let drives = controllers
@@ -174,11 +174,11 @@ impl VehicleModel {
         Ok(Self {
             coil: v.coil,
             chopper: AveragedChopper {
-                dc_voltage: v.dc_voltage.v(),
+                dc_voltage: v.dc_voltage,
             },
             protection: v.protection,
             period,
-            reference: setup.gap_reference,
+            reference: setup.gap_reference.m(),
             gravity: world.gravity(),
             bodies,
             dofs,

@@ -18,7 +18,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::file::{ControllerFile, LawKind};
 use maglev_control::seed001;
 use maglev_model::config::{ConfigError, FieldError, Validate};
-use maglev_model::{Current, Gap, ModuleParams, PointParams, Time};
+use maglev_model::{Current, ModuleParams, PointParams, Time};
 use std::path::Path;
 
 /// Command-line overrides of a scenario's steps, and the limits its cost is
@@ -26,9 +26,9 @@ use std::path::Path;
 /// step is checked like the file's.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Overrides {
-    pub duration: Option<f64>,
+    pub duration: Option<Time>,
     /// A new electrical step; the mechanical step keeps its multiple of it.
-    pub dt: Option<f64>,
+    pub dt: Option<Time>,
     pub limits: Limits,
 }
 
@@ -44,18 +44,18 @@ impl ScenarioFile {
         let mut s = self.scenario.clone();
         if let Some(d) = overrides.duration {
             // Checked here: the check below validates the longer of the two.
-            DURATION.check("duration", d).map_err(|e| {
+            DURATION.check("duration", d.s()).map_err(|e| {
                 self.locate(FieldError::new(
                     "duration",
-                    format!("--duration {d}: {}", e.reason),
+                    format!("--duration {}: {}", d.s(), e.reason),
                 ))
             })?;
-            s.duration = Time::from_s(d);
+            s.duration = d;
         }
         if let Some(dt) = overrides.dt {
             let ratio = s.mechanical_dt() / s.dt;
-            s.mechanical_dt = Some(Time::from_s(dt * ratio));
-            s.dt = Time::from_s(dt);
+            s.mechanical_dt = Some(dt * ratio);
+            s.dt = dt;
         }
         if overrides.duration.is_some() || overrides.dt.is_some() {
             // A shorter run is a choice: its late faults just do not strike.
@@ -172,13 +172,14 @@ impl ScenarioFile {
         if let Some(r) = c.rate {
             setup.control_rate = r;
         }
-        if let Some(g) = c.gap_reference.map(Gap::m) {
-            if g >= setup.vehicle.skid_gap.m() {
+        if let Some(g) = c.gap_reference {
+            if g >= setup.vehicle.skid_gap {
                 return Err(self.locate(FieldError::new(
                     "controller.gap_reference",
                     format!(
-                        "must be below the skid gap ({} m), got {g} m",
-                        setup.vehicle.skid_gap.m()
+                        "must be below the skid gap ({} m), got {} m",
+                        setup.vehicle.skid_gap.m(),
+                        g.m()
                     ),
                 )));
             }

@@ -163,9 +163,10 @@ pub struct ControllerSection {
     /// the skid gap.
     #[serde(default)]
     pub gap_reference: Option<Gap>,
-    /// Ramp of the reference from the starting gap (s), in [`RAMP`].
+    /// Ramp of the reference from the starting gap (seconds in the file),
+    /// in [`RAMP`].
     #[serde(default)]
-    pub reference_ramp: Option<f64>,
+    pub reference_ramp: Option<Time>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]

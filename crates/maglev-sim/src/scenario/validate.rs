@@ -96,7 +96,7 @@ impl Scenario {
             NOMINAL_GAP.check("gap_reference", g.m())?;
         }
         if let Some(r) = c.reference_ramp {
-            RAMP.check("reference_ramp", r)?;
+            RAMP.check("reference_ramp", r.s())?;
         }
         Ok(())
     }

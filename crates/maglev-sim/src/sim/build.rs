@@ -10,7 +10,6 @@ use crate::fault::Schedule;
 use crate::setup::{Initial, Setup};
 use crate::summary::SummaryBuilder;
 use crate::world::WorldBuilder;
-use maglev_model::units::Force;
 
 impl Simulation {
     /// A run of `setup` at its start, or why it cannot start: a fault on a
@@ -47,7 +46,7 @@ impl Simulation {
         Ok(Self {
             magnets: Magnets::new(&setup, start_gap, current),
             offsets: v.magnet_offsets(),
-            spring_forces: v.springs.iter().map(|s| Force::from_n(s.preload)).collect(),
+            spring_forces: v.springs.iter().map(|s| s.preload).collect(),
             springs: Vec::with_capacity(v.springs.len()),
             schedule: Schedule::new(setup.faults.clone()),
             layout: setup.layout(),

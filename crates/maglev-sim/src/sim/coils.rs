@@ -13,12 +13,13 @@ impl Simulation {
     /// Advances every coil over `[t, t + h]` and fills the samples at `t`;
     /// the protection watches each current at `t + h`.
     pub(super) fn advance_coils(&mut self, t: f64, tau: f64, h: f64) {
-        let dc = self.setup.vehicle.dc_voltage.v();
+        let dc_voltage = self.setup.vehicle.dc_voltage;
+        let dc = dc_voltage.v();
         let coil = self.setup.vehicle.coil;
         let protection = self.setup.vehicle.protection;
         let period = self.control_period() as f64 * h;
         let chopper = self.setup.chopper;
-        let averaged = AveragedChopper { dc_voltage: dc };
+        let averaged = AveragedChopper { dc_voltage };
         let stepper = coil.stepper();
         let mg = &mut self.magnets;
         for g in 0..mg.gap.len() {
@@ -38,7 +39,7 @@ impl Simulation {
                 (false, ChopperModel::Averaged) => stepper.advance(i0, v, a0, a1, h),
                 (false, ChopperModel::Pwm { carrier_frequency }) => {
                     let pwm = PwmChopper {
-                        dc_voltage: dc,
+                        dc_voltage,
                         carrier_frequency,
                     };
                     coil.advance_pattern(i0, a0, a1, h, |piece| pwm.pattern(v, t, h, piece))

@@ -55,7 +55,7 @@ impl Simulation {
         for l in &v.loads {
             let b = &mut bodies[l.carrier];
             let p = b.state.pose.transform_point(Vector::from(l.at));
-            push_force(b, Vector::new(0.0, 0.0, -l.force), p);
+            push_force(b, Vector::new(0.0, 0.0, -l.force.n()), p);
         }
     }
 

@@ -94,7 +94,7 @@ pub fn scenario(name: &str, duration: Option<f64>) -> Setup {
     let text = std::fs::read_to_string(&path).unwrap();
     let file = maglev_sim::ScenarioFile::parse(&text, &path.display().to_string()).unwrap();
     let overrides = maglev_sim::scenario::Overrides {
-        duration,
+        duration: duration.map(maglev_model::Time::from_s),
         ..Default::default()
     };
     file.resolve(&dir, &overrides, &mut |p| std::fs::read_to_string(p))

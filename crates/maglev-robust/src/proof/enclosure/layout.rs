@@ -2,6 +2,7 @@
 //! equilibrium itself.
 
 use crate::scaling::StateScaling;
+use maglev_model::units::{Current, Gap};
 
 /// The car body's box, in units of the beam's: the car moves more slowly
 /// and further than the beam relative to the rail.
@@ -34,14 +35,15 @@ impl Layout {
     /// to at least `fit ×` its entry of `reach` (e.g. the distance of the
     /// fault-instant state from the equilibrium) when given.
     pub fn boxed(&self, shape: BoxShape, reach: Option<(&[f64], f64)>) -> ProofBox {
-        let mut half = vec![shape.gap; self.n()];
+        let (gap, current) = (shape.gap.m(), shape.current.a());
+        let mut half = vec![gap; self.n()];
         for l in 0..2 {
             half[2 + l] = shape.rate;
-            half[self.y(l)] = CAR_BOX * shape.gap;
+            half[self.y(l)] = CAR_BOX * gap;
             half[self.yd(l)] = CAR_BOX * shape.rate;
         }
         for k in 0..self.nw() {
-            half[self.cur(k)] = shape.current;
+            half[self.cur(k)] = current;
         }
         if let Some((r, fit)) = reach {
             for (h, r) in half.iter_mut().zip(r) {
@@ -74,12 +76,12 @@ impl Layout {
 /// The box around `x*` (SI half-widths of gaps, rates, working currents).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BoxShape {
-    /// End gaps (m).
-    pub gap: f64,
+    /// End gaps (and the car's springs, [`CAR_BOX`] times wider).
+    pub gap: Gap,
     /// End gap rates (m/s).
     pub rate: f64,
-    /// Working currents (A).
-    pub current: f64,
+    /// Working currents.
+    pub current: Current,
 }
 
 impl BoxShape {

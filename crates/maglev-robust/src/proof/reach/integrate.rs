@@ -55,10 +55,11 @@ fn in_domain(field: &Field, b: &[Interval], opts: &ReachOptions, skid: f64) -> R
             ));
         }
         if let Some(trip) = opts.trip_current {
-            if i.hi >= trip {
+            if i.hi >= trip.a() {
                 return Err(format!(
-                    "magnet {}'s current may reach the {trip} A trip",
-                    j + 1
+                    "magnet {}'s current may reach the {} A trip",
+                    j + 1,
+                    trip.a()
                 ));
             }
         }
@@ -101,7 +102,10 @@ pub(crate) fn reach(
         r
     };
     if let Some(limit) = opts.current_limit {
-        let reason = format!("the chopper's {limit} A current limit is not in the field");
+        let reason = format!(
+            "the chopper's {} A current limit is not in the field",
+            limit.a()
+        );
         return undecided(report, 0.0, reason);
     }
     let s = scales(field, x0);

@@ -20,19 +20,19 @@ pub struct ReachOptions {
     pub width_rate: f64,
     /// Give up when a gap's enclosure is wider than this (m).
     pub max_gap_width: f64,
-    /// The chopper's trip current (A): the field holds below it.
-    pub trip_current: Option<f64>,
-    /// The chopper's current limit (A), if it has one: the field does not
+    /// The chopper's trip current: the field holds below it.
+    pub trip_current: Option<Current>,
+    /// The chopper's current limit, if it has one: the field does not
     /// model that limiter, so no transient is enclosed under it.
-    pub current_limit: Option<f64>,
+    pub current_limit: Option<Current>,
 }
 
 impl ReachOptions {
     /// These options for a chopper with protection `p`.
     pub fn protected_by(self, p: &maglev_model::params::Protection) -> Self {
         Self {
-            trip_current: p.trip_current.is_finite().then_some(p.trip_current.a()),
-            current_limit: p.current_limit.map(Current::a),
+            trip_current: p.trip_current.is_finite().then_some(p.trip_current),
+            current_limit: p.current_limit,
             ..self
         }
     }
