@@ -10,7 +10,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_model::config::Range;
 use maglev_model::contact::RUNAWAY_GAP;
 use maglev_model::point::PointModel;
-use maglev_model::PointParams;
+use maglev_model::{PointParams, Voltage};
 use maglev_robust::ellipsoid::{report, Case, Grid, Report, SaturatedPlant};
 use maglev_robust::ellipsoid_bounds;
 use std::path::PathBuf;
@@ -87,7 +87,7 @@ pub fn run(args: Args) -> CmdResult {
         None => params.nominal_gap.m(),
     };
     let bounds = ellipsoid_bounds::physical(&model, gap_bound);
-    let plant = SaturatedPlant::point(&model, u_max);
+    let plant = SaturatedPlant::point(&model, Voltage::from_v(u_max));
     let r = report(&plant, &grid, &bounds)?;
     print(args.format, &r, &table(&r))?;
     if args.format == Format::Table {
@@ -148,7 +148,7 @@ fn footer(r: &Report) -> String {
             g.beta,
             g.n,
             g.kc,
-            r.u_max,
+            r.u_max.v(),
             r.grid_si.stable_points,
             r.grid_si.points,
             if r.grid_si.any_globally_stable { "yes" } else { "no" }

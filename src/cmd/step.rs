@@ -103,7 +103,7 @@ pub fn run(args: Args) -> CmdResult {
                 .settling_time
                 .map_or("never".into(), |t| num(t.s(), 3)),
             num(c.metrics.overshoot_percent, 3),
-            num(c.metrics.steady_state_error * 1e3, 3),
+            num(c.metrics.steady_state_error.mm(), 3),
             num(c.metrics.peak_voltage.v(), 4),
             c.min_gap.map_or("-".into(), |g| num(g.mm(), 3)),
             c.outcome.clone(),
@@ -143,9 +143,9 @@ fn point_cases(args: &Args) -> Result<Vec<Case>, Box<dyn std::error::Error>> {
         ("original", DoubleLoopGains::SEED000_ORIGINAL),
         ("optimized", DoubleLoopGains::SEED000_OPTIMIZED),
     ] {
-        for u_max in [None, Some(p.dc_voltage.v())] {
+        for u_max in [None, Some(p.dc_voltage)] {
             let r = point_lift_off(&model, gains, u_max, target, args.duration, args.dt);
-            let limit = u_max.map_or("unsaturated".into(), |u| format!("±{u} V"));
+            let limit = u_max.map_or("unsaturated".into(), |u| format!("±{} V", u.v()));
             let outcome = match (r.outcome, r.rail_strike_at) {
                 (LiftOffOutcome::RailStrike, Some(t)) => format!("rail strike at {:.4} s", t.s()),
                 (LiftOffOutcome::Levitated, _) => "levitated".into(),

@@ -1,7 +1,7 @@
 //! The averaged two-quadrant chopper, the fault kinds of a magnet channel
 //! and the chopper's over-current protection.
 
-use maglev_model::units::{Time, Voltage};
+use maglev_model::units::{Gap, Time, Voltage};
 use serde::{Deserialize, Serialize};
 
 /// A two-quadrant chopper averaged over its switching period: it applies
@@ -56,8 +56,8 @@ pub enum FaultKind {
     ChopperGainLoss { fraction: f64 },
     /// The gap sensor reports the value it had when the fault struck.
     SensorStuck,
-    /// The gap sensor adds white noise of the given standard deviation (m).
-    SensorNoise { std_dev: f64 },
+    /// The gap sensor adds white noise of the given standard deviation.
+    SensorNoise { std_dev: Gap },
 }
 
 impl FaultKind {

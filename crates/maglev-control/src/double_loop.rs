@@ -1,5 +1,7 @@
 //! Seed 000's current-position double loop for one suspension point.
 
+use maglev_model::units::Voltage;
+
 /// Gains of `u = kp (z − z_ref) + kd ż + kI ∫(z − z_ref) dt − kc i`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -32,20 +34,21 @@ impl DoubleLoopGains {
 ///
 /// ```
 /// use maglev_control::double_loop::{DoubleLoop, DoubleLoopGains};
-/// let mut c = DoubleLoop::new(DoubleLoopGains::SEED000_ORIGINAL, Some(280.0));
+/// use maglev_model::units::Voltage;
+/// let mut c = DoubleLoop::new(DoubleLoopGains::SEED000_ORIGINAL, Some(Voltage::from_v(280.0)));
 /// // On the skids at 16 mm with an 8 mm reference the output saturates.
 /// assert_eq!(c.voltage(0.016, 0.0, 0.0, 0.008, 1e-4), 280.0);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct DoubleLoop {
     pub gains: DoubleLoopGains,
-    /// `±u_max` output clamp (V); `None` for the unsaturated loop.
-    pub u_max: Option<f64>,
+    /// `±u_max` output clamp; `None` for the unsaturated loop.
+    pub u_max: Option<Voltage>,
     integral: f64,
 }
 
 impl DoubleLoop {
-    pub fn new(gains: DoubleLoopGains, u_max: Option<f64>) -> Self {
+    pub fn new(gains: DoubleLoopGains, u_max: Option<Voltage>) -> Self {
         Self {
             gains,
             u_max,
@@ -63,7 +66,7 @@ impl DoubleLoop {
     pub fn voltage(&mut self, z: f64, z_dot: f64, i: f64, z_ref: f64, dt: f64) -> f64 {
         let u = self.raw(z, z_dot, i, z_ref);
         self.integral += (z - z_ref) * dt;
-        match self.u_max {
+        match self.u_max.map(Voltage::v) {
             Some(m) => u.clamp(-m, m),
             None => u,
         }

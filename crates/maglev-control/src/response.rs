@@ -35,8 +35,8 @@ pub struct StepMetrics {
     pub settling_time: Option<Time>,
     /// Overshoot beyond the target, in percent of the step.
     pub overshoot_percent: f64,
-    /// `target − final output` (m).
-    pub steady_state_error: f64,
+    /// `target − final output`.
+    pub steady_state_error: Gap,
     /// Largest |voltage|.
     pub peak_voltage: Voltage,
 }
@@ -62,7 +62,7 @@ impl StepMetrics {
         Self {
             settling_time,
             overshoot_percent: 100.0 * beyond / step.abs(),
-            steady_state_error: target - trace.output.last().copied().unwrap_or(start),
+            steady_state_error: Gap::from_m(target - trace.output.last().copied().unwrap_or(start)),
             peak_voltage: Voltage::from_v(
                 trace
                     .voltage
@@ -105,7 +105,7 @@ pub struct LiftOff {
 pub fn point_lift_off(
     model: &PointModel,
     gains: DoubleLoopGains,
-    u_max: Option<f64>,
+    u_max: Option<Voltage>,
     target: f64,
     duration: f64,
     dt: f64,

@@ -135,9 +135,9 @@ fn ball_rig_step_settles_like_the_seed_reports() {
     );
     // Integral action: the error after 1 s is below 1e-6 of the step.
     assert!(
-        m.steady_state_error.abs() < 1e-9,
+        m.steady_state_error.m().abs() < 1e-9,
         "{}",
-        m.steady_state_error
+        m.steady_state_error.m()
     );
 }
 
@@ -152,13 +152,15 @@ fn point_lift_off_reproduces_the_seed000_outcomes() {
     use maglev_control::double_loop::DoubleLoopGains as G;
     use maglev_control::response::{point_lift_off, LiftOffOutcome};
     use maglev_model::point::PointModel;
-    use maglev_model::PointParams;
+    use maglev_model::{PointParams, Voltage};
     let two_quadrant = PointModel::new(&PointParams::nudt());
     let four_quadrant = PointModel {
         current_reverses: true,
         ..two_quadrant.clone()
     };
-    let run = |m: &PointModel, g, u| point_lift_off(m, g, u, 0.008, 1.0, 1e-5);
+    let run = |m: &PointModel, g, u: Option<f64>| {
+        point_lift_off(m, g, u.map(Voltage::from_v), 0.008, 1.0, 1e-5)
+    };
     for model in [&two_quadrant, &four_quadrant] {
         assert_eq!(
             run(model, G::SEED000_ORIGINAL, None).outcome,

@@ -56,7 +56,10 @@ fn synthesis(c: &mut Criterion) {
 }
 
 fn ellipsoid(c: &mut Criterion) {
-    let plant = SaturatedPlant::point(&PointModel::new(&PointParams::nudt()), 280.0);
+    let plant = SaturatedPlant::point(
+        &PointModel::new(&PointParams::nudt()),
+        maglev_model::Voltage::from_v(280.0),
+    );
     let grid = Grid::seed();
     let si = StateScaling::identity(3);
     let mut g = c.benchmark_group("ellipsoid");

@@ -3,7 +3,7 @@
 
 use maglev_control::double_loop::DoubleLoopGains;
 use maglev_model::point::PointModel;
-use maglev_model::PointParams;
+use maglev_model::{PointParams, Voltage};
 use maglev_robust::ellipsoid::{
     grid_search, invariant_ellipsoid, seed_ellipsoid, Grid, SaturatedPlant,
 };
@@ -19,7 +19,7 @@ fn one_state_case_by_hand() {
     let plant = SaturatedPlant {
         a: DMatrix::from_element(1, 1, 1.0),
         b: DMatrix::from_element(1, 1, 1.0),
-        u_max: 2.0,
+        u_max: Voltage::from_v(2.0),
     };
     let e = seed_ellipsoid(
         &plant,
@@ -42,7 +42,7 @@ fn two_state_case_by_hand() {
     let plant = SaturatedPlant {
         a: DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]),
         b: DMatrix::from_row_slice(2, 1, &[1.0, 0.0]),
-        u_max: 2.0,
+        u_max: Voltage::from_v(2.0),
     };
     let k = DMatrix::from_row_slice(1, 2, &[-3.0, 0.0]);
     let e = seed_ellipsoid(&plant, &k, &StateScaling::identity(2)).unwrap();
@@ -52,7 +52,10 @@ fn two_state_case_by_hand() {
 }
 
 fn plant() -> SaturatedPlant {
-    SaturatedPlant::point(&PointModel::new(&PointParams::nudt()), 280.0)
+    SaturatedPlant::point(
+        &PointModel::new(&PointParams::nudt()),
+        Voltage::from_v(280.0),
+    )
 }
 
 #[test]
@@ -88,7 +91,7 @@ fn max_vdot_on_boundary(p: &SaturatedPlant, k: &DMatrix<f64>, w: &DMatrix<f64>, 
                 &[ph.sin() * th.cos(), ph.sin() * th.sin(), ph.cos()],
             );
             let x = &d * (c / (d.transpose() * w * &d)[0]).sqrt();
-            let u = (k * &x)[0].clamp(-p.u_max, p.u_max);
+            let u = (k * &x)[0].clamp(-p.u_max.v(), p.u_max.v());
             let xdot = &p.a * &x + &p.b * u;
             worst = worst.max((x.transpose() * w * xdot)[0] * 2.0 / c);
         }

@@ -95,7 +95,11 @@ impl Channel {
             | FaultKind::BridgeShort
             | FaultKind::ChopperGainLoss { .. } => self.chopper = Some(kind),
             FaultKind::SensorStuck => self.sensor = SensorState::Stuck { gap },
-            FaultKind::SensorNoise { std_dev } => self.sensor = SensorState::Noisy { std_dev },
+            FaultKind::SensorNoise { std_dev } => {
+                self.sensor = SensorState::Noisy {
+                    std_dev: std_dev.m(),
+                }
+            }
         }
     }
 

@@ -181,7 +181,9 @@ fn sensor_noise_shakes_the_voltages_not_the_module() {
     let noisy = run(vec![fault(
         0.05,
         3,
-        FaultKind::SensorNoise { std_dev: 1e-4 },
+        FaultKind::SensorNoise {
+            std_dev: Gap::from_m(1e-4),
+        },
     )]);
     assert!(noisy.all_levitated(), "{noisy}");
     let v = |s: &maglev_sim::Summary| s.points[1].max_voltage.v();

@@ -12,7 +12,7 @@ use crate::report::CaseResult;
 use crate::spec::SweepSpec;
 use crate::vehicle;
 use crate::watch::CaseWatch;
-use maglev_model::units::{Current, Time, Voltage};
+use maglev_model::units::{Current, Voltage};
 use maglev_sim::recorder::{Recorder, Tee};
 use maglev_sim::summary::Outcome;
 use maglev_sim::{RunControl, Setup, SimError, Simulation};
@@ -48,11 +48,11 @@ pub fn run_case(
     traces: Option<&mut dyn Recorder>,
     stop: Option<&AtomicBool>,
 ) -> Result<Option<CaseResult>, SimError> {
-    let nominal = setup.vehicle.nominal_gap.m();
+    let nominal = setup.vehicle.nominal_gap;
     let dc_voltage = setup.vehicle.dc_voltage;
     let place = PairPlace::of(&setup, &case.fault);
     let vehicle = vehicle::analyse(&setup, &case.fault);
-    let mut watch = CaseWatch::new(spec.fault_time.s(), nominal);
+    let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
     tee.push(&mut watch);
@@ -98,7 +98,7 @@ pub fn run_case(
         proof: proven.map(|p| p.verdict.tag().to_owned()),
         proof_reason: proven.map(|p| p.verdict.reason().to_owned()),
         outcome,
-        max_gap_deviation_mm: watch.max_deviation() * 1e3,
+        max_gap_deviation_mm: watch.max_deviation().mm(),
         max_current: summary
             .points
             .iter()
@@ -111,11 +111,8 @@ pub fn run_case(
             .fold(Voltage::ZERO, Voltage::max),
         settle_time: (outcome == SimOutcome::Levitated)
             .then(|| watch.settle_time())
-            .flatten()
-            .map(Time::from_s),
-        contact_time: watch
-            .first_contact
-            .map(|t| Time::from_s(t - spec.fault_time.s())),
+            .flatten(),
+        contact_time: watch.first_contact.map(|t| t - spec.fault_time),
         agree: disagreement.is_none(),
         disagreement,
     }))

@@ -1,6 +1,7 @@
 //! The recorder each case runs with: it keeps only what a sweep row needs
 //! of the traces.
 
+use maglev_model::{Gap, Time};
 use maglev_sim::recorder::{Event, EventKind, Layout, Recorder, RecorderError, Sample};
 
 /// The band (m) around its final value a gap must stay in to count as
@@ -16,38 +17,43 @@ pub struct CaseWatch {
     nominal: f64,
     /// `(t, gaps)` from the fault on.
     history: Vec<(f64, Vec<f64>)>,
-    pub first_contact: Option<f64>,
+    /// When the first skid or rail contact after the fault began.
+    pub first_contact: Option<Time>,
 }
 
 impl CaseWatch {
-    pub fn new(fault_time: f64, nominal: f64) -> Self {
+    /// Watches the gaps from `fault_time` on, against `nominal`.
+    pub fn new(fault_time: Time, nominal: Gap) -> Self {
         Self {
-            fault_time,
-            nominal,
+            fault_time: fault_time.s(),
+            nominal: nominal.m(),
             history: Vec::new(),
             first_contact: None,
         }
     }
 
-    /// Largest |gap − nominal| of any magnet after the fault (m).
-    pub fn max_deviation(&self) -> f64 {
-        self.history
-            .iter()
-            .flat_map(|(_, g)| g.iter().map(|a| (a - self.nominal).abs()))
-            .fold(0.0, f64::max)
+    /// Largest |gap − nominal| of any magnet after the fault.
+    pub fn max_deviation(&self) -> Gap {
+        Gap::from_m(
+            self.history
+                .iter()
+                .flat_map(|(_, g)| g.iter().map(|a| (a - self.nominal).abs()))
+                .fold(0.0, f64::max),
+        )
     }
 
     /// Time after the fault from which every gap stays within
     /// [`SETTLE_BAND`] of its final value; `None` if that is only the last
     /// sample (still moving at the end).
-    pub fn settle_time(&self) -> Option<f64> {
+    pub fn settle_time(&self) -> Option<Time> {
         let (_, last) = self.history.last()?;
         let outside = |g: &Vec<f64>| g.iter().zip(last).any(|(a, f)| (a - f).abs() > SETTLE_BAND);
-        match self.history.iter().rposition(|(_, g)| outside(g)) {
-            None => Some(0.0),
-            Some(k) if k + 2 < self.history.len() => Some(self.history[k + 1].0 - self.fault_time),
-            Some(_) => None,
-        }
+        let after_fault = match self.history.iter().rposition(|(_, g)| outside(g)) {
+            None => 0.0,
+            Some(k) if k + 2 < self.history.len() => self.history[k + 1].0 - self.fault_time,
+            Some(_) => return None,
+        };
+        Some(Time::from_s(after_fault))
     }
 }
 
@@ -71,7 +77,7 @@ impl Recorder for CaseWatch {
     fn event(&mut self, e: &Event) -> Result<(), RecorderError> {
         let contact = matches!(e.kind, EventKind::SkidContact | EventKind::RailContact);
         if contact && e.time.s() >= self.fault_time && self.first_contact.is_none() {
-            self.first_contact = Some(e.time.s());
+            self.first_contact = Some(e.time);
         }
         Ok(())
     }

@@ -96,7 +96,7 @@ pub fn grid_search(plant: &SaturatedPlant, grid: &Grid, s: &StateScaling) -> Gri
             (0..=grid.n).filter_map(move |j| {
                 let (kp, kd) = (grid.kp(i), grid.kd(j));
                 let k = RowVector3::new(kp / t[0], kd / t[1], -grid.kc / t[2]);
-                recipe3(&a, &b, &k, plant.u_max).map(|ellipsoid| GridPoint {
+                recipe3(&a, &b, &k, plant.u_max.v()).map(|ellipsoid| GridPoint {
                     i,
                     j,
                     kp,

@@ -55,7 +55,7 @@ pub fn invariant_ellipsoid(
     let lyap = |g: &Affine| qe.lmul(&a).sym() + g.lmul(&b).sym();
     prob.strict_nsd_shaped("(A + BK)Q + Q(A + BK)ᵀ", lyap(&y), &qe);
     prob.strict_nsd_shaped("(A + BH)Q + Q(A + BH)ᵀ", lyap(&z.expr()), &qe);
-    let um2 = DMatrix::from_element(1, 1, plant.u_max * plant.u_max);
+    let um2 = DMatrix::from_element(1, 1, plant.u_max.v() * plant.u_max.v());
     prob.psd(
         "[[u_m², Z], [Zᵀ, Q]]",
         Affine::sym_block(Affine::constant(um2), z.expr(), qe.clone()),

@@ -7,6 +7,7 @@ use super::seed::{seed_ellipsoid, SaturatedPlant, SeedEllipsoid};
 use crate::lmi::LmiError;
 use crate::scaling::StateScaling;
 use maglev_control::double_loop::DoubleLoopGains;
+use maglev_model::units::Voltage;
 use serde::Serialize;
 
 /// One gain evaluated every way.
@@ -31,7 +32,8 @@ pub struct Case {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
     pub grid: Grid,
-    pub u_max: f64,
+    /// The chopper's limit `u_m`.
+    pub u_max: Voltage,
     /// The state box of the bounded LMI problems (SI; `None` = unbounded).
     pub bounds: Vec<Option<f64>>,
     /// The grid search in SI coordinates.

@@ -4,6 +4,7 @@
 use crate::lyapunov::lyapunov_static;
 use crate::scaling::StateScaling;
 use maglev_model::point::PointModel;
+use maglev_model::units::Voltage;
 use nalgebra::{DMatrix, SMatrix};
 use serde::Serialize;
 
@@ -21,13 +22,13 @@ pub fn unit_ball_volume(n: usize) -> f64 {
 pub struct SaturatedPlant {
     pub a: DMatrix<f64>,
     pub b: DMatrix<f64>,
-    /// `u_m` (V).
-    pub u_max: f64,
+    /// `u_m`, the chopper's limit.
+    pub u_max: Voltage,
 }
 
 impl SaturatedPlant {
     /// The linearized point model and its chopper limit.
-    pub fn point(model: &PointModel, u_max: f64) -> Self {
+    pub fn point(model: &PointModel, u_max: Voltage) -> Self {
         let (a, b) = model.linearize();
         Self {
             a: crate::polytope::dynamic(&a),
@@ -64,7 +65,7 @@ pub fn seed_ellipsoid(
     s: &StateScaling,
 ) -> Option<SeedEllipsoid> {
     let (a, b, k) = (s.system(&plant.a), s.input(&plant.b), s.gain(k));
-    let u = plant.u_max;
+    let u = plant.u_max.v();
     match a.nrows() {
         1 => recipe1(&fixed(&a), &fixed(&b), &fixed(&k), u),
         2 => recipe2(&fixed(&a), &fixed(&b), &fixed(&k), u),

@@ -18,7 +18,7 @@ use maglev_control::double_loop::DoubleLoopGains;
 use maglev_control::file::{ControllerFile, LawKind};
 use maglev_control::seed001;
 use maglev_model::config::{ConfigError, FieldError, Validate};
-use maglev_model::{Current, ModuleParams, PointParams, Time};
+use maglev_model::{Current, Gap, ModuleParams, PointParams, Time};
 use std::path::Path;
 
 /// Command-line overrides of a scenario's steps, and the limits its cost is
@@ -316,7 +316,7 @@ fn fault_kind(f: &FaultEntry) -> FaultKind {
         },
         FaultKindName::SensorStuck => FaultKind::SensorStuck,
         FaultKindName::SensorNoise => FaultKind::SensorNoise {
-            std_dev: f.std_dev.unwrap_or(0.0),
+            std_dev: f.std_dev.unwrap_or(Gap::ZERO),
         },
     }
 }

@@ -287,9 +287,9 @@ pub struct FaultEntry {
     /// [`FRACTION`].
     #[serde(default)]
     pub fraction: Option<f64>,
-    /// sensor_noise: standard deviation (m), in [`NOISE`].
+    /// sensor_noise: standard deviation (metres in the file), in [`NOISE`].
     #[serde(default)]
-    pub std_dev: Option<f64>,
+    pub std_dev: Option<Gap>,
     /// sensor_noise: the seed of the noise's random generator (`seed` in
     /// the file).
     #[serde(default, rename = "seed")]

@@ -5,6 +5,7 @@ use super::schema::*;
 use crate::track::{Profile, Psd, RandomSpec};
 use maglev_model::config::{FieldError, Range, Validate};
 use maglev_model::contact::NOMINAL_GAP;
+use maglev_model::Gap;
 
 /// Whether `a` is a whole multiple of `b` (to 1e-6 of a step).
 fn multiple_of(a: f64, b: f64) -> bool {
@@ -252,12 +253,16 @@ fn fault_parameters(f: &FaultEntry, kind: FaultKindName) -> Result<(), FieldErro
         f.fraction,
         kind == FaultKindName::ChopperGainLoss,
     )?;
-    needs("std_dev", f.std_dev, kind == FaultKindName::SensorNoise)?;
+    needs(
+        "std_dev",
+        f.std_dev.map(Gap::m),
+        kind == FaultKindName::SensorNoise,
+    )?;
     if let Some(x) = f.fraction {
         FRACTION.check("fraction", x)?;
     }
     if let Some(s) = f.std_dev {
-        NOISE.check("std_dev", s)?;
+        NOISE.check("std_dev", s.m())?;
     }
     Ok(())
 }

@@ -129,7 +129,7 @@ pub(crate) fn reach(
         _ => psi0.to_vec(),
     };
     let mut touched_rail = false;
-    let mut h = opts.initial_step;
+    let mut h = opts.initial_step.s();
     let mut t = 0.0f64;
     let mut next_check = 0.0f64;
     loop {
@@ -145,7 +145,7 @@ pub(crate) fn reach(
             }
         }
         if t >= next_check && !touched_rail {
-            next_check = t + opts.check_every;
+            next_check = t + opts.check_every.s();
             let probe = Probe {
                 hull: &hull,
                 psi: &psi,
@@ -162,7 +162,7 @@ pub(crate) fn reach(
                 }
             }
         }
-        if t >= opts.horizon {
+        if t >= opts.horizon.s() {
             let best = report.best_level;
             return undecided(
                 report,
@@ -170,14 +170,14 @@ pub(crate) fn reach(
                 format!(
                     "the enclosure had not entered a certified set by t = {:.2} s \
                      (best level {best:.2})",
-                    opts.horizon
+                    opts.horizon.s()
                 ),
             );
         }
         let width = (0..4)
             .map(|j| field.gap(j, &hull).width())
             .fold(0.0, f64::max);
-        if width > opts.max_gap_width {
+        if width > opts.max_gap_width.m() {
             return undecided(
                 report,
                 t,
@@ -218,17 +218,17 @@ pub(crate) fn reach(
                 let set_width = set.r.iter().map(|v| v.width()).fold(0.0, f64::max);
                 let allowed = (opts.width_rate * h).max(1e-5 * set_width);
                 let ratio = (allowed / rem_width.max(1e-300)).sqrt();
-                h = (h * ratio.clamp(0.5, 1.25)).min(opts.max_step);
+                h = (h * ratio.clamp(0.5, 1.25)).min(opts.max_step.s());
             }
             None => {
                 h *= 0.5;
-                if h < opts.min_step {
+                if h < opts.min_step.s() {
                     return undecided(
                         report,
                         t,
                         format!(
                             "no a-priori enclosure for a step of {:.0e} s at t = {:.2} ms",
-                            opts.min_step,
+                            opts.min_step.s(),
                             t * 1e3
                         ),
                     );
