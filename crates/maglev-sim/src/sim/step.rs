@@ -51,11 +51,18 @@ impl Simulation {
             self.step += 1;
         }
         self.check_finite()?;
-        self.apply_forces();
         self.motions.clear();
         self.motions
             .extend(self.bodies.iter().map(|b| (b.handle, b.motion)));
-        let touched = self.world.step(&self.motions, self.near_contact);
+        // Far from every contact rapier's step would find nothing to touch
+        // and end where the prediction says: the bodies coast there.
+        let touched = if self.near_contact {
+            self.apply_forces();
+            self.world.step(&self.motions, true)
+        } else {
+            self.world.coast(&self.motions);
+            Vec::new()
+        };
         self.track_contacts(&touched, feed)?;
         self.check_diverged()
     }

@@ -211,6 +211,31 @@ impl SimWorld {
         touched
     }
 
+    /// Moves every body on by its predicted motion over rapier's step
+    /// without stepping rapier: what [`SimWorld::step`] ends with when
+    /// nothing is within reach of the rail or the skids. Rapier's step of a
+    /// free body integrates the held mean force into its velocity (`dv`,
+    /// `dω` of the prediction, which summed the same force at the fine
+    /// step) and the reconciliation then puts it where the prediction says;
+    /// with no contact possible its broad and narrow phases find nothing,
+    /// so the step is had here at a fraction of its cost. Rapier picks up
+    /// the moved bodies (`set_position` marks them) at its next step.
+    pub fn coast(&mut self, motions: &[(RigidBodyHandle, Motion)]) {
+        let h = self.physics.integration_parameters.dt;
+        for (body, motion) in motions {
+            let rb = &mut self.physics.bodies[*body];
+            let (linvel, angvel, com) = (rb.linvel(), rb.angvel(), rb.center_of_mass());
+            let turn = Rotation::from_scaled_axis(angvel * h + motion.dtheta);
+            let mut pose = *rb.position();
+            // Turn about the centre of mass, then move it on.
+            pose.translation = com + turn * (pose.translation - com) + linvel * h + motion.dx;
+            pose.rotation = (turn * pose.rotation).normalize();
+            rb.set_position(pose, false);
+            rb.set_linvel(linvel + motion.dv, false);
+            rb.set_angvel(angvel + motion.domega, false);
+        }
+    }
+
     /// Makes the broad phase look ahead along carrier `c`'s motion, or stop
     /// doing so. A magnet pulled at the rail can close millimetres in a
     /// step, and the broad phase's leaves are fattened by 0.4 mm only (see
