@@ -216,7 +216,7 @@ fn root4(s: f64) -> f64 {
 
 /// Below this `|u|` [`root8_1p`] sums its binomial series (2⁻⁸: `q < 0.25`,
 /// a quarter of the saturation force, which covers the operating points).
-const ROOT8_SERIES_BOUND: f64 = 1.0 / 256.0;
+pub const ROOT8_SERIES_BOUND: f64 = 1.0 / 256.0;
 
 /// `(1 + u)^(−1/8)`, the saturation factor of the force law at `u = q⁴` and
 /// its inverse at `u = −y⁸`. The coil step evaluates it three times per
@@ -230,6 +230,14 @@ pub fn root8_1p(u: f64) -> f64 {
     if u.abs() > ROOT8_SERIES_BOUND {
         return 1.0 / (1.0 + u).sqrt().sqrt().sqrt();
     }
+    root8_1p_series(u)
+}
+
+/// The series of [`root8_1p`] alone, valid for `|u| ≤`
+/// [`ROOT8_SERIES_BOUND`]: without the branch, a loop over many magnets
+/// that checks the bound itself can run it on all of them at once.
+#[inline]
+pub fn root8_1p_series(u: f64) -> f64 {
     // c_k = binom(−1/8, k) = c_{k−1} (−1/8 − (k−1))/k.
     const C1: f64 = -1.0 / 8.0;
     const C2: f64 = C1 * (-9.0 / 8.0) / 2.0;

@@ -14,7 +14,7 @@
 //! the rail.
 
 use maglev_model::contact::ContactLaw;
-use maglev_model::magnet::{root8_1p, unsaturation_capped};
+use maglev_model::magnet::{root8_1p, root8_1p_series, unsaturation_capped, ROOT8_SERIES_BOUND};
 use maglev_model::{Gap, Magnet};
 
 /// What a piece of a step did to a coil.
@@ -170,6 +170,128 @@ impl Stepper {
     }
 }
 
+/// The coils of a run advanced together ([`Stepper::advance_all`]): their
+/// inputs and what each step did, one slot per magnet.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Batch {
+    /// Current (A) and voltage (V) over the step, and the gaps (m) at its
+    /// two ends.
+    pub current: Vec<f64>,
+    pub voltage: Vec<f64>,
+    pub gap_start: Vec<f64>,
+    pub gap_end: Vec<f64>,
+    /// The step of each coil.
+    pub advance: Vec<Advance>,
+    /// Whether a coil's step took the common case (scratch).
+    common: Vec<bool>,
+}
+
+impl Batch {
+    /// Room for `n` coils, all zero.
+    pub fn new(n: usize) -> Self {
+        Self {
+            current: vec![0.0; n],
+            voltage: vec![0.0; n],
+            gap_start: vec![0.0; n],
+            gap_end: vec![0.0; n],
+            advance: vec![Advance::OPEN; n],
+            common: vec![false; n],
+        }
+    }
+}
+
+impl Stepper {
+    /// [`Stepper::advance`] of every coil of `batch` over `dt`, into its
+    /// `advance`. The coils are independent, and one coil's step is a long
+    /// chain of dependent arithmetic: a loop without branches over all of
+    /// them lets the processor overlap the chains (and the compiler pair
+    /// them in vector registers), where one coil at a time waits on each.
+    /// So every coil first takes [`Stepper::common`]; the few that leave
+    /// the common case (near saturation or the series' bounds, a current
+    /// reaching zero) are then stepped again by `advance`. The result is
+    /// `advance`'s to the bit.
+    pub fn advance_all(&self, batch: &mut Batch, dt: f64) {
+        let n = batch.current.len();
+        let Batch {
+            current,
+            voltage,
+            gap_start,
+            gap_end,
+            advance,
+            common,
+        } = batch;
+        let (voltage, gap_start, gap_end) = (&voltage[..n], &gap_start[..n], &gap_end[..n]);
+        let (advance, common) = (&mut advance[..n], &mut common[..n]);
+        for k in 0..n {
+            let (adv, ok) = self.common(current[k], voltage[k], gap_start[k], gap_end[k], dt);
+            advance[k] = adv;
+            common[k] = ok;
+        }
+        for k in (0..n).filter(|&k| !common[k]) {
+            advance[k] = self.advance(current[k], voltage[k], gap_start[k], gap_end[k], dt);
+        }
+    }
+
+    /// [`Stepper::advance`] in its common case, without a branch: the
+    /// saturation factors and the relaxation summed by their series, the
+    /// flux below 0.9 of saturation when the voltage raises it, and the
+    /// current staying above zero. Returns the step and whether the case
+    /// held; where it held the step is `advance`'s to the bit (the same
+    /// operations in the same order, tested below).
+    #[inline(always)]
+    fn common(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> (Advance, bool) {
+        let coil = &self.coil;
+        let (g0, g1) = (coil.gap(a0).m(), coil.gap(a1).m());
+        let gm = coil.gap(0.5 * (a0 + a1)).m();
+        let (inv_two_c, psi_s, inv_psi_s) = (self.inv_two_c, self.psi_s, self.inv_psi_s);
+        let i0 = i0.max(0.0);
+        let inv_a = 1.0 / g0;
+        let linear0 = self.two_c * inv_a * i0;
+        let q = self.c_over_fs * (i0 * inv_a) * (i0 * inv_a);
+        let u0 = (q * q) * (q * q);
+        let r0 = root8_1p_series(u0);
+        let psi0 = linear0 * r0;
+        let lambda_ideal = coil.magnet.resistance * gm * inv_two_c;
+        let capped = lambda_ideal * self.unsaturation_cap * psi0;
+        let decay0 = if r0 * self.unsaturation_cap >= 1.0 {
+            lambda_ideal * linear0
+        } else {
+            capped
+        };
+        let half = psi0 + 0.5 * dt * (v - decay0);
+        let (s_half, u_half) = unsaturate_series(half.max(0.0) * inv_psi_s);
+        let lambda = lambda_ideal * s_half;
+        let x = lambda * dt;
+        let phi = relax_series(x);
+        let psi1 = (psi0 * (1.0 - x * phi) + v * dt * phi).min(psi_s);
+        let (s1, u1) = unsaturate_series(psi1 * inv_psi_s);
+        let current = psi1 * g1 * inv_two_c * s1;
+        let f0 = 0.5 * psi0 * psi0 * inv_two_c;
+        let f1 = 0.5 * psi1 * psi1 * inv_two_c;
+        let series = u0 <= ROOT8_SERIES_BOUND
+            && u_half <= ROOT8_SERIES_BOUND
+            && u1 <= ROOT8_SERIES_BOUND
+            && x < RELAX_SERIES_BOUND;
+        let unsaturated = v <= 0.0 || psi1.max(psi0) <= 0.9 * psi_s;
+        let adv = Advance {
+            current,
+            force: f0,
+            impulse: 0.5 * (f0 + f1) * dt,
+            volt_seconds: v * dt,
+        };
+        (adv, series & unsaturated & (psi1 >= 0.0))
+    }
+}
+
+/// [`unsaturate`] by the series alone, and the `|u|` it was summed at
+/// (valid up to [`ROOT8_SERIES_BOUND`]).
+#[inline(always)]
+fn unsaturate_series(y: f64) -> (f64, f64) {
+    let y2 = y * y;
+    let y8 = ((y2 * y2) * (y2 * y2)).min(1.0 - 1e-14);
+    (root8_1p_series(-y8), y8)
+}
+
 impl Coil {
     /// `ψ1 = ψ0 + dt (v − R (i(ψ0) + i(ψ1))/2)` for `v > 0`: the residual
     /// is increasing in `ψ1`, its root lies between `ψ0` and
@@ -230,12 +352,21 @@ fn unsaturate(y: f64) -> f64 {
 /// 0.1 ms; four terms leave x⁴/120 < 1e-14 below 1e-3), the library
 /// function above.
 fn relax(x: f64) -> f64 {
-    if x < 1e-3 {
-        const SIXTH: f64 = 1.0 / 6.0;
-        1.0 - x * (0.5 - x * (SIXTH - x * (1.0 / 24.0)))
+    if x < RELAX_SERIES_BOUND {
+        relax_series(x)
     } else {
         -(-x).exp_m1() / x
     }
+}
+
+/// Below this `x` [`relax`] sums its series.
+const RELAX_SERIES_BOUND: f64 = 1e-3;
+
+/// The series of [`relax`].
+#[inline(always)]
+fn relax_series(x: f64) -> f64 {
+    const SIXTH: f64 = 1.0 / 6.0;
+    1.0 - x * (0.5 - x * (SIXTH - x * (1.0 / 24.0)))
 }
 
 impl Coil {
@@ -358,6 +489,50 @@ mod tests {
             assert!((relax(x) / exact - 1.0).abs() < 1e-14, "{x}");
         }
         assert_eq!(relax(0.0), 1.0);
+    }
+
+    #[test]
+    fn the_batch_is_the_single_step_to_the_bit() {
+        // Currents, voltages and gaps over the common case and out of it
+        // (saturation, the diodes, the gap floor, the rail), in one batch.
+        let c = saturating_coil();
+        let (currents, volts) = (
+            [0.0, 1.0, 26.0, 60.0, 400.0],
+            [-330.0, 0.0, 13.0, 40.0, 330.0],
+        );
+        let gaps = [-1e-3, 2e-4, 4e-3, 8e-3, 8.3e-3, 16e-3];
+        let mut cases = Vec::new();
+        for &i in &currents {
+            for &v in &volts {
+                for &a0 in &gaps {
+                    for a1 in [a0, a0 + 1e-5, a0 - 3e-6] {
+                        cases.push((i, v, a0, a1));
+                    }
+                }
+            }
+        }
+        let mut batch = Batch::new(cases.len());
+        for (k, &(i, v, a0, a1)) in cases.iter().enumerate() {
+            batch.current[k] = i;
+            batch.voltage[k] = v;
+            batch.gap_start[k] = a0;
+            batch.gap_end[k] = a1;
+        }
+        let stepper = c.stepper();
+        for dt in [1e-4, 1e-3] {
+            stepper.advance_all(&mut batch, dt);
+            let mut common = 0;
+            for (k, &(i, v, a0, a1)) in cases.iter().enumerate() {
+                let one = stepper.advance(i, v, a0, a1, dt);
+                let got = batch.advance[k];
+                let bits =
+                    |a: Advance| [a.current, a.force, a.impulse, a.volt_seconds].map(f64::to_bits);
+                assert_eq!(bits(got), bits(one), "{i} A {v} V {a0}..{a1} m {dt} s");
+                common += usize::from(batch.common[k]);
+            }
+            // Both paths were taken.
+            assert!(common > 0 && common < cases.len(), "{common}");
+        }
     }
 
     #[test]

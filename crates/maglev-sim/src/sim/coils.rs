@@ -11,19 +11,48 @@ use maglev_model::units::{Current, Force, Gap, Voltage};
 
 impl Simulation {
     /// Advances every coil over `[t, t + h]` and fills the samples at `t`;
-    /// the protection watches each current at `t + h`.
+    /// the protection watches each current at `t + h`. The averaged
+    /// choppers' coils are stepped together ([`Stepper::advance_all`]):
+    /// first every magnet's voltage and gaps, then all the steps, then what
+    /// each did.
+    ///
+    /// [`Stepper::advance_all`]: crate::coil::Stepper::advance_all
     pub(super) fn advance_coils(&mut self, t: f64, tau: f64, h: f64) {
+        self.coil_inputs(tau, h);
+        let coil = self.setup.vehicle.coil;
+        let mg = &mut self.magnets;
+        match self.setup.chopper {
+            ChopperModel::Averaged => coil.stepper().advance_all(&mut mg.batch, h),
+            ChopperModel::Pwm { carrier_frequency } => {
+                let pwm = PwmChopper {
+                    dc_voltage: self.setup.vehicle.dc_voltage.v(),
+                    carrier_frequency,
+                };
+                let b = &mut mg.batch;
+                for g in 0..b.current.len() {
+                    let (i0, v) = (b.current[g], b.voltage[g]);
+                    let (a0, a1) = (b.gap_start[g], b.gap_end[g]);
+                    b.advance[g] =
+                        coil.advance_pattern(i0, a0, a1, h, |piece| pwm.pattern(v, t, h, piece));
+                }
+            }
+        }
+        self.coil_outputs(t, h);
+    }
+
+    /// Every coil's current, voltage (the chopper's output of the held
+    /// command under the protection's cap) and gaps over the step, into
+    /// the batch; whether its chopper saturated.
+    fn coil_inputs(&mut self, tau: f64, h: f64) {
         let dc = self.setup.vehicle.dc_voltage.v();
         let coil = self.setup.vehicle.coil;
         let protection = self.setup.vehicle.protection;
         let period = self.control_period() as f64 * h;
-        let chopper = self.setup.chopper;
         let averaged = AveragedChopper { dc_voltage: dc };
-        let stepper = coil.stepper();
         let mg = &mut self.magnets;
         for g in 0..mg.gap.len() {
             let a1 = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
-            let (a0, i0, cmd, channel) = (mg.gap[g], mg.current[g], mg.command[g], mg.channel[g]);
+            let (a0, i0, cmd) = (mg.gap[g], mg.current[g], mg.command[g]);
             let cap = match protection.current_limit {
                 Some(_) => {
                     let l = coil.magnet.incremental_inductance(i0, coil.gap(a0));
@@ -32,38 +61,50 @@ impl Simulation {
                 None => f64::INFINITY,
             };
             let (healthy, saturated) = averaged.output(cmd.min(cap));
-            let v = channel.chopper_output(healthy, dc);
-            let adv = match (channel.open, chopper) {
-                (true, _) => Advance::OPEN,
-                (false, ChopperModel::Averaged) => stepper.advance(i0, v, a0, a1, h),
-                (false, ChopperModel::Pwm { carrier_frequency }) => {
-                    let pwm = PwmChopper {
-                        dc_voltage: dc,
-                        carrier_frequency,
-                    };
-                    coil.advance_pattern(i0, a0, a1, h, |piece| pwm.pattern(v, t, h, piece))
-                }
+            let b = &mut mg.batch;
+            b.current[g] = i0;
+            b.voltage[g] = mg.channel[g].chopper_output(healthy, dc);
+            b.gap_start[g] = a0;
+            b.gap_end[g] = a1;
+            mg.saturated[g] = saturated;
+        }
+    }
+
+    /// What each coil's step did: its current and impulse, the protection's
+    /// watch, the sample at `t` (a broken coil has no current or force).
+    fn coil_outputs(&mut self, t: f64, h: f64) {
+        let protection = self.setup.vehicle.protection;
+        let mg = &mut self.magnets;
+        for g in 0..mg.gap.len() {
+            let channel = &mut mg.channel[g];
+            let adv = if channel.open {
+                Advance::OPEN
+            } else {
+                mg.batch.advance[g]
             };
-            if mg.channel[g].trip.observe(&protection, t + h, adv.current) {
+            // The sample's health is the channel's over the step, before
+            // the protection sees its end.
+            let health = if channel.is_faulty() {
+                MagnetHealth::Failed
+            } else if mg.saturated[g] {
+                MagnetHealth::Saturated
+            } else {
+                MagnetHealth::Healthy
+            };
+            if channel.trip.observe(&protection, t + h, adv.current) {
                 self.trips.push((g, adv.current));
             }
+            mg.samples[g] = MagnetSample {
+                gap: Gap::from_m(mg.gap[g]),
+                current: Current::from_a(mg.current[g]),
+                voltage: Voltage::from_v(adv.volt_seconds / h),
+                force: Force::from_n(adv.force),
+                command: Voltage::from_v(mg.command[g]),
+                health,
+            };
             mg.current[g] = adv.current;
             mg.impulse[g] += adv.impulse;
             mg.force[g] = adv.impulse / h;
-            mg.samples[g] = MagnetSample {
-                gap: Gap::from_m(a0),
-                current: Current::from_a(i0),
-                voltage: Voltage::from_v(adv.volt_seconds / h),
-                force: Force::from_n(adv.force),
-                command: Voltage::from_v(cmd),
-                health: if channel.is_faulty() {
-                    MagnetHealth::Failed
-                } else if saturated {
-                    MagnetHealth::Saturated
-                } else {
-                    MagnetHealth::Healthy
-                },
-            };
         }
     }
 }

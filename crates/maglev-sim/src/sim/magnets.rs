@@ -3,6 +3,7 @@
 
 use super::bodies::BodyStep;
 use super::Simulation;
+use crate::coil::Batch;
 use crate::fault::Channel;
 use crate::recorder::{MagnetHealth, MagnetSample};
 use crate::setup::Setup;
@@ -38,6 +39,10 @@ pub(super) struct Magnets {
     /// Mean force over the current electrical step (N).
     pub(super) force: Vec<f64>,
     pub(super) samples: Vec<MagnetSample>,
+    /// The coils' step inputs and results (`coils.rs`), and whether each
+    /// chopper saturated this electrical step.
+    pub(super) batch: Batch,
+    pub(super) saturated: Vec<bool>,
 }
 
 impl Magnets {
@@ -97,6 +102,8 @@ impl Magnets {
             impulse: vec![0.0; n],
             force: vec![0.0; n],
             samples: vec![rest; n],
+            batch: Batch::new(n),
+            saturated: vec![false; n],
         }
     }
 }
