@@ -13,6 +13,7 @@ pub struct AveragedChopper {
 
 impl AveragedChopper {
     /// The output voltage for command `u`, and whether it saturated.
+    #[inline]
     pub fn output(&self, u: f64) -> (f64, bool) {
         let v = u.clamp(-self.dc_voltage, self.dc_voltage);
         (v, v != u)
@@ -152,6 +153,7 @@ impl TripWatch {
     /// assert!(w.observe(&p, 1.6e-3, 62.0)); // 1 ms above: trips
     /// assert_eq!(w.tripped_at, Some(1.6e-3));
     /// ```
+    #[inline]
     pub fn observe(&mut self, p: &Protection, t: f64, i: f64) -> bool {
         if self.tripped_at.is_some() {
             return false;

@@ -211,6 +211,28 @@ impl Stepper {
     /// reaching zero) are then stepped again by `advance`. The result is
     /// `advance`'s to the bit.
     pub fn advance_all(&self, batch: &mut Batch, dt: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX, checked just above.
+            unsafe { self.common_all_avx(batch, dt) };
+            return self.fall_back(batch, dt);
+        }
+        self.common_all(batch, dt);
+        self.fall_back(batch, dt);
+    }
+
+    /// [`Stepper::common_all`] compiled for AVX: four coils to a vector
+    /// register where the baseline x86-64 build has two. The same IEEE
+    /// operations, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn common_all_avx(&self, batch: &mut Batch, dt: f64) {
+        self.common_all(batch, dt)
+    }
+
+    /// Every coil of `batch` through [`Stepper::common`].
+    #[inline(always)]
+    fn common_all(&self, batch: &mut Batch, dt: f64) {
         let n = batch.current.len();
         let Batch {
             current,
@@ -227,8 +249,14 @@ impl Stepper {
             advance[k] = adv;
             common[k] = ok;
         }
-        for k in (0..n).filter(|&k| !common[k]) {
-            advance[k] = self.advance(current[k], voltage[k], gap_start[k], gap_end[k], dt);
+    }
+
+    /// The coils of `batch` that left the common case, by [`Stepper::advance`].
+    fn fall_back(&self, batch: &mut Batch, dt: f64) {
+        let b = batch;
+        for k in (0..b.current.len()).filter(|&k| !b.common[k]) {
+            b.advance[k] =
+                self.advance(b.current[k], b.voltage[k], b.gap_start[k], b.gap_end[k], dt);
         }
     }
 

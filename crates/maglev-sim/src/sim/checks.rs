@@ -15,6 +15,31 @@ impl Simulation {
     /// the run, named with its module and magnet (or body) and quantity.
     pub(super) fn check_finite(&mut self) -> Result<(), Stop> {
         let m = &self.magnets;
+        // The sum of finite numbers times zero is zero, and NaN if any was
+        // not: one pass of additions clears a healthy step, the search for
+        // the culprit below runs only when it fails.
+        let all = [
+            &m.command, &m.current, &m.gap, &m.rate, &m.force, &m.impulse,
+        ];
+        let magnets: f64 = all.iter().flat_map(|q| q.iter()).map(|&x| x * 0.0).sum();
+        let bodies: f64 = self
+            .bodies
+            .iter()
+            .flat_map(|b| {
+                [
+                    b.motion.dx,
+                    b.motion.dv,
+                    b.motion.dtheta,
+                    b.motion.domega,
+                    b.accel,
+                    b.alpha,
+                ]
+            })
+            .map(|v| v.element_sum() * 0.0)
+            .sum();
+        if magnets + bodies == 0.0 {
+            return Ok(());
+        }
         for g in 0..m.current.len() {
             let quantities = [
                 ("controller command", m.command[g], "V"),

@@ -5,6 +5,17 @@ use super::Simulation;
 use maglev_model::units::Force;
 use rapier3d::math::Vector;
 
+/// Adds an upward force `fz` (N) at lever arm `r` to a body's force and
+/// torque. Magnets and springs pull vertically, so of `r × (0, 0, fz)`
+/// only `(r_y fz, −r_x fz, 0)` is left: the full cross product, at every
+/// magnet and electrical step, multiplied by zeros (the sums are the same
+/// to the bit, but for the sign of a zero).
+fn push_vertical(total: &mut (Vector, Vector), r: Vector, fz: f64) {
+    total.0.z += fz;
+    total.1.x += r.y * fz;
+    total.1.y -= r.x * fz;
+}
+
 impl Simulation {
     /// Advances each body's predicted motion by `h` under this step's mean
     /// magnet forces and its held forces.
@@ -13,11 +24,9 @@ impl Simulation {
         let total = &mut self.scratch;
         total.clear();
         total.extend(self.bodies.iter().map(|b| (b.force, b.torque)));
-        for g in 0..self.magnets.gap.len() {
-            let c = self.magnets.owner[g].0;
-            let f = Vector::new(0.0, 0.0, self.magnets.force[g]);
-            total[c].0 += f;
-            total[c].1 += self.magnets.lever[g].cross(f);
+        let mg = &self.magnets;
+        for ((&(c, _), &r), &f) in mg.owner.iter().zip(&mg.lever).zip(&mg.force) {
+            push_vertical(&mut total[c], r, f);
         }
         for (k, (sp, spec)) in self
             .springs
@@ -38,11 +47,8 @@ impl Simulation {
                 (bc.accel + bc.alpha.cross(r_c)).z - (bcar.accel + bcar.alpha.cross(r_car)).z;
             let f_mid = f + (spec.stiffness * rate + spec.damping * accel) * h / 2.0;
             sp.impulse += f_mid * h;
-            let down = Vector::new(0.0, 0.0, -f_mid);
-            total[sp.carrier].0 += down;
-            total[sp.carrier].1 += r_c.cross(down);
-            total[sp.car].0 -= down;
-            total[sp.car].1 -= r_car.cross(down);
+            push_vertical(&mut total[sp.carrier], r_c, -f_mid);
+            push_vertical(&mut total[sp.car], r_car, f_mid);
         }
         for (b, &(f, tq)) in self.bodies.iter_mut().zip(total.iter()) {
             let (a, alpha) = b.mobility.accel(f, tq, gravity);
