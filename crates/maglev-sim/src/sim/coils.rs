@@ -51,8 +51,14 @@ impl Simulation {
         let averaged = AveragedChopper { dc_voltage: dc };
         let mg = &mut self.magnets;
         for g in 0..mg.gap.len() {
-            let a1 = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
-            let (a0, i0, cmd) = (mg.gap[g], mg.current[g], mg.command[g]);
+            mg.batch.gap_end[g] = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
+        }
+        mg.batch.current.copy_from_slice(&mg.current);
+        mg.batch.gap_start.copy_from_slice(&mg.gap);
+        let inputs = mg.command.iter().zip(&mg.current).zip(&mg.gap);
+        let outputs = mg.batch.voltage.iter_mut().zip(&mut mg.saturated);
+        for (((&cmd, &i0), &a0), (channel, (v, sat))) in inputs.zip(mg.channel.iter().zip(outputs))
+        {
             let cap = match protection.current_limit {
                 Some(_) => {
                     let l = coil.magnet.incremental_inductance(i0, coil.gap(a0));
@@ -61,12 +67,8 @@ impl Simulation {
                 None => f64::INFINITY,
             };
             let (healthy, saturated) = averaged.output(cmd.min(cap));
-            let b = &mut mg.batch;
-            b.current[g] = i0;
-            b.voltage[g] = mg.channel[g].chopper_output(healthy, dc);
-            b.gap_start[g] = a0;
-            b.gap_end[g] = a1;
-            mg.saturated[g] = saturated;
+            *v = channel.chopper_output(healthy, dc);
+            *sat = saturated;
         }
     }
 
@@ -75,18 +77,28 @@ impl Simulation {
     fn coil_outputs(&mut self, t: f64, h: f64) {
         let protection = self.setup.vehicle.protection;
         let mg = &mut self.magnets;
-        for g in 0..mg.gap.len() {
-            let channel = &mut mg.channel[g];
+        // Slices of one length, so that the loop indexes them unchecked.
+        let n = mg.gap.len();
+        let (gap, command, saturated) = (&mg.gap[..n], &mg.command[..n], &mg.saturated[..n]);
+        let (advance, channels) = (&mg.batch.advance[..n], &mut mg.channel[..n]);
+        let (current, impulse, force) = (
+            &mut mg.current[..n],
+            &mut mg.impulse[..n],
+            &mut mg.force[..n],
+        );
+        let samples = &mut mg.samples[..n];
+        for g in 0..n {
+            let channel = &mut channels[g];
             let adv = if channel.open {
                 Advance::OPEN
             } else {
-                mg.batch.advance[g]
+                advance[g]
             };
             // The sample's health is the channel's over the step, before
             // the protection sees its end.
             let health = if channel.is_faulty() {
                 MagnetHealth::Failed
-            } else if mg.saturated[g] {
+            } else if saturated[g] {
                 MagnetHealth::Saturated
             } else {
                 MagnetHealth::Healthy
@@ -94,17 +106,17 @@ impl Simulation {
             if channel.trip.observe(&protection, t + h, adv.current) {
                 self.trips.push((g, adv.current));
             }
-            mg.samples[g] = MagnetSample {
-                gap: Gap::from_m(mg.gap[g]),
-                current: Current::from_a(mg.current[g]),
+            samples[g] = MagnetSample {
+                gap: Gap::from_m(gap[g]),
+                current: Current::from_a(current[g]),
                 voltage: Voltage::from_v(adv.volt_seconds / h),
                 force: Force::from_n(adv.force),
-                command: Voltage::from_v(mg.command[g]),
+                command: Voltage::from_v(command[g]),
                 health,
             };
-            mg.current[g] = adv.current;
-            mg.impulse[g] += adv.impulse;
-            mg.force[g] = adv.impulse / h;
+            current[g] = adv.current;
+            impulse[g] += adv.impulse;
+            force[g] = adv.impulse / h;
         }
     }
 }

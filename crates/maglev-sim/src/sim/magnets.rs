@@ -112,20 +112,21 @@ impl Simulation {
     /// Gaps and rates at time `t`, `tau` into the mechanical step.
     pub(super) fn update_gaps(&mut self, tau: f64) {
         let mg = &mut self.magnets;
-        for g in 0..mg.gap.len() {
-            let b = &self.bodies[mg.owner[g].0];
-            let r = mg.lever[g];
-            let z = mg.point[g].z + mg.velocity[g].z * tau + b.motion.displacement(r).z;
-            let vz = mg.velocity[g].z + b.motion.velocity(r).z;
-            let (rail, rail_rate) = mg.rail[g].at(tau);
-            let (lo, hi) = mg.bounds[g];
+        // Slices of one length, so that the loop indexes them unchecked.
+        let n = mg.gap.len();
+        let (owner, lever, point) = (&mg.owner[..n], &mg.lever[..n], &mg.point[..n]);
+        let (velocity, rail, bounds) = (&mg.velocity[..n], &mg.rail[..n], &mg.bounds[..n]);
+        let (gaps, rates) = (&mut mg.gap[..n], &mut mg.rate[..n]);
+        for g in 0..n {
+            let b = &self.bodies[owner[g].0];
+            let r = lever[g];
+            let z = point[g].z + velocity[g].z * tau + b.motion.displacement(r).z;
+            let vz = velocity[g].z + b.motion.velocity(r).z;
+            let (rail, rail_rate) = rail[g].at(tau);
+            let (lo, hi) = bounds[g];
             let gap = rail - z;
-            mg.gap[g] = gap.clamp(lo, hi);
-            mg.rate[g] = if gap == mg.gap[g] {
-                rail_rate - vz
-            } else {
-                0.0
-            };
+            gaps[g] = gap.clamp(lo, hi);
+            rates[g] = if gap == gaps[g] { rail_rate - vz } else { 0.0 };
         }
     }
 }
