@@ -67,7 +67,9 @@ use springs::SpringStep;
 /// 3. Its end: every quantity the step integrated must be finite
 ///    (`checks.rs`); the mean forces go to rapier at the magnet and spring
 ///    points (`step.rs`); rapier steps, handles contacts, and
-///    [`SimWorld::step`] reconciles the positions with the prediction; the
+///    [`SimWorld::step`] reconciles the positions with the prediction (far
+///    from every contact the bodies coast to the prediction without rapier,
+///    [`SimWorld::coast`]); the
 ///    contacts it reports become events (`contacts.rs`); a gap run away or
 ///    a magnet in the rail stops the run (`checks.rs`).
 ///
