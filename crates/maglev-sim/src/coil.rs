@@ -206,7 +206,7 @@ impl Stepper {
     /// chain of dependent arithmetic: a loop without branches over all of
     /// them lets the processor overlap the chains (and the compiler pair
     /// them in vector registers), where one coil at a time waits on each.
-    /// So every coil first takes [`Stepper::common`]; the few that leave
+    /// So every coil first takes `Stepper::common`; the few that leave
     /// the common case (near saturation or the series' bounds, a current
     /// reaching zero) are then stepped again by `advance`. The result is
     /// `advance`'s to the bit.
