@@ -15,6 +15,7 @@ pub struct AveragedChopper {
 
 impl AveragedChopper {
     /// The output voltage for command `u`, and whether it saturated.
+    #[inline]
     pub fn output(&self, u: f64) -> (f64, bool) {
         let u_dc = self.dc_voltage.v();
         let v = u.clamp(-u_dc, u_dc);
@@ -155,6 +156,7 @@ impl TripWatch {
     /// assert!(w.observe(&p, 1.6e-3, 62.0)); // 1 ms above: trips
     /// assert_eq!(w.tripped_at, Some(Time::from_s(1.6e-3)));
     /// ```
+    #[inline]
     pub fn observe(&mut self, p: &Protection, t: f64, i: f64) -> bool {
         if self.tripped_at.is_some() {
             return false;
