@@ -267,91 +267,42 @@ fn every_fault_mode_under_every_fault_kind() {
 #[serde(deny_unknown_fields)]
 struct ProofExpectations {
     scenario: String,
-    dc_voltage: f64,
-    kinds: Vec<ExpectedProofs>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ExpectedProofs {
-    kind: String,
-    /// The proof's verdict for modes 0..15: levitated, lost or not proven.
-    proofs: Vec<String>,
-}
-
-/// The proofs about the nonlinear, voltage-limited module hold in the
-/// simulation: no proven-levitated case comes down, no proven-lost case
-/// stays up (the sweep's agreement rule), and each verdict is the reviewed
-/// one, so that a change in proof coverage is seen.
-#[test]
-fn proofs_hold_in_the_simulation() {
-    let exp: ProofExpectations = expectations("module-proofs.toml");
-    let kinds: Vec<&str> = exp.kinds.iter().map(|k| k.kind.as_str()).collect();
-    let report = sweep_kinds(&exp.scenario, &kinds, exp.dc_voltage, &["--prove"]);
-    let cases = report["cases"].as_array().unwrap();
-    let mut failures = Vec::new();
-    for (chunk, e) in cases.chunks(16).zip(&exp.kinds) {
-        for (m, (case, want)) in chunk.iter().zip(&e.proofs).enumerate() {
-            let proof = case["proof"].as_str().unwrap_or("none");
-            let outcome = case["outcome"].as_str().unwrap();
-            if proof == "levitated" && outcome != "levitated" {
-                failures.push(format!(
-                    "{} mode {m}: proven levitated, simulated {outcome}",
-                    e.kind
-                ));
-            }
-            if proof == "lost" && outcome == "levitated" {
-                failures.push(format!(
-                    "{} mode {m}: proven lost, simulated levitated",
-                    e.kind
-                ));
-            }
-            if proof != want {
-                failures.push(format!(
-                    "{} mode {m}: proof expected {want}, got {proof} ({})",
-                    e.kind, case["proof_reason"]
-                ));
-            }
-        }
-    }
-    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RobustProofExpectations {
-    scenario: String,
     dc_voltages: String,
+    /// Monte Carlo samples per case; 0 is the nominal plant alone.
     monte_carlo: usize,
+    /// One proof over the samples' spread (`--robust`).
+    robust: bool,
     kinds: Vec<String>,
     /// Per kind, the verdict of modes 0..15 at every voltage and sample.
     proofs: Vec<Vec<String>>,
 }
 
-/// One proof over the Monte Carlo spread stands for every sample: under
-/// every fault kind at 280, 330 and 400 V, no sample contradicts its
-/// case's proof, every case agrees, and the verdicts are the reviewed ones.
-#[test]
-fn robust_proofs_hold_for_every_sample_at_every_voltage() {
-    let exp: RobustProofExpectations = expectations("module-proofs-robust.toml");
+/// Runs the proof sweep of a reviewed file and lists every case that
+/// contradicts its proof (proven levitated comes down, proven lost stays
+/// up), disagrees, or has another verdict than the reviewed one.
+fn proof_failures(file: &str) -> Vec<String> {
+    let exp: ProofExpectations = expectations(file);
     let samples = exp.monte_carlo.to_string();
-    let report = sweep(&[
-        &exp.scenario,
+    let kinds = exp.kinds.join(",");
+    let mut args = vec![
+        exp.scenario.as_str(),
         "--mode-kind",
-        &exp.kinds.join(","),
+        &kinds,
         "--udc",
         &exp.dc_voltages,
         "--prove",
-        "--robust",
-        "--monte-carlo",
-        &samples,
-    ]);
+    ];
+    if exp.robust {
+        args.push("--robust");
+    }
+    if exp.monte_carlo > 0 {
+        args.extend(["--monte-carlo", &samples]);
+    }
+    let report = sweep(&args);
     let cases = report["cases"].as_array().unwrap();
     let voltages = exp.dc_voltages.split(',').count();
-    assert_eq!(
-        cases.len(),
-        voltages * exp.kinds.len() * 16 * (exp.monte_carlo + 1)
-    );
+    let per_kind = 16 * (exp.monte_carlo + 1);
+    assert_eq!(cases.len(), voltages * exp.kinds.len() * per_kind);
     let mut failures = Vec::new();
     for c in cases {
         let (mode, proof) = (
@@ -360,8 +311,7 @@ fn robust_proofs_hold_for_every_sample_at_every_voltage() {
         );
         let outcome = c["outcome"].as_str().unwrap();
         // Cases run voltage by voltage, kind by kind, mode by mode.
-        let kind = (c["index"].as_u64().unwrap() as usize / (16 * (exp.monte_carlo + 1)))
-            % exp.kinds.len();
+        let kind = (c["index"].as_u64().unwrap() as usize / per_kind) % exp.kinds.len();
         let want = &exp.proofs[kind][mode];
         let mut fail = |why: String| failures.push(format!("{}: {why}", c["label"]));
         if proof == "levitated" && outcome != "levitated" {
@@ -380,6 +330,26 @@ fn robust_proofs_hold_for_every_sample_at_every_voltage() {
             fail(format!("disagrees: {}", c["disagreement"]));
         }
     }
+    failures
+}
+
+/// The proofs about the nonlinear, voltage-limited module hold in the
+/// simulation under every fault kind at 280, 330 and 400 V: no proven-
+/// levitated case comes down, no proven-lost case stays up (the sweep's
+/// agreement rule), and each verdict is the reviewed one, so that a change
+/// in proof coverage is seen.
+#[test]
+fn proofs_hold_in_the_simulation_at_every_voltage() {
+    let failures = proof_failures("module-proofs.toml");
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+/// One proof over the Monte Carlo spread stands for every sample: under
+/// every fault kind at 280, 330 and 400 V, no sample contradicts its
+/// case's proof, every case agrees, and the verdicts are the reviewed ones.
+#[test]
+fn robust_proofs_hold_for_every_sample_at_every_voltage() {
+    let failures = proof_failures("module-proofs-robust.toml");
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
 
