@@ -14,6 +14,7 @@ use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
 use maglev_robust::proof::interval::Interval;
 use maglev_robust::proof::spd::is_spd;
 use maglev_robust::proof::transient::Window;
+use maglev_robust::proof::unstable::unsaturated_vertex_fails;
 use maglev_robust::proof::{prove, ProofCase, ProofOptions, ProofReport};
 use std::sync::OnceLock;
 
@@ -115,6 +116,25 @@ fn healthy_module_is_proven_levitated() {
     assert!(r.verdict.is_levitated(), "{:?}", r.verdict);
     let c = r.check.as_ref().unwrap();
     assert!(c.proven() && c.bound < 1.0, "{c:?}");
+}
+
+/// The test that lets a proof skip a solve agrees with the check: it does
+/// not exclude the healthy certificate's own decay rate (the check passes
+/// there), and at a decay rate far beyond the healthy loop's slowest mode
+/// (about 15 1/s) it excludes the box, and the check indeed rejects the
+/// healthy certificate there.
+#[test]
+fn an_unstable_unsaturated_vertex_excludes_every_certificate() {
+    let (sys, tr) = healthy_system();
+    let cert = healthy().certificate.clone().unwrap();
+    assert!(!unsaturated_vertex_fails(&sys, cert.decay_rate));
+    let fast = 100.0;
+    assert!(unsaturated_vertex_fails(&sys, fast));
+    let rushed = Certificate {
+        decay_rate: fast,
+        ..cert
+    };
+    assert!(!check(&sys, &rushed, &tr).set_certified());
 }
 
 /// Both magnets of one end, or three or four magnets, lost: every working

@@ -47,8 +47,10 @@
 //! equilibrium), the loop enclosed on a box ([`enclosure`]), an LMI solved
 //! for a certificate ([`lmi`]) and checked rigorously ([`check`]), and,
 //! when no certified set holds the state at the fault, the transient
-//! integrated into one (`entry`, [`reach`]). `case`, `options` and
-//! `report` hold what goes in and what comes out.
+//! integrated into one (`entry`, [`reach`]). A solve whose certificate the
+//! check provably rejects, once a reason and a check are kept, is skipped
+//! ([`unstable`]). `case`, `options` and `report` hold what goes in and
+//! what comes out.
 
 mod case;
 pub mod check;
@@ -67,6 +69,7 @@ mod report;
 pub mod spd;
 pub mod synthesis;
 pub mod transient;
+pub mod unstable;
 pub mod verdict;
 
 pub use case::{ProofCase, Spread, PROVABLE_KINDS};

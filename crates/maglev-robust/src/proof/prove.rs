@@ -10,7 +10,7 @@ use super::options::ProofOptions;
 use super::pose::{pose, targets, Enclosed, Posing};
 use super::report::{ProofError, ProofReport};
 use super::verdict::Verdict;
-use super::{lmi, transient};
+use super::{lmi, transient, unstable};
 use maglev_control::chopper::FaultKind;
 use maglev_control::{FaultMode, ModuleGain};
 use maglev_model::module::ModuleModel;
@@ -106,6 +106,15 @@ pub fn prove(
             window,
         };
         for &lambda in &opts.decay_rates {
+            // Its certificate could not pass the check (score ∞), and a
+            // failure never displaces the reason and check already kept:
+            // the solve would change nothing.
+            if best.is_some()
+                && report.check.is_some()
+                && unstable::unsaturated_vertex_fails(&sys, lambda)
+            {
+                continue;
+            }
             let phi = transient::phi_bound(window, lambda);
             let mut split = if phi > 0.0 { 0.5 } else { 1.0 };
             for _round in 0..2 {
