@@ -2,7 +2,7 @@
 //! the fault-tolerant synthesis, seed 000's 101×101 ellipsoid grid, and the
 //! proofs about the faulted nonlinear module.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use maglev_control::chopper::FaultKind;
 use maglev_control::seed001;
 use maglev_control::FaultMode;
@@ -69,13 +69,19 @@ fn ellipsoid(c: &mut Criterion) {
 
 /// The whole proof table at one voltage with the default options: every
 /// equilibrium, enclosure, LMI solve and interval check (the cvxpy +
-/// clarabel reference, `bench/cvxpy_proof.py`, times the same solves).
+/// clarabel reference, `bench/cvxpy_proof.py`, times the same solves). One
+/// pass takes about a minute, so each sample is one pass (flat sampling:
+/// eleven passes with the warm-up, where linear sampling would take 55);
+/// `RAYON_NUM_THREADS=1` times it on one core.
 fn proofs(c: &mut Criterion) {
     let model = ModuleModel::new(&ModuleParams::cms3());
     let gain = seed001::k_prime();
     let opts = ProofOptions::default();
     let mut g = c.benchmark_group("proofs");
-    g.sample_size(10).measurement_time(Duration::from_secs(30));
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(60));
     g.bench_function("16 modes x 5 kinds at 330 V", |b| {
         b.iter(|| {
             black_box(
