@@ -1,7 +1,8 @@
 //! The verdict table of `maglev_robust::proof`: 16 fault modes × the five
 //! chopper fault kinds at each DC-link voltage, with the default options,
-//! the reasons and timings. Too long for the default tests (a dozen LMI
-//! solves per statically balanced case), so it runs here:
+//! the reasons and timings. Too long for the default tests (four to eight
+//! LMI solves per statically balanced case, of its 12 to 14 attempts; the
+//! rest are decided without a solve), so it runs here:
 //!
 //! `cargo bench -p maglev-robust --bench proof [-- 280 330 400] [--dense] [--dump DIR]`
 //! (`--profile dev` reuses the test build; `--dense`: the dense backend). `--dump DIR` writes the data of
