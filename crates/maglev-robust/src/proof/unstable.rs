@@ -73,15 +73,14 @@ impl Vertex {
     /// `M = A + B K + Σ δ_k d_k f_kᵀ + λI` (interval: it holds the exact
     /// value at the midpoint data).
     fn shifted(&self, lambda: f64, delta: &[f64]) -> IMat {
-        let n = self.a_cl.len();
         let mut m = self.a_cl.clone();
         for ((d, f), &s) in self.terms.iter().zip(delta) {
             if s == 0.0 {
                 continue;
             }
-            for i in 0..n {
-                for c in 0..n {
-                    m[i][c] = m[i][c] + d[i] * f[c] * s;
+            for (row, &di) in m.iter_mut().zip(d) {
+                for (x, &fc) in row.iter_mut().zip(f) {
+                    *x = *x + di * fc * s;
                 }
             }
         }
