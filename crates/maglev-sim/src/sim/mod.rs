@@ -103,8 +103,9 @@ pub struct Simulation {
     trips: Vec<(usize, f64)>,
     /// Each body's predicted motion over the step, for the reconciliation.
     motions: Vec<(RigidBodyHandle, Motion)>,
-    /// Some magnet is within `step::NEAR_CONTACT` of the rail or its skid, or
-    /// something touches: rapier takes its solver substeps this step.
+    /// Some magnet is within `step::NEAR_CONTACT` of the rail or its skid
+    /// over the step, or something touches: rapier steps (with its solver
+    /// substeps) this step instead of the bodies coasting.
     near_contact: bool,
 }
 

@@ -13,10 +13,11 @@ use maglev_model::units::Time;
 use rapier3d::math::Vector;
 
 /// A carrier whose gaps are all this far from the rail and from the skid
-/// gap cannot touch either within a rapier step (it would need 3 m/s): it
-/// needs no contact substeps, and on a non-flat track its colliders may lag
-/// the track's shape by up to [`COLLIDER_LAG`]; nearer, they follow it
-/// exactly (m).
+/// gap, at both ends of a rapier step and after the distance its magnets'
+/// current speed covers in it, cannot touch either within the step: it
+/// needs no contact substeps (a vehicle far from every contact coasts), and
+/// on a non-flat track its colliders may lag the track's shape by up to
+/// [`COLLIDER_LAG`]; nearer, they follow it exactly (m).
 const NEAR_CONTACT: f64 = 3e-3;
 const COLLIDER_LAG: f64 = 5e-4;
 
@@ -81,6 +82,7 @@ impl Simulation {
         }
         let v = &self.setup.vehicle;
         let t0 = self.time();
+        let h = self.setup.steps.mechanical_dt.s();
         let mut near = false;
         for (c, carrier) in v.carriers.iter().enumerate() {
             let st = self.bodies[c].state;
@@ -93,16 +95,17 @@ impl Simulation {
                 self.magnets.lever[g] = r;
                 self.magnets.velocity[g] = st.linvel + st.angvel.cross(r);
                 self.magnets.impulse[g] = 0.0;
-                let rail = RailSpan::new(
-                    &self.setup.track,
-                    p.x,
-                    t0,
-                    self.setup.steps.mechanical_dt.s(),
-                );
+                let rail = RailSpan::new(&self.setup.track, p.x, t0, h);
                 self.magnets.rail[g] = rail;
                 let a0 = rail.start_height() - p.z;
                 self.magnets.bounds[g] = (a0.min(0.0), a0.max(v.skid_gap.m()));
-                carrier_near |= a0 < NEAR_CONTACT || a0 > v.skid_gap.m() - NEAR_CONTACT;
+                // Near at either end of the step, at its current speed: a
+                // fast magnet or a rail feature passed within the step
+                // must not let it coast through a contact.
+                let a1 = rail.end_height() - p.z;
+                let travel = self.magnets.velocity[g].z.abs() * h;
+                carrier_near |= a0.min(a1) - travel < NEAR_CONTACT
+                    || a0.max(a1) + travel > v.skid_gap.m() - NEAR_CONTACT;
             }
             self.world.watch(c, carrier_near);
             near |= carrier_near;

@@ -39,6 +39,11 @@ impl RailSpan {
         self.z0
     }
 
+    /// Height (m) at the end of the step.
+    pub fn end_height(&self) -> f64 {
+        self.z1
+    }
+
     /// Height and rate `tau` into the step.
     pub fn at(&self, tau: f64) -> (f64, f64) {
         if self.flat {
