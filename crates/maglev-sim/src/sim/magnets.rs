@@ -115,14 +115,14 @@ impl Simulation {
         // Slices of one length, so that the loop indexes them unchecked.
         let n = mg.gap.len();
         let (owner, lever, point) = (&mg.owner[..n], &mg.lever[..n], &mg.point[..n]);
-        let (velocity, rail, bounds) = (&mg.velocity[..n], &mg.rail[..n], &mg.bounds[..n]);
+        let (velocity, rails, bounds) = (&mg.velocity[..n], &mg.rail[..n], &mg.bounds[..n]);
         let (gaps, rates) = (&mut mg.gap[..n], &mut mg.rate[..n]);
         for g in 0..n {
             let b = &self.bodies[owner[g].0];
             let r = lever[g];
             let z = point[g].z + velocity[g].z * tau + b.motion.displacement(r).z;
             let vz = velocity[g].z + b.motion.velocity(r).z;
-            let (rail, rail_rate) = rail[g].at(tau);
+            let (rail, rail_rate) = rails[g].at(tau);
             let (lo, hi) = bounds[g];
             let gap = rail - z;
             gaps[g] = gap.clamp(lo, hi);
