@@ -79,7 +79,7 @@ pub(super) fn transient(
         &opts.spread,
     );
     let psi0: Vec<f64> = posed.flux.iter().map(|f| f.1.hi).collect();
-    let c_lo = field.data.c.lo;
+    let c_lo = field.data.law.c.lo;
     let mut entry: Option<check::Transient> = None;
     let reached = reach::reach(
         &field,

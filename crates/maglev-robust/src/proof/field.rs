@@ -30,12 +30,12 @@ fn pt(x: f64) -> Interval {
 }
 
 /// `clamp(x, lo, hi)` over an interval (monotone: the bounds clamp).
-fn clamp(x: Interval, lo: f64, hi: f64) -> Interval {
+pub(crate) fn clamp(x: Interval, lo: f64, hi: f64) -> Interval {
     Interval::new(x.lo.clamp(lo, hi), x.hi.clamp(lo, hi))
 }
 
 /// The slopes of `clamp(·, lo, hi)` between points of `x`.
-fn clamp_slope(x: Interval, lo: f64, hi: f64) -> Interval {
+pub(crate) fn clamp_slope(x: Interval, lo: f64, hi: f64) -> Interval {
     if x.lo > lo && x.hi < hi {
         pt(1.0)
     } else if x.lo >= hi || x.hi <= lo {
@@ -150,10 +150,10 @@ impl<'a> Field<'a> {
         for (kk, &j) in lay.working.iter().enumerate() {
             let m = self.magnet(j, x);
             let i = x[lay.cur(kk)];
-            up[j] = d.force(i, m.a_eff);
+            up[j] = d.law.force(i, m.a_eff);
             let v = clamp(self.command(kk, x), -self.dc_voltage, self.dc_voltage);
-            let (inv_l, _) = d.inv_inductance(i, m.a_eff);
-            dx[lay.cur(kk)] = (v - d.r * i) * inv_l + i / m.a_eff * m.a_dot;
+            let (inv_l, _) = d.law.inv_inductance(i, m.a_eff);
+            dx[lay.cur(kk)] = (v - d.law.r * i) * inv_l + i / m.a_eff * m.a_dot;
         }
         for (m, &j) in self.failed.iter().enumerate() {
             up[j] = lift[m];
@@ -205,7 +205,7 @@ impl<'a> Field<'a> {
             let ci = lay.cur(kk);
             let i = x[ci];
             let w = d.w[j];
-            let (f_i, f_a) = d.force_partials(i, m.a_eff);
+            let (f_i, f_a) = d.law.force_partials(i, m.a_eff);
             let f_a = f_a * m.floor_slope;
             for r in 0..2 {
                 let mob = d.mob[r][j] * d.inv_rho_b;
@@ -217,7 +217,7 @@ impl<'a> Field<'a> {
             let u = self.command(kk, x);
             let v = clamp(u, -self.dc_voltage, self.dc_voltage);
             let theta = clamp_slope(u, -self.dc_voltage, self.dc_voltage);
-            let [g_i, g_a, g_adot, g_v] = d.rate_partials(i, m.a_eff, m.a_dot, v);
+            let [g_i, g_a, g_adot, g_v] = d.law.rate_partials(i, m.a_eff, m.a_dot, v);
             let g_a = g_a * m.floor_slope;
             for l in 0..2 {
                 jac[ci][l] = jac[ci][l] + g_a * w[l];

@@ -37,8 +37,8 @@ fn system(
         }
         for j in 0..4 {
             let i = z[2 + j];
-            acc = acc - data.mob[k][j] * data.force(i, gaps[j]);
-            let (fi, fa) = data.force_partials(i, gaps[j]);
+            acc = acc - data.mob[k][j] * data.law.force(i, gaps[j]);
+            let (fi, fa) = data.law.force_partials(i, gaps[j]);
             jac[k][2 + j] = -(data.mob[k][j] * fi) * data.inv_rho_b;
             for l in 0..2 {
                 jac[k][l] = jac[k][l] - data.mob[k][j] * fa * data.w[j][l] * data.inv_rho_b;
@@ -57,7 +57,7 @@ fn system(
             let dx = xl - Interval::point(law.reference[l]);
             u = u - Interval::point(law.alpha) * Interval::point(law.gain[(j, l)]) * dx;
         }
-        h[2 + j] = u - data.r * z[2 + j];
+        h[2 + j] = u - data.law.r * z[2 + j];
         for l in 0..2 {
             jac[2 + j][l] = Interval::point(-law.alpha) * Interval::point(law.gain[(j, l)]);
         }
@@ -65,7 +65,7 @@ fn system(
             jac[2 + j][2 + jj] =
                 Interval::point(-law.alpha) * Interval::point(law.gain[(j, 4 + jj)]);
         }
-        jac[2 + j][2 + j] = jac[2 + j][2 + j] - data.r;
+        jac[2 + j][2 + j] = jac[2 + j][2 + j] - data.law.r;
     }
     (h, jac)
 }
@@ -148,7 +148,7 @@ fn krawczyk(
     let point = Data::with_factors(
         model,
         [
-            data.c / model.magnet.force_constant,
+            data.law.c / model.magnet.force_constant,
             data.inv_rho_b.recip(),
             data.rho_c,
         ]

@@ -194,7 +194,7 @@ pub fn enclose(
         // plain mean-value partials (see `Data::force_steps`).
         let i_star = Interval::point(x[layout.cur(kk)]);
         let a_star = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
-        let (dfa, dfi) = data.force_steps(i_star, i_j, a_star, a_j);
+        let (dfa, dfi) = data.law.force_steps(i_star, i_j, a_star, a_j);
         let name = |s: &str| format!("{s} of magnet {}", j + 1);
         let rows_f: Vec<(usize, Interval)> = (0..2).map(|r| (2 + r, -data.mob[r][j])).collect();
         let col_c: Vec<(usize, Interval)> =
@@ -206,7 +206,7 @@ pub fn enclose(
         let one = Interval::point(1.0);
         b.term(name("∂F/∂i"), dfi * data.inv_rho_b, &rows_f, &[(ci, one)]);
         b.term(name("∂F/∂a"), dfa * data.inv_rho_b, &rows_f, &col_c);
-        let [gv, ga, gi, gad] = data.rate_steps(i_star, i_j, a_star, a_j, v_range);
+        let [gv, ga, gi, gad] = data.law.rate_steps(i_star, i_j, a_star, a_j, v_range);
         b.term(name("∂(di/dt)/∂i"), gi, &[(ci, one)], &[(ci, one)]);
         b.term(name("∂(di/dt)/∂a"), ga, &[(ci, one)], &col_c);
         b.term(name("∂(di/dt)/∂ȧ"), gad, &[(ci, one)], &col_cd);
@@ -268,7 +268,7 @@ pub fn enclose(
         }
         for (kk, &j) in layout.working.iter().enumerate() {
             let a_j = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
-            let f = data.force(Interval::point(x[layout.cur(kk)]), a_j);
+            let f = data.law.force(Interval::point(x[layout.cur(kk)]), a_j);
             acc = acc - data.mob[r][j] * f;
         }
         residual[2 + r] = (Interval::point(G) + acc * data.inv_rho_b) * t[2 + r];
@@ -284,8 +284,8 @@ pub fn enclose(
         let a_j = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
         let i = Interval::point(x[ci]);
         let u = law_voltage(law, layout, x, kk);
-        let (inv_l, _) = data.inv_inductance(i, a_j);
-        residual[ci] = (u - data.r * i) * inv_l * t[ci];
+        let (inv_l, _) = data.law.inv_inductance(i, a_j);
+        residual[ci] = (u - data.law.r * i) * inv_l * t[ci];
     }
     // Failed magnets' lift into the accelerations.
     let failed: Vec<usize> = (0..4).filter(|j| !layout.working.contains(j)).collect();

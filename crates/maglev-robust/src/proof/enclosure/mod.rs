@@ -46,6 +46,7 @@ mod data;
 mod enclose;
 mod law;
 mod layout;
+mod magnet;
 mod system;
 
 pub(crate) use data::Data;
@@ -54,4 +55,5 @@ pub use enclose::{enclose, Voltages};
 pub(crate) use law::k_si_exact;
 pub use law::{law_voltage, LawData};
 pub use layout::{BoxOutside, BoxShape, Centre, Layout, ProofBox, CAR_BOX};
+pub(crate) use magnet::MagnetLaw;
 pub use system::{izeros, Delta, Factor, IMat, UncertainSystem};

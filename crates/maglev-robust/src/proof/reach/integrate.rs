@@ -38,7 +38,7 @@ fn scales(field: &Field, x0: &[Interval]) -> Vec<f64> {
 /// The failed magnets' lift bound `[0, ψ²/(4C)]` (N).
 fn lift(field: &Field, psi: &[f64]) -> Vec<Interval> {
     psi.iter()
-        .map(|&p| Interval::new(0.0, lift_bound(p, field.data.c.lo)))
+        .map(|&p| Interval::new(0.0, lift_bound(p, field.data.law.c.lo)))
         .collect()
 }
 
@@ -257,7 +257,7 @@ fn next_psi(
                     .gap(field.failed[m], b)
                     .max(pt(maglev_model::contact::FORCE_FLOOR))
                     .lo;
-                let decay = pt(field.data.r.lo) * a_min * h / (field.data.c.hi * 2.0);
+                let decay = pt(field.data.law.r.lo) * a_min * h / (field.data.law.c.hi * 2.0);
                 (pt(p) / (pt(1.0) + pt(decay.lo))).hi
             }
             _ => 0.0,
