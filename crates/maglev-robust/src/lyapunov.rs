@@ -52,6 +52,73 @@ where
     }))
 }
 
+/// The solution of `AᵀP + PA + Q = 0` for a Hurwitz `A` too large for the
+/// Kronecker form of [`lyapunov`] (its `n(n+1)/2` unknowns make the LU
+/// `O(n⁶)`; the coupled vehicle has ~90 states). The Cayley transform
+/// `Ã = (sI − Aᵀ)⁻¹(sI + Aᵀ)` maps it to the discrete equation
+/// `ÃPÃᵀ − P + Q̃ = 0`, `Q̃ = 2s (sI − Aᵀ)⁻¹ Q (sI − Aᵀ)⁻ᵀ`, whose solution
+/// `Σ_k Ã^k Q̃ Ã^kᵀ` Smith's doubling sums in `log₂` of the terms
+/// (`P ← P + T P Tᵀ`, `T ← T²`); `s = √(|λ|min |λ|max)` balances the
+/// transform's contraction over the spectrum. Same balancing as
+/// [`lyapunov`]. Nothing here is trusted by a proof, which checks the `P`
+/// it is given.
+pub fn lyapunov_doubling(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, NotHurwitz> {
+    let n = a.nrows();
+    let mut d = vec![1.0; n];
+    balance_factors(n, |i, j| a[(i, j)], &mut d);
+    let ab = DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+    let qb = DMatrix::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
+    let eig = spectrum(&ab).ok_or(NotHurwitz)?;
+    if eig.iter().any(|l| l.re.is_nan() || l.re >= 0.0) {
+        return Err(NotHurwitz);
+    }
+    let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), l| {
+        (lo.min(l.norm()), hi.max(l.norm()))
+    });
+    let s = (lo * hi).sqrt();
+    let at = ab.transpose();
+    let shifted = (DMatrix::identity(n, n) * s - &at).lu();
+    let mut t = shifted
+        .solve(&(DMatrix::identity(n, n) * s + &at))
+        .ok_or(NotHurwitz)?;
+    let inv = shifted.try_inverse().ok_or(NotHurwitz)?;
+    let mut p = &inv * qb * inv.transpose() * (2.0 * s);
+    for _ in 0..64 {
+        let term = &t * &p * t.transpose();
+        let done = term.amax() <= f64::EPSILON * p.amax();
+        p += term;
+        if done {
+            let p = DMatrix::from_fn(n, n, |i, j| 0.5 * (p[(i, j)] + p[(j, i)]) / (d[i] * d[j]));
+            return if p.iter().all(|x| x.is_finite()) {
+                Ok(p)
+            } else {
+                Err(NotHurwitz)
+            };
+        }
+        t = &t * &t;
+    }
+    Err(NotHurwitz)
+}
+
+/// Every eigenvalue of `a`, by faer's real Schur decomposition (nalgebra's
+/// QR iteration can cycle without converging on the repeated eigenvalues
+/// of a vehicle's identical modules); `None` when the iteration fails.
+pub fn spectrum(a: &DMatrix<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
+    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |r, c| a[(r, c)]);
+    let ev = m.as_ref().eigenvalues_from_real().ok()?;
+    Some(
+        ev.iter()
+            .map(|l| nalgebra::Complex::new(l.re, l.im))
+            .collect(),
+    )
+}
+
+/// [`lyapunov_doubling`] needs every eigenvalue of `A` in the open left
+/// half-plane (and a sum that converges in f64).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("A is not Hurwitz: the Lyapunov sum does not converge")]
+pub struct NotHurwitz;
+
 /// Position of `p_ij` among the unknowns: the upper triangle column by column.
 fn sym_index(i: usize, j: usize) -> usize {
     let (r, c) = if i <= j { (i, j) } else { (j, i) };
@@ -164,6 +231,37 @@ pub fn condition(p: &DMatrix<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The doubling solves what the Kronecker form solves, on a stiff,
+    /// non-normal system (eigenvalues from −0.5 to −2000, as the vehicle's
+    /// car modes and coil loops): both residuals are round-off relative to
+    /// `‖A‖‖P‖`, and the two solutions agree to 1e-9 of `‖P‖`.
+    #[test]
+    fn doubling_agrees_with_the_kronecker_form() {
+        let n = 12;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -0.5 * 4.0f64.powi(i as i32 / 2)
+            } else if j == i + 1 {
+                3.0 + i as f64
+            } else {
+                0.0
+            }
+        });
+        let q = DMatrix::from_fn(n, n, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
+        let p1 = lyapunov(&a, &q).unwrap();
+        let p2 = lyapunov_doubling(&a, &q).unwrap();
+        let residual = |p: &DMatrix<f64>| (a.transpose() * p + p * &a + &q).amax();
+        let scale = a.amax() * p1.amax();
+        assert!(residual(&p1) < 1e-12 * scale);
+        assert!(residual(&p2) < 1e-12 * scale, "{}", residual(&p2) / scale);
+        assert!((&p1 - &p2).amax() < 1e-9 * p1.amax());
+        let unstable = DMatrix::from_row_slice(2, 2, &[0.1, 1.0, 0.0, -1.0]);
+        assert_eq!(
+            lyapunov_doubling(&unstable, &q.view((0, 0), (2, 2)).into()),
+            Err(NotHurwitz)
+        );
+    }
 
     #[test]
     fn solves_a_known_lyapunov_equation() {
