@@ -3,7 +3,8 @@
 //! It owns the parameter sets and their validation ([`params`], [`config`]),
 //! the magnet force law ([`Magnet`]), the reduced nonlinear models of one
 //! suspension point ([`point`]), the 4-magnet module ([`module`]) and the
-//! seed-002 ball rig ([`ball_rig`]), their analytic linearizations, and the
+//! seed-002 ball rig ([`ball_rig`]), their analytic linearizations, the
+//! coupled vehicle's closed loop as data for its proofs ([`coupled`]), and the
 //! fixed-step integrator they are simulated with ([`integrate`]), and the
 //! unit types of values that cross a crate boundary or reach a file
 //! ([`units`]), and the one random generator of the project ([`rng`]). SI
@@ -23,6 +24,7 @@
 pub mod ball_rig;
 pub mod config;
 pub mod contact;
+pub mod coupled;
 pub mod integrate;
 pub mod magnet;
 pub mod module;

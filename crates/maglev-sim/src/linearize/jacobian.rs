@@ -12,7 +12,7 @@ type Row = DVector<f64>;
 impl VehicleModel {
     /// `∂(height)/∂(positions)` of a point: the displacement of each free
     /// axis's unit motion there.
-    fn height_row(&self, p: &Point) -> Row {
+    pub(super) fn height_row(&self, p: &Point) -> Row {
         let mut row = Row::zeros(self.n_dof());
         for &(axis, d) in &self.bodies[p.body].axes {
             row[d] = axis.unit_motion().displacement(p.lever).z;
@@ -21,7 +21,7 @@ impl VehicleModel {
     }
 
     /// `∂(accelerations)/∂(generalized forces)`, block diagonal per body.
-    fn inverse_mass(&self) -> DMatrix<f64> {
+    pub(super) fn inverse_mass(&self) -> DMatrix<f64> {
         let n = self.n_dof();
         let mut m = DMatrix::zeros(n, n);
         for b in &self.bodies {
@@ -154,7 +154,7 @@ impl VehicleModel {
 
     /// `∂u/∂x` of the command of magnet `g`: its law's gains on its
     /// carrier's sensor readings and currents.
-    fn command_row(&self, g: usize, rows: &[Row]) -> Row {
+    pub(super) fn command_row(&self, g: usize, rows: &[Row]) -> Row {
         let (n, ns) = (self.n_dof(), self.states.len());
         let mut row = Row::zeros(ns);
         let Some(d) = self.drives.iter().find(|d| d.magnets.contains(&g)) else {

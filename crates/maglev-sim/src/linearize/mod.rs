@@ -23,8 +23,10 @@
 //! [`VehicleModel`] from a [`Setup`](crate::setup::Setup), `rhs.rs` is its
 //! right-hand side, `jacobian.rs` the Jacobian's analytic slopes,
 //! `equilibrium.rs` Newton's method for the levitated equilibrium,
-//! `modes.rs` the eigenvalues and who moves in each, and `analysis.rs`
-//! puts the three together ([`VehicleModel::analyse`]).
+//! `modes.rs` the eigenvalues and who moves in each, `analysis.rs`
+//! puts the three together ([`VehicleModel::analyse`]), and `coupled.rs`
+//! writes the same right-hand side out as data for the vehicle's proofs
+//! ([`VehicleModel::coupled_loop`]).
 //!
 //! [`Mobility`]: crate::world::Mobility
 //! [`Motion`]: crate::world::Motion
@@ -33,6 +35,7 @@
 //! [`Controller`]: crate::control::Controller
 
 mod analysis;
+mod coupled;
 mod equilibrium;
 mod error;
 mod jacobian;
