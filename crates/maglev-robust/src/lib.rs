@@ -16,7 +16,9 @@
 //!   gap polytope of a module ([`polytope`]);
 //! * the 16-mode certificate of a module gain ([`certify`]), fault-tolerant
 //!   synthesis ([`synthesis`]) and seed 000's saturation ellipsoid with its
-//!   LMI counterpart ([`ellipsoid`]).
+//!   LMI counterpart ([`ellipsoid`]);
+//! * sound verdicts about the faulted module ([`proof`]) and the coupled
+//!   vehicle ([`vehicle`]).
 //!
 //! ```
 //! use maglev_control::{seed001, FaultMode};
@@ -56,6 +58,7 @@ pub mod sdp;
 pub mod svec;
 pub mod synthesis;
 pub mod synthesis_pick;
+pub mod vehicle;
 
 pub use certify::{Certificate, ModeCertificate, ModuleCertificate};
 pub use lmi::{Affine, LmiError, Problem, Solution};
