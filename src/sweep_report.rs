@@ -31,7 +31,11 @@ pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_js
     let pairs = sweep::pairs::summarize(&report.cases);
     if !pairs.is_empty() {
         println!("\nDouble failures by where the two channels sit (a lone module loses: the eigenvalues of the mode(s) it is left in):");
-        print!("{}", pair_table(&pairs).to_text());
+        let proven = report
+            .cases
+            .iter()
+            .any(|c| c.place.is_some() && c.proof.is_some());
+        print!("{}", pair_table(&pairs, proven).to_text());
     }
     if let Some(matrix) = outcome_matrix(report) {
         println!("\nSimulated outcome per mode, fault kind and DC-link voltage ((!): the analyses disagree):");
@@ -41,9 +45,10 @@ pub fn print_report(format: Format, report: &SweepReport) -> Result<(), serde_js
     Ok(())
 }
 
-/// One row per fault kind and place of the double failures.
-fn pair_table(rows: &[sweep::pairs::PairRow]) -> Table {
-    let mut table = Table::new(&[
+/// One row per fault kind and place of the double failures; with the
+/// coupled vehicle's proven verdicts when the sweep proved.
+fn pair_table(rows: &[sweep::pairs::PairRow], proven: bool) -> Table {
+    let mut header = vec![
         "kind",
         "where",
         "pairs",
@@ -52,10 +57,14 @@ fn pair_table(rows: &[sweep::pairs::PairRow]) -> Table {
         "lone module loses",
         "vehicle holds those",
         "vehicle unstable",
-        "disagree",
-    ]);
+    ];
+    if proven {
+        header.extend(["proven levitated", "proven lost"]);
+    }
+    header.push("disagree");
+    let mut table = Table::new(&header);
     for r in rows {
-        table.push(vec![
+        let mut row = vec![
             r.kind.name().to_owned(),
             r.place.name().to_owned(),
             r.cases.to_string(),
@@ -64,8 +73,12 @@ fn pair_table(rows: &[sweep::pairs::PairRow]) -> Table {
             r.module_loses.to_string(),
             r.vehicle_holds.to_string(),
             r.vehicle_unstable.to_string(),
-            r.disagree.to_string(),
-        ]);
+        ];
+        if proven {
+            row.extend([r.proven_levitated.to_string(), r.proven_lost.to_string()]);
+        }
+        row.push(r.disagree.to_string());
+        table.push(row);
     }
     table
 }

@@ -135,6 +135,8 @@ struct VehicleExpectations {
     /// The coupled vehicle's own linearisation at each post-fault
     /// equilibrium: its spectral abscissa must lie below this (1/s).
     vehicle_max_re_below: f64,
+    /// The coupled vehicle's own proof of every case.
+    proof: String,
 }
 
 /// The coupled vehicle's own linear verdict of a case, as the regression
@@ -160,7 +162,13 @@ fn vehicle_verdict(case: &serde_json::Value) -> (String, Option<f64>) {
 fn every_single_magnet_failure_of_the_vehicle_is_tolerated() {
     let exp: VehicleExpectations = expectations("vehicle-single-magnet.toml");
     let duration = exp.duration_s.to_string();
-    let report = sweep(&[&exp.scenario, "--single-magnet", "--duration", &duration]);
+    let report = sweep(&[
+        &exp.scenario,
+        "--single-magnet",
+        "--duration",
+        &duration,
+        "--prove",
+    ]);
     let cases = report["cases"].as_array().unwrap();
     assert_eq!(cases.len(), exp.cases);
     let mut failures = Vec::new();
@@ -182,6 +190,7 @@ fn every_single_magnet_failure_of_the_vehicle_is_tolerated() {
                 c["label"], exp.vehicle_max_re_below
             ));
         }
+        check_vehicle_proof(c, &exp.proof, &mut failures);
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
@@ -378,6 +387,29 @@ struct PairRule {
     /// The coupled vehicle's own linear verdict: `stable` or `no
     /// equilibrium`.
     vehicle: String,
+    /// The coupled vehicle's own proof: `levitated`, `lost` or `not proven`.
+    proof: String,
+}
+
+/// The case's proof is the coupled vehicle's and reads `expected`; a
+/// proven verdict must hold in the simulation (the sweep's agreement rule,
+/// checked here again on the outcome itself).
+fn check_vehicle_proof(c: &serde_json::Value, expected: &str, failures: &mut Vec<String>) {
+    let proof = c["proof"].as_str().unwrap_or("none");
+    let reason = c["proof_reason"].as_str().unwrap_or("");
+    let levitated = c["outcome"].as_str() == Some("levitated");
+    if proof != expected {
+        failures.push(format!(
+            "{}: the vehicle's proof is {proof} ({reason}), expected {expected}",
+            c["label"]
+        ));
+    }
+    if (proof == "levitated" && !levitated) || (proof == "lost" && levitated) {
+        failures.push(format!(
+            "{}: proven {proof}, but the simulation ended {}",
+            c["label"], c["outcome"]
+        ));
+    }
 }
 
 /// Double magnet failures of the vehicle, a reviewed subset: where the two
@@ -388,7 +420,14 @@ struct PairRule {
 #[test]
 fn double_magnet_failures_of_the_vehicle_by_place() {
     let exp: PairExpectations = expectations("vehicle-pairs.toml");
-    let report = sweep(&[&exp.scenario, "--pairs", &exp.kind, "--shard", &exp.shard]);
+    let report = sweep(&[
+        &exp.scenario,
+        "--pairs",
+        &exp.kind,
+        "--shard",
+        &exp.shard,
+        "--prove",
+    ]);
     let cases = report["cases"].as_array().unwrap();
     assert_eq!(cases.len(), exp.cases);
     let mut failures = Vec::new();
@@ -426,6 +465,7 @@ fn double_magnet_failures_of_the_vehicle_by_place() {
                 c["label"], r.vehicle
             ));
         }
+        check_vehicle_proof(c, &r.proof, &mut failures);
     }
     for (rule, n) in exp.rules.iter().zip(&used) {
         if *n < 2 {

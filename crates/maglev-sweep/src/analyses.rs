@@ -29,6 +29,9 @@ pub struct Analyses {
     /// Whether the proofs cover the parameter spread (then they hold for
     /// every Monte Carlo sample, not only the nominal plant).
     pub robust: bool,
+    /// Whether the vehicle cases are proven too, each about the coupled
+    /// vehicle ([`crate::vehicle::prove`], nominal plant only).
+    pub vehicle: bool,
 }
 
 /// The loop of `setup`'s module under the weighted law, the one the module
@@ -68,6 +71,7 @@ impl Analyses {
             certificates,
             proofs: Vec::new(),
             robust: false,
+            vehicle: false,
         })
     }
 
@@ -88,6 +92,7 @@ impl Analyses {
         };
         let mut wanted: Vec<ProofCase> = Vec::new();
         self.robust = !opts.spread.is_zero();
+        self.vehicle = setup.vehicle.carriers.len() > 1;
         for c in cases {
             if let Fault::Mode { mode, kind, .. } = c.fault {
                 let pc = ProofCase {

@@ -16,7 +16,8 @@
 //!    parallel by [`run_cases`], with [`Hooks`] for progress and per-case
 //!    trace recorders): its setup ([`case_setup`]), perturbed for its sample
 //!    ([`monte_carlo`]), watched by a [`CaseWatch`] ([`watch`]), with the
-//!    coupled vehicle's own eigenvalues ([`vehicle`]) and the place of a
+//!    coupled vehicle's own eigenvalues and, when proving, its own proof
+//!    ([`vehicle`]), and the place of a
 //!    double failure ([`place`]); the analyses and the simulation are
 //!    compared by [`agreement()`] ([`mod@agreement`]). [`progress`] logs it
 //!    on a scheduler.

@@ -33,6 +33,10 @@ pub struct PairRow {
     /// Cases whose coupled vehicle, linearised at its own post-fault
     /// equilibrium, is unstable or has no levitated equilibrium.
     pub vehicle_unstable: usize,
+    /// Cases the coupled vehicle's proof ([`crate::vehicle::prove`]) finds
+    /// levitated, and lost, when the sweep proves.
+    pub proven_levitated: usize,
+    pub proven_lost: usize,
     /// Cases where the analyses and the simulation disagree.
     pub disagree: usize,
 }
@@ -55,6 +59,8 @@ pub fn summarize(results: &[CaseResult]) -> Vec<PairRow> {
             module_loses: 0,
             vehicle_holds: 0,
             vehicle_unstable: 0,
+            proven_levitated: 0,
+            proven_lost: 0,
             disagree: 0,
         });
         let levitated = r.outcome == SimOutcome::Levitated;
@@ -64,6 +70,8 @@ pub fn summarize(results: &[CaseResult]) -> Vec<PairRow> {
         row.module_loses += usize::from(loses);
         row.vehicle_holds += usize::from(loses && levitated);
         row.vehicle_unstable += usize::from(r.vehicle.is_some_and(|v| !v.stable));
+        row.proven_levitated += usize::from(r.proof.as_deref() == Some("levitated"));
+        row.proven_lost += usize::from(r.proof.as_deref() == Some("lost"));
         row.disagree += usize::from(!r.agree);
     }
     rows.into_values().collect()

@@ -37,7 +37,8 @@ pub struct CaseResult {
     /// Decay rate the certificate proves (1/s).
     pub decay_rate: Option<f64>,
     /// The proof about the nonlinear, voltage-limited module after the
-    /// fault (`levitated`, `lost` or `not proven`), when the sweep proves.
+    /// fault (`levitated`, `lost` or `not proven`), when the sweep proves;
+    /// for a vehicle case, about the coupled vehicle ([`crate::vehicle::prove`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub proof: Option<String>,
     /// Why, in words.

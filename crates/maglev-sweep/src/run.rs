@@ -52,6 +52,9 @@ pub fn run_case(
     let dc_voltage = setup.vehicle.dc_voltage;
     let place = PairPlace::of(&setup, &case.fault);
     let vehicle = vehicle::analyse(&setup, &case.fault);
+    let vehicle_proof = analyses
+        .filter(|a| a.vehicle && case.sample == 0)
+        .and_then(|_| vehicle::prove(&setup, &case.fault));
     let mut watch = CaseWatch::new(spec.fault_time, nominal);
     let mut sim = Simulation::new(setup)?;
     let mut tee = Tee::new();
@@ -77,11 +80,15 @@ pub fn run_case(
     drop(tee);
     let lone = LoneModules::of(&case.fault, analyses);
     let (linear_stable, certified) = (lone.stable, lone.certified);
-    let proven = analyses.and_then(|a| a.proof_of(case, dc_voltage));
+    let proven = vehicle_proof.or_else(|| {
+        analyses
+            .and_then(|a| a.proof_of(case, dc_voltage))
+            .map(|p| p.verdict.clone())
+    });
     let disagreement = agreement(
         vehicle.map(|v| v.stable).or(linear_stable),
         certified,
-        proven.map(|p| &p.verdict),
+        proven.as_ref(),
         outcome,
     );
     Ok(Some(CaseResult {
@@ -95,8 +102,8 @@ pub fn run_case(
         certified,
         certificate_margin: lone.margin,
         decay_rate: lone.decay_rate,
-        proof: proven.map(|p| p.verdict.tag().to_owned()),
-        proof_reason: proven.map(|p| p.verdict.reason().to_owned()),
+        proof: proven.as_ref().map(|p| p.tag().to_owned()),
+        proof_reason: proven.as_ref().map(|p| p.reason().to_owned()),
         outcome,
         max_gap_deviation_mm: watch.max_deviation().mm(),
         max_current: summary

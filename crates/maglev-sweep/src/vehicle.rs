@@ -7,10 +7,15 @@
 //! module's beam, every coil current, the controllers) is linearised at its
 //! own post-fault levitated equilibrium ([`maglev_sim::linearize`]), with
 //! the failed channels carrying no current, and its eigenvalues give the
-//! case's linear verdict. The lone module's verdict stays beside it.
+//! case's linear verdict. The lone module's verdict stays beside it. When
+//! the sweep proves, the case's proof is the coupled vehicle's own as well
+//! ([`prove`], [`maglev_robust::vehicle`]).
 
 use crate::fault::Fault;
-use maglev_sim::linearize::{LinearizeError, MagnetId, VehicleModel};
+use maglev_control::chopper::FaultKind;
+use maglev_robust::proof::Verdict;
+use maglev_robust::vehicle::{prove_lost, prove_vehicle, VehicleCase};
+use maglev_sim::linearize::{LinearizeError, MagnetId, State, VehicleModel};
 use maglev_sim::Setup;
 use serde::{Deserialize, Serialize};
 
@@ -71,4 +76,62 @@ pub fn analyse(setup: &Setup, fault: &Fault) -> Option<VehicleLinear> {
         // A law the linearisation does not model: no vehicle verdict.
         Err(_) => None,
     }
+}
+
+/// The coupled vehicle's proof of `fault`, when [`open_magnets`] applies:
+/// proven lost when no levitated equilibrium exists (at rest every failed
+/// channel carries no current, whatever the kind), proven levitated when a
+/// certified set of the post-fault vehicle holds the healthy equilibrium
+/// with the failed coils' lift gone (a coil break's transient; the other
+/// kinds' decaying currents are not in the proof).
+pub fn prove(setup: &Setup, fault: &Fault) -> Option<Verdict> {
+    let open = open_magnets(setup, fault)?;
+    let post = VehicleModel::new(setup, &open).ok()?;
+    let lp = post.coupled_loop();
+    let ids = post.magnet_ids();
+    if let Some(no) = prove_lost(&lp) {
+        let reason = no.describe(|m| post.magnet_name(&ids[m]));
+        return Some(Verdict::ProvenLost { reason });
+    }
+    let not_proven = |reason: String| Some(Verdict::NotProven { reason });
+    if fault.kind() != FaultKind::MagnetOpen {
+        return not_proven(format!(
+            "the {} transient (a current that decays rather than vanishes) is not in the coupled vehicle's proof",
+            fault.kind().name()
+        ));
+    }
+    let equilibrium = match post.equilibrium() {
+        Ok(e) => e,
+        Err(e) => {
+            return not_proven(format!(
+                "no levitated equilibrium was found ({e}), nor proven absent"
+            ))
+        }
+    };
+    let healthy = VehicleModel::new(setup, &[]).ok()?;
+    let before = match healthy.equilibrium() {
+        Ok(e) => e,
+        Err(e) => {
+            return not_proven(format!(
+                "the healthy vehicle has no levitated equilibrium ({e})"
+            ))
+        }
+    };
+    let fault_state = restrict(&healthy, before.state.as_slice(), post.states())?;
+    let names: Vec<String> = ids.iter().map(|m| post.magnet_name(m)).collect();
+    let case = VehicleCase {
+        lp: &lp,
+        equilibrium: equilibrium.state.as_slice(),
+        fault_state: &fault_state,
+        names: &names,
+    };
+    Some(prove_vehicle(&case).verdict)
+}
+
+/// The entries of the healthy vehicle's state `x` that the post-fault state
+/// `to` keeps (the broken coils' currents are gone).
+fn restrict(healthy: &VehicleModel, x: &[f64], to: &[State]) -> Option<Vec<f64>> {
+    to.iter()
+        .map(|s| healthy.states().iter().position(|h| h == s).map(|k| x[k]))
+        .collect()
 }
