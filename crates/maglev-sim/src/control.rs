@@ -132,17 +132,19 @@ impl Controller {
     ) {
         match &mut self.law {
             Law::Weighted(law) => {
-                let mut x = ModuleState::zeros();
-                x[0] = points[0].gap;
-                x[1] = points[1].gap;
-                x[2] = points[0].rate;
-                x[3] = points[1].rate;
-                for (j, &i) in currents.iter().enumerate() {
-                    x[4 + j] = i;
-                }
+                // Built whole, not element by element into memory: the
+                // product's vector loads would wait on the scalar stores.
+                let &[i1, i2, i3, i4] = currents else {
+                    unreachable!("the weighted law drives 4 magnets (`Controller::new`)")
+                };
+                let (p1, p2) = (points[0], points[1]);
+                let x = ModuleState::from([p1.gap, p2.gap, p1.rate, p2.rate, i1, i2, i3, i4]);
                 law.set_gap_reference(reference, reference);
                 let u = law.voltage(&x, FaultMode::HEALTHY);
-                out.copy_from_slice(u.as_slice());
+                // Element by element: a copy of unknown length is a call.
+                for (o, &v) in out.iter_mut().zip(u.iter()) {
+                    *o = v;
+                }
             }
             Law::DoubleLoop(loops) => {
                 for (j, dl) in loops.iter_mut().enumerate() {
