@@ -42,10 +42,14 @@ impl Simulation {
         });
         let mut summary = SummaryBuilder::new(&setup.name, v, setup.steps.duration.s());
         let contacts = world_contacts(&world, &setup, &mut summary);
-        let max_magnets = v.carriers.iter().map(|c| c.magnet_x.len()).max();
         Ok(Self {
             magnets: Magnets::new(&setup, start_gap, current),
-            offsets: v.magnet_offsets(),
+            magnets_of: v
+                .magnet_offsets()
+                .into_iter()
+                .zip(&v.carriers)
+                .map(|(first, c)| first..first + c.magnet_x.len())
+                .collect(),
             spring_forces: v.springs.iter().map(|s| s.preload).collect(),
             springs: Vec::with_capacity(v.springs.len()),
             schedule: Schedule::new(setup.faults.clone()),
@@ -59,7 +63,6 @@ impl Simulation {
             step: 0,
             readings: Vec::new(),
             trips: Vec::new(),
-            outputs: vec![0.0; max_magnets.unwrap_or(0)],
             scratch: Vec::new(),
             motions: Vec::new(),
             near_contact: true,

@@ -51,8 +51,10 @@ impl Simulation {
         let period = self.control_period() as f64 * h;
         let averaged = AveragedChopper { dc_voltage };
         let mg = &mut self.magnets;
-        for g in 0..mg.gap.len() {
-            mg.batch.gap_end[g] = mg.gap_ahead(g, &self.bodies[mg.owner[g].0], tau, h);
+        for (range, b) in self.magnets_of.iter().zip(&self.bodies) {
+            for g in range.clone() {
+                mg.batch.gap_end[g] = mg.gap_ahead(g, b, tau, h);
+            }
         }
         mg.batch.current.copy_from_slice(&mg.current);
         mg.batch.gap_start.copy_from_slice(&mg.gap);

@@ -11,10 +11,10 @@ impl Simulation {
         let reference = self.setup.reference_at(t);
         let period = self.control_period() as f64 * self.setup.steps.dt.s();
         for (c, carrier) in self.setup.vehicle.carriers.iter().enumerate() {
-            let off = self.offsets[c];
+            let magnets = self.magnets_of[c].clone();
             self.readings.clear();
             for p in &carrier.points {
-                let g = off + p.sensor;
+                let g = magnets.start + p.sensor;
                 let (gap, rate) = (self.magnets.gap[g], self.magnets.rate[g]);
                 let reading = match self.magnets.channel[g].sensor {
                     SensorState::Healthy => Reading { gap, rate },
@@ -26,16 +26,13 @@ impl Simulation {
                 };
                 self.readings.push(reading);
             }
-            let n = carrier.magnet_x.len();
-            let out = &mut self.outputs[..n];
             self.controllers[c].update(
                 &self.readings,
-                &self.magnets.current[off..off + n],
+                &self.magnets.current[magnets.clone()],
                 reference,
                 period,
-                out,
+                &mut self.magnets.command[magnets],
             );
-            self.magnets.command[off..off + n].copy_from_slice(out);
         }
     }
 }

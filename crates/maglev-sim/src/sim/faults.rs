@@ -29,7 +29,7 @@ impl Simulation {
     pub(super) fn strike_faults(&mut self, t: f64, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
         let due = self.schedule.due(t).to_vec();
         for f in due {
-            let g = self.offsets[f.module] + f.magnet;
+            let g = self.magnets_of[f.module].start + f.magnet;
             self.magnets.channel[g].strike(f.kind, self.magnets.gap[g]);
             if self.magnets.channel[g].open {
                 self.magnets.current[g] = 0.0;

@@ -109,24 +109,27 @@ impl Magnets {
 }
 
 impl Simulation {
-    /// Gaps and rates at time `t`, `tau` into the mechanical step.
+    /// Gaps and rates at time `t`, `tau` into the mechanical step: carrier
+    /// by carrier, so that each body's motion is read once for its magnets.
     pub(super) fn update_gaps(&mut self, tau: f64) {
         let mg = &mut self.magnets;
-        // Slices of one length, so that the loop indexes them unchecked.
-        let n = mg.gap.len();
-        let (owner, lever, point) = (&mg.owner[..n], &mg.lever[..n], &mg.point[..n]);
-        let (velocity, rails, bounds) = (&mg.velocity[..n], &mg.rail[..n], &mg.bounds[..n]);
-        let (gaps, rates) = (&mut mg.gap[..n], &mut mg.rate[..n]);
-        for g in 0..n {
-            let b = &self.bodies[owner[g].0];
-            let r = lever[g];
-            let z = point[g].z + velocity[g].z * tau + b.motion.displacement(r).z;
-            let vz = velocity[g].z + b.motion.velocity(r).z;
-            let (rail, rail_rate) = rails[g].at(tau);
-            let (lo, hi) = bounds[g];
-            let gap = rail - z;
-            gaps[g] = gap.clamp(lo, hi);
-            rates[g] = if gap == gaps[g] { rail_rate - vz } else { 0.0 };
+        for (range, b) in self.magnets_of.iter().zip(&self.bodies) {
+            // Slices of one length, so that the loop indexes them unchecked.
+            let (range, n) = (range.clone(), range.len());
+            let (lever, point) = (&mg.lever[range.clone()], &mg.point[range.clone()]);
+            let (velocity, rails) = (&mg.velocity[range.clone()], &mg.rail[range.clone()]);
+            let bounds = &mg.bounds[range.clone()];
+            let (gaps, rates) = (&mut mg.gap[range.clone()], &mut mg.rate[range]);
+            for g in 0..n {
+                let r = lever[g];
+                let z = point[g].z + velocity[g].z * tau + b.motion.displacement(r).z;
+                let vz = velocity[g].z + b.motion.velocity(r).z;
+                let (rail, rail_rate) = rails[g].at(tau);
+                let (lo, hi) = bounds[g];
+                let gap = rail - z;
+                gaps[g] = gap.clamp(lo, hi);
+                rates[g] = if gap == gaps[g] { rail_rate - vz } else { 0.0 };
+            }
         }
     }
 }

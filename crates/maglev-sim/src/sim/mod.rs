@@ -32,6 +32,7 @@ use magnets::Magnets;
 use rapier3d::math::Vector;
 use rapier3d::prelude::RigidBodyHandle;
 use springs::SpringStep;
+use std::ops::Range;
 
 /// A run in progress.
 ///
@@ -84,7 +85,8 @@ pub struct Simulation {
     controllers: Vec<Controller>,
     schedule: Schedule,
     magnets: Magnets,
-    offsets: Vec<usize>,
+    /// Each carrier's magnets, contiguous in `magnets` in carrier order.
+    magnets_of: Vec<Range<usize>>,
     bodies: Vec<BodyStep>,
     /// Index of the car body in `bodies`.
     car: Option<usize>,
@@ -95,7 +97,6 @@ pub struct Simulation {
     /// Electrical steps done.
     step: u64,
     readings: Vec<Reading>,
-    outputs: Vec<f64>,
     /// Force and torque per body, rebuilt every electrical step.
     scratch: Vec<(Vector, Vector)>,
     /// Channels whose over-current protection tripped this electrical

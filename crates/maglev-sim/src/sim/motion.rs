@@ -21,13 +21,21 @@ impl Simulation {
     /// magnet forces and its held forces.
     pub(super) fn advance_motion(&mut self, tau: f64, h: f64) {
         let gravity = self.world.gravity();
+        let mg = &self.magnets;
+        // Each body's total summed in registers, its magnets (a carrier's
+        // are contiguous) then the springs in their order: the same sums as
+        // one accumulator per body in memory, without a load and store per
+        // magnet.
         let total = &mut self.scratch;
         total.clear();
-        total.extend(self.bodies.iter().map(|b| (b.force, b.torque)));
-        let mg = &self.magnets;
-        for ((&(c, _), &r), &f) in mg.owner.iter().zip(&mg.lever).zip(&mg.force) {
-            push_vertical(&mut total[c], r, f);
-        }
+        total.extend(self.bodies.iter().enumerate().map(|(c, b)| {
+            let mut sum = (b.force, b.torque);
+            let magnets = self.magnets_of.get(c).cloned().unwrap_or_default();
+            for (&r, &f) in mg.lever[magnets.clone()].iter().zip(&mg.force[magnets]) {
+                push_vertical(&mut sum, r, f);
+            }
+            sum
+        }));
         for (k, (sp, spec)) in self
             .springs
             .iter_mut()

@@ -88,7 +88,7 @@ impl Simulation {
             let st = self.bodies[c].state;
             let mut carrier_near = false;
             for (j, &x) in carrier.magnet_x.iter().enumerate() {
-                let g = self.offsets[c] + j;
+                let g = self.magnets_of[c].start + j;
                 let p = st.pose.transform_point(Vector::new(x, 0.0, 0.0));
                 let r = p - st.com;
                 self.magnets.point[g] = p;
