@@ -36,27 +36,36 @@ impl Simulation {
             }
             sum
         }));
-        for (k, (sp, spec)) in self
-            .springs
-            .iter_mut()
-            .zip(&self.setup.vehicle.springs)
-            .enumerate()
-        {
-            let (bc, bcar) = (&self.bodies[sp.carrier], &self.bodies[sp.car]);
-            let (r_c, r_car) = sp.lever;
-            let compression = sp.compression + sp.rate * tau + bc.motion.displacement(r_c).z
-                - bcar.motion.displacement(r_car).z;
-            let rate = sp.rate + bc.motion.velocity(r_c).z - bcar.motion.velocity(r_car).z;
-            let f = spec.force(compression, rate);
-            self.spring_forces[k] = Force::from_n(f);
-            // The mean over the step: the spring at its middle, the rate
-            // moved on by last step's accelerations.
-            let accel =
-                (bc.accel + bc.alpha.cross(r_c)).z - (bcar.accel + bcar.alpha.cross(r_car)).z;
-            let f_mid = f + (spec.stiffness * rate + spec.damping * accel) * h / 2.0;
-            sp.impulse += f_mid * h;
-            push_vertical(&mut total[sp.carrier], r_c, -f_mid);
-            push_vertical(&mut total[sp.car], r_car, f_mid);
+        // Every spring joins a carrier to the car (`hold_forces`: none
+        // without one), so the car's sum, which each adds to, is held in
+        // registers too.
+        if let Some(car) = self.car {
+            let bcar = &self.bodies[car];
+            let mut car_sum = total[car];
+            for (k, (sp, spec)) in self
+                .springs
+                .iter_mut()
+                .zip(&self.setup.vehicle.springs)
+                .enumerate()
+            {
+                debug_assert_eq!(sp.car, car);
+                let bc = &self.bodies[sp.carrier];
+                let (r_c, r_car) = sp.lever;
+                let compression = sp.compression + sp.rate * tau + bc.motion.displacement(r_c).z
+                    - bcar.motion.displacement(r_car).z;
+                let rate = sp.rate + bc.motion.velocity(r_c).z - bcar.motion.velocity(r_car).z;
+                let f = spec.force(compression, rate);
+                self.spring_forces[k] = Force::from_n(f);
+                // The mean over the step: the spring at its middle, the rate
+                // moved on by last step's accelerations.
+                let accel =
+                    (bc.accel + bc.alpha.cross(r_c)).z - (bcar.accel + bcar.alpha.cross(r_car)).z;
+                let f_mid = f + (spec.stiffness * rate + spec.damping * accel) * h / 2.0;
+                sp.impulse += f_mid * h;
+                push_vertical(&mut total[sp.carrier], r_c, -f_mid);
+                push_vertical(&mut car_sum, r_car, f_mid);
+            }
+            total[car] = car_sum;
         }
         for (b, &(f, tq)) in self.bodies.iter_mut().zip(total.iter()) {
             let (a, alpha) = b.mobility.accel(f, tq, gravity);
