@@ -136,10 +136,6 @@ struct PointStats {
     /// Global magnet indices of the point.
     magnets: std::ops::Range<usize>,
     sensor: usize,
-    min_gap: Gap,
-    max_gap: Gap,
-    max_current: Current,
-    max_voltage: Voltage,
     skid_contacts: usize,
     rail_contacts: usize,
     on_skid: bool,
@@ -155,6 +151,40 @@ struct PointStats {
 /// [`SETTLE_WINDOW`], with two to spare for the window's ends.
 pub const HISTORY_LEN: usize = (SETTLE_WINDOW / HISTORY_STEP) as usize + 3;
 
+/// One magnet's extremes over the run so far.
+#[derive(Debug, Clone, Copy)]
+struct Extremes {
+    min_gap: Gap,
+    max_gap: Gap,
+    max_current: Current,
+    max_voltage: Voltage,
+}
+
+impl Extremes {
+    const NONE: Extremes = Extremes {
+        min_gap: Gap::from_m(f64::INFINITY),
+        max_gap: Gap::from_m(f64::NEG_INFINITY),
+        max_current: Current::ZERO,
+        max_voltage: Voltage::ZERO,
+    };
+
+    fn observe(&mut self, m: &MagnetSample) {
+        self.min_gap = self.min_gap.min(m.gap);
+        self.max_gap = self.max_gap.max(m.gap);
+        self.max_current = self.max_current.max(m.current);
+        self.max_voltage = self.max_voltage.max(m.voltage.abs());
+    }
+
+    fn merge(self, other: Extremes) -> Extremes {
+        Extremes {
+            min_gap: self.min_gap.min(other.min_gap),
+            max_gap: self.max_gap.max(other.max_gap),
+            max_current: self.max_current.max(other.max_current),
+            max_voltage: self.max_voltage.max(other.max_voltage),
+        }
+    }
+}
+
 /// Builds the [`Summary`] from every step of a run.
 #[derive(Debug, Clone)]
 pub struct SummaryBuilder {
@@ -162,6 +192,10 @@ pub struct SummaryBuilder {
     duration: f64,
     skid_gap: f64,
     points: Vec<PointStats>,
+    /// Each magnet's extremes, kept per magnet in one flat loop at every
+    /// step and gathered into its point's at the end: `min` and `max`
+    /// (which a NaN loses) give the same whatever the grouping.
+    extremes: Vec<Extremes>,
     /// Point index of each (module, local magnet) and (module, skid).
     point_of_magnet: Vec<Vec<usize>>,
     next_history: f64,
@@ -183,10 +217,6 @@ impl SummaryBuilder {
                     module: c,
                     magnets: offsets[c] + p.magnets.start..offsets[c] + p.magnets.end,
                     sensor: offsets[c] + p.sensor,
-                    min_gap: Gap::from_m(f64::INFINITY),
-                    max_gap: Gap::from_m(f64::NEG_INFINITY),
-                    max_current: Current::ZERO,
-                    max_voltage: Voltage::ZERO,
                     skid_contacts: 0,
                     rail_contacts: 0,
                     on_skid: false,
@@ -201,6 +231,7 @@ impl SummaryBuilder {
             duration,
             skid_gap: vehicle.skid_gap.m(),
             points,
+            extremes: vec![Extremes::NONE; vehicle.magnet_count()],
             point_of_magnet,
             next_history: 0.0,
         }
@@ -223,26 +254,23 @@ impl SummaryBuilder {
         if keep {
             self.next_history += HISTORY_STEP;
         }
+        for (e, m) in self.extremes.iter_mut().zip(magnets) {
+            e.observe(m);
+        }
+        if !keep {
+            return;
+        }
         for p in &mut self.points {
-            for m in &magnets[p.magnets.clone()] {
-                p.min_gap = p.min_gap.min(m.gap);
-                p.max_gap = p.max_gap.max(m.gap);
-                p.max_current = p.max_current.max(m.current);
-                p.max_voltage = p.max_voltage.max(m.voltage.abs());
+            // The settling window ends at the run's end, at or after `t`,
+            // and spans at most SETTLE_WINDOW: older samples are never read.
+            while p
+                .history
+                .front()
+                .is_some_and(|h| h.0 < t - SETTLE_WINDOW - HISTORY_STEP)
+            {
+                p.history.pop_front();
             }
-            if keep {
-                // The settling window ends at the run's end, at or after
-                // `t`, and spans at most SETTLE_WINDOW: older samples are
-                // never read.
-                while p
-                    .history
-                    .front()
-                    .is_some_and(|h| h.0 < t - SETTLE_WINDOW - HISTORY_STEP)
-                {
-                    p.history.pop_front();
-                }
-                p.history.push_back((t, magnets[p.sensor].gap.m()));
-            }
+            p.history.push_back((t, magnets[p.sensor].gap.m()));
         }
     }
 
@@ -284,6 +312,9 @@ impl SummaryBuilder {
                 } else {
                     Verdict::Levitated
                 };
+                let extremes = self.extremes[p.magnets.clone()]
+                    .iter()
+                    .fold(Extremes::NONE, |a, &b| a.merge(b));
                 let tail: Vec<f64> = p
                     .history
                     .iter()
@@ -295,11 +326,11 @@ impl SummaryBuilder {
                 PointSummary {
                     name: p.name.clone(),
                     module: p.module,
-                    min_gap: p.min_gap,
-                    max_gap: p.max_gap,
+                    min_gap: extremes.min_gap,
+                    max_gap: extremes.max_gap,
                     final_gap: Gap::from_m(final_gap),
-                    max_current: p.max_current,
-                    max_voltage: p.max_voltage,
+                    max_current: extremes.max_current,
+                    max_voltage: extremes.max_voltage,
                     skid_contacts: p.skid_contacts,
                     rail_contacts: p.rail_contacts,
                     settled: verdict == Verdict::Levitated
