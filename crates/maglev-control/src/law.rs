@@ -62,7 +62,7 @@ impl WeightedLaw {
         let mut kx: [f64; 4] = std::array::from_fn(|i| k[i] * dx[0]);
         for (column, &d) in k.chunks_exact(4).zip(&dx).skip(1) {
             for (y, &g) in kx.iter_mut().zip(column) {
-                *y = g * d + *y;
+                *y += g * d;
             }
         }
         let u = ModuleInput::from_fn(|i, _| self.bias[i] - kx[i] * self.alpha);
