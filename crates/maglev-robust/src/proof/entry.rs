@@ -71,19 +71,27 @@ pub(super) fn transient(
     report: &mut ProofReport,
     before: String,
 ) -> (Verdict, reach::ReachReport) {
+    // A coil that de-excites at −U_dc (gate-drive loss) is carried as a
+    // state, from its current at the fault.
+    let coil_states = posed.kind == FaultKind::GateDriveLoss;
     let field = field::Field::new(
         model,
         &posed.law,
         &posed.layout,
         case.dc_voltage.v(),
         &opts.spread,
+        coil_states,
     );
+    let mut x0 = posed.x_fault.clone();
+    if coil_states {
+        x0.extend_from_slice(&posed.failed_current);
+    }
     let psi0: Vec<f64> = posed.flux.iter().map(|f| f.1.hi).collect();
     let c_lo = field.data.c.lo;
     let mut entry: Option<check::Transient> = None;
     let reached = reach::reach(
         &field,
-        &posed.x_fault,
+        &x0,
         &psi0,
         posed.kind,
         case.dc_voltage.v(),
@@ -120,9 +128,15 @@ pub(super) fn transient(
             report.certificate = Some(set.cert.clone());
             report.proof_box = Some(set.bx.clone());
             if rep.proven() {
+                let coil = reached.de_excited.map_or(String::new(), |t| {
+                    format!(
+                        "; the de-exciting coil a state up to t = {:.1} ms",
+                        t.s() * 1e3
+                    )
+                });
                 Verdict::ProvenLevitated {
                     reason: format!(
-                        "the validated enclosure of the transient ({} steps) keeps every \
+                        "the validated enclosure of the transient ({} steps{coil}) keeps every \
                          gap within [{lo:.2}, {hi:.2}] mm and enters the set certified on the \
                          {} (decay {} 1/s) at t = {:.0} ms, where √V ≤ {:.3} < 1",
                         reached.steps,

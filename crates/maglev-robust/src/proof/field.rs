@@ -7,10 +7,17 @@
 //! module model's own (`ModuleModel::derivative_with_car`): the saturating
 //! force law and the coil's `di/dt = (v − R i)/L_inc + (i/a) ȧ`, both at the
 //! floored gap `max(a, FORCE_FLOOR)`, the law `u = u_bias − α K' (x − x_ref)`
-//! and the chopper `v = clamp(u, ±U_dc)`; the failed magnets' lift enters as
-//! a bounded input. Rail and skid contact and the diodes' blocking are not
-//! in it: [`crate::proof::reach`] checks that the enclosure stays where they
-//! do not act, or stops at the contact it proves.
+//! and the chopper `v = clamp(u, ±U_dc)`. A failed magnet's lift enters
+//! either as a bounded input ([`FailedLift::Input`]) or, for a coil that
+//! de-excites through both diodes at `−U_dc` (gate-drive loss), from its
+//! current, carried as a state after the reduced layout's with the same
+//! coil law at `v = −U_dc` ([`FailedLift::Coil`]): the lift of a coil
+//! that still carries 20 A is then a function of the state, not any value
+//! between zero and its flux linkage's bound. Rail and skid contact and the
+//! diodes' blocking are not in it: [`crate::proof::reach`] checks that the
+//! enclosure stays where they do not act (a de-exciting coil's state is
+//! dropped for a flux bound before its current may reach zero), or stops at
+//! the contact it proves.
 //!
 //! The two clamps (voltage and gap floor) are Lipschitz, not smooth: their
 //! slope between any two points lies in `[0, 1]`, so a Jacobian that takes
@@ -45,6 +52,17 @@ fn clamp_slope(x: Interval, lo: f64, hi: f64) -> Interval {
     }
 }
 
+/// How a failed magnet's lift enters the field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum FailedLift {
+    /// An input anywhere in this interval (N); the coil's state, if it has
+    /// one, is frozen (`ẋ = 0`, no coupling).
+    Input(Interval),
+    /// The coil de-excites at `−U_dc` while its current (the state
+    /// [`Field::coil`]) is positive; the force law gives its lift.
+    Coil,
+}
+
 /// The closed loop of one posed case.
 pub(crate) struct Field<'a> {
     pub(crate) data: Data,
@@ -53,7 +71,10 @@ pub(crate) struct Field<'a> {
     dc_voltage: f64,
     /// The failed magnets (0-based), in the order of the lift inputs.
     pub(crate) failed: Vec<usize>,
-    /// `−α K'_{j s}` of each working magnet on each reduced state.
+    /// Whether the failed coils' currents are states (after the reduced
+    /// layout's, in the order of `failed`).
+    coil_states: bool,
+    /// `−α K'_{j s}` of each working magnet on each state.
     gains: Vec<Vec<Interval>>,
 }
 
@@ -68,16 +89,23 @@ struct MagnetOnBox {
 }
 
 impl<'a> Field<'a> {
+    /// The loop of `layout` at `dc_voltage`; with `coil_states`, the
+    /// failed coils' currents are states (they de-excite at `−U_dc`).
     pub(crate) fn new(
         model: &ModuleModel,
         law: &'a LawData<'a>,
         layout: &'a Layout,
         dc_voltage: f64,
         spread: &Spread,
+        coil_states: bool,
     ) -> Self {
+        let failed: Vec<usize> = (0..4).filter(|j| !layout.working.contains(j)).collect();
+        let dim = layout.n() + if coil_states { failed.len() } else { 0 };
         let gains = (0..layout.nw())
             .map(|kk| {
-                (0..layout.n())
+                // The law feeds back no failed coil's current (k_si_exact
+                // is 0 beyond the reduced layout).
+                (0..dim)
                     .map(|s| match k_si_exact(law, layout, kk, s) {
                         // Exactly zero (not a rounded product's ±tiny).
                         0.0 => pt(0.0),
@@ -91,9 +119,35 @@ impl<'a> Field<'a> {
             law,
             layout,
             dc_voltage,
-            failed: (0..4).filter(|j| !layout.working.contains(j)).collect(),
+            failed,
+            coil_states,
             gains,
         }
+    }
+
+    /// The number of states: the reduced layout's and the failed coils'
+    /// currents when they are states.
+    pub(crate) fn dim(&self) -> usize {
+        self.layout.n()
+            + if self.coil_states {
+                self.failed.len()
+            } else {
+                0
+            }
+    }
+
+    /// The state of failed magnet `m`'s current (in the order of
+    /// [`Field::failed`]), if the failed coils have states.
+    pub(crate) fn coil(&self, m: usize) -> Option<usize> {
+        self.coil_states.then(|| self.layout.n() + m)
+    }
+
+    /// The flux linkage of failed magnet `m`'s coil on the box `x` (Wb),
+    /// from its current state.
+    pub(crate) fn coil_flux(&self, m: usize, x: &[Interval]) -> Option<Interval> {
+        let c = self.coil(m)?;
+        let a = self.magnet(self.failed[m], x).a_eff;
+        Some(self.data.flux(x[c], a))
     }
 
     /// Magnet `j`'s gap quantities on the box `x`.
@@ -139,24 +193,38 @@ impl<'a> Field<'a> {
             + self.data.d * (x[yd] - x[2 + l])
     }
 
+    /// The current rate `(v − R i)/L_inc + (i/a) ȧ` of magnet `j`'s coil,
+    /// current `i`, at the voltage `v` on the box `x`.
+    fn current_rate(&self, j: usize, i: Interval, v: Interval, x: &[Interval]) -> Interval {
+        let m = self.magnet(j, x);
+        let (inv_l, _) = self.data.inv_inductance(i, m.a_eff);
+        (v - self.data.r * i) * inv_l + i / m.a_eff * m.a_dot
+    }
+
     /// `ẋ` on the box `x` with the failed magnets' lift `lift` (N, upward,
     /// in the order of [`Field::failed`]).
-    pub(crate) fn eval(&self, x: &[Interval], lift: &[Interval]) -> Vec<Interval> {
+    pub(crate) fn eval(&self, x: &[Interval], lift: &[FailedLift]) -> Vec<Interval> {
         let lay = self.layout;
         let d = &self.data;
-        let mut dx = vec![pt(0.0); lay.n()];
+        let mut dx = vec![pt(0.0); self.dim()];
         let springs = [self.spring(0, x), self.spring(1, x)];
         let mut up = [pt(0.0); 4];
         for (kk, &j) in lay.working.iter().enumerate() {
-            let m = self.magnet(j, x);
             let i = x[lay.cur(kk)];
-            up[j] = d.force(i, m.a_eff);
+            up[j] = d.force(i, self.magnet(j, x).a_eff);
             let v = clamp(self.command(kk, x), -self.dc_voltage, self.dc_voltage);
-            let (inv_l, _) = d.inv_inductance(i, m.a_eff);
-            dx[lay.cur(kk)] = (v - d.r * i) * inv_l + i / m.a_eff * m.a_dot;
+            dx[lay.cur(kk)] = self.current_rate(j, i, v, x);
         }
-        for (m, &j) in self.failed.iter().enumerate() {
-            up[j] = lift[m];
+        for (m, (&j, lift)) in self.failed.iter().zip(lift).enumerate() {
+            up[j] = match (lift, self.coil(m)) {
+                (FailedLift::Input(w), _) => *w,
+                (FailedLift::Coil, Some(c)) => {
+                    let i = x[c];
+                    dx[c] = self.current_rate(j, i, pt(-self.dc_voltage), x);
+                    d.force(i, self.magnet(j, x).a_eff)
+                }
+                (FailedLift::Coil, None) => unreachable!("a coil's lift needs its state"),
+            };
         }
         for r in 0..2 {
             dx[r] = x[2 + r];
@@ -178,12 +246,12 @@ impl<'a> Field<'a> {
         dx
     }
 
-    /// The Jacobian `∂ẋ/∂x` over the box `x` (the lift is an input: it has
-    /// no state derivative), as [`Jacobian`]'s rank-one parts.
-    pub(crate) fn jacobian(&self, x: &[Interval]) -> Jacobian {
+    /// The Jacobian `∂ẋ/∂x` over the box `x` with the failed magnets' lift
+    /// `lift` (an input has no state derivative), as [`Jacobian`]'s parts.
+    pub(crate) fn jacobian(&self, x: &[Interval], lift: &[FailedLift]) -> Jacobian {
         let lay = self.layout;
         let d = &self.data;
-        let n = lay.n();
+        let n = self.dim();
         let mut jac = izeros(n, n);
         let mut through = Vec::with_capacity(lay.nw());
         for r in 0..2 {
@@ -201,32 +269,54 @@ impl<'a> Field<'a> {
             }
         }
         for (kk, &j) in lay.working.iter().enumerate() {
-            let m = self.magnet(j, x);
-            let ci = lay.cur(kk);
-            let i = x[ci];
-            let w = d.w[j];
-            let (f_i, f_a) = d.force_partials(i, m.a_eff);
-            let f_a = f_a * m.floor_slope;
-            for r in 0..2 {
-                let mob = d.mob[r][j] * d.inv_rho_b;
-                jac[2 + r][ci] = jac[2 + r][ci] - mob * f_i;
-                for l in 0..2 {
-                    jac[2 + r][l] = jac[2 + r][l] - mob * f_a * w[l];
-                }
-            }
             let u = self.command(kk, x);
             let v = clamp(u, -self.dc_voltage, self.dc_voltage);
-            let theta = clamp_slope(u, -self.dc_voltage, self.dc_voltage);
-            let [g_i, g_a, g_adot, g_v] = d.rate_partials(i, m.a_eff, m.a_dot, v);
-            let g_a = g_a * m.floor_slope;
-            for l in 0..2 {
-                jac[ci][l] = jac[ci][l] + g_a * w[l];
-                jac[ci][2 + l] = jac[ci][2 + l] + g_adot * w[l];
+            let g_v = self.coil_rows(&mut jac, j, lay.cur(kk), x, v);
+            through.push(g_v * clamp_slope(u, -self.dc_voltage, self.dc_voltage));
+        }
+        for (m, (&j, lift)) in self.failed.iter().zip(lift).enumerate() {
+            if let (FailedLift::Coil, Some(c)) = (lift, self.coil(m)) {
+                // The voltage is −U_dc whatever the state: no path through
+                // the law.
+                self.coil_rows(&mut jac, j, c, x, pt(-self.dc_voltage));
             }
-            jac[ci][ci] = jac[ci][ci] + g_i;
-            through.push(g_v * theta);
         }
         Jacobian { rest: jac, through }
+    }
+
+    /// The Jacobian's entries of magnet `j`'s coil, whose current is state
+    /// `ci`, at the voltage `v`: its force on the beam ends' rows and its
+    /// current rate's row (without the voltage's own dependence on the
+    /// state); returns `∂(di/dt)/∂v`.
+    fn coil_rows(
+        &self,
+        jac: &mut IMat,
+        j: usize,
+        ci: usize,
+        x: &[Interval],
+        v: Interval,
+    ) -> Interval {
+        let d = &self.data;
+        let m = self.magnet(j, x);
+        let i = x[ci];
+        let w = d.w[j];
+        let (f_i, f_a) = d.force_partials(i, m.a_eff);
+        let f_a = f_a * m.floor_slope;
+        for r in 0..2 {
+            let mob = d.mob[r][j] * d.inv_rho_b;
+            jac[2 + r][ci] = jac[2 + r][ci] - mob * f_i;
+            for l in 0..2 {
+                jac[2 + r][l] = jac[2 + r][l] - mob * f_a * w[l];
+            }
+        }
+        let [g_i, g_a, g_adot, g_v] = d.rate_partials(i, m.a_eff, m.a_dot, v);
+        let g_a = g_a * m.floor_slope;
+        for l in 0..2 {
+            jac[ci][l] = jac[ci][l] + g_a * w[l];
+            jac[ci][2 + l] = jac[ci][2 + l] + g_adot * w[l];
+        }
+        jac[ci][ci] = jac[ci][ci] + g_i;
+        g_v
     }
 
     /// `−α K'_{j s}` of working magnet `kk` on reduced state `s`.
@@ -290,97 +380,144 @@ mod tests {
         x
     }
 
+    /// `x` in the field's state order: the reduced layout's, then the
+    /// failed coils' currents when they are states.
+    fn ordered(field: &Field, x: &ModuleCarState) -> Vec<f64> {
+        let lay = field.layout;
+        let mut v = vec![0.0; field.dim()];
+        v[..4].copy_from_slice(&[x[0], x[1], x[2], x[3]]);
+        for (k, &j) in lay.working.iter().enumerate() {
+            v[lay.cur(k)] = x[4 + j];
+        }
+        for l in 0..2 {
+            v[lay.y(l)] = x[8 + l];
+            v[lay.yd(l)] = x[10 + l];
+        }
+        for (m, &j) in field.failed.iter().enumerate() {
+            if let Some(c) = field.coil(m) {
+                v[c] = x[4 + j];
+            }
+        }
+        v
+    }
+
+    /// The module model's rows of the field's states, in the field's order.
+    fn model_rows(field: &Field) -> Vec<usize> {
+        let lay = field.layout;
+        let coils = (0..field.failed.len()).filter_map(|m| field.coil(m).map(|_| field.failed[m]));
+        (0..4)
+            .chain(lay.working.iter().map(|j| 4 + j))
+            .chain(8..12)
+            .chain(coils.map(|j| 4 + j))
+            .collect()
+    }
+
+    /// The field equals `derivative_with_car` for magnet 2 failed: a coil
+    /// break (no current, no lift) and a gate-drive loss (its current a
+    /// state, the coil driven at −U_dc).
     #[test]
     fn the_field_is_the_module_models_own() {
-        // Magnet 2 failed (coil break): no lift, no current.
         let model = ModuleModel::new(&ModuleParams::cms3());
         let gain = seed001::k_prime();
         let law = LawData::of(&model, &gain, seed001::ALPHA);
         let layout = Layout {
             working: vec![0, 2, 3],
         };
-        let field = Field::new(&model, &law, &layout, 330.0, &Spread::default());
-        let mut x = state(&model);
-        x[5] = 0.0;
-        // The reduced state and the model's voltages from the law, clamped.
-        let mut xr = vec![pt(0.0); layout.n()];
-        for s in 0..4 {
-            xr[s] = pt(x[s]);
-        }
-        for (k, &j) in layout.working.iter().enumerate() {
-            xr[layout.cur(k)] = pt(x[4 + j]);
-        }
-        for l in 0..2 {
-            xr[layout.y(l)] = pt(x[8 + l]);
-            xr[layout.yd(l)] = pt(x[10 + l]);
-        }
-        let mut u = maglev_model::module::ModuleInput::zeros();
-        for (k, &j) in layout.working.iter().enumerate() {
-            let c = field.command(k, &xr);
-            u[j] = c.mid_rad().0.clamp(-330.0, 330.0);
-        }
-        let want = model.derivative_with_car(&x, &u);
-        let got = field.eval(&xr, &[pt(0.0)]);
-        let rows: Vec<usize> = (0..4)
-            .chain(layout.working.iter().map(|j| 4 + j))
-            .chain(8..12)
-            .collect();
-        for (s, &row) in rows.iter().enumerate() {
-            // The interval encloses the f64 evaluation up to its rounding
-            // (a few ulps of the largest term: the currents' ~1e4 A/s).
-            let tol = 1e-9 * (1.0 + want[row].abs());
-            assert!(
-                got[s].lo - tol <= want[row] && want[row] <= got[s].hi + tol,
-                "row {row}: {:?} vs {}",
-                got[s],
-                want[row]
+        for coil_states in [false, true] {
+            let field = Field::new(
+                &model,
+                &law,
+                &layout,
+                330.0,
+                &Spread::default(),
+                coil_states,
             );
+            let mut x = state(&model);
+            let (lift, u_failed) = if coil_states {
+                (FailedLift::Coil, -330.0)
+            } else {
+                x[5] = 0.0;
+                (FailedLift::Input(pt(0.0)), 0.0)
+            };
+            let xr: Vec<Interval> = ordered(&field, &x).into_iter().map(pt).collect();
+            // The model's voltages: the law's, clamped; the failed coil's.
+            let mut u = maglev_model::module::ModuleInput::zeros();
+            u[1] = u_failed;
+            for (k, &j) in layout.working.iter().enumerate() {
+                let c = field.command(k, &xr);
+                u[j] = c.mid_rad().0.clamp(-330.0, 330.0);
+            }
+            let want = model.derivative_with_car(&x, &u);
+            let got = field.eval(&xr, &[lift]);
+            for (s, &row) in model_rows(&field).iter().enumerate() {
+                // The interval encloses the f64 evaluation up to its
+                // rounding (a few ulps of the largest term: the currents'
+                // ~1e4 A/s).
+                let tol = 1e-9 * (1.0 + want[row].abs());
+                assert!(
+                    got[s].lo - tol <= want[row] && want[row] <= got[s].hi + tol,
+                    "coil states {coil_states}, row {row}: {:?} vs {}",
+                    got[s],
+                    want[row]
+                );
+            }
         }
     }
 
+    /// Every secant of the field between two points of a small box lies in
+    /// the interval Jacobian over the box (mean-value theorem): healthy,
+    /// and with magnet 2 de-exciting as a state.
     #[test]
     fn the_jacobian_encloses_central_differences() {
         let model = ModuleModel::new(&ModuleParams::cms3());
         let gain = seed001::k_prime();
         let law = LawData::of(&model, &gain, seed001::ALPHA);
-        let layout = Layout {
+        let healthy = Layout {
             working: vec![0, 1, 2, 3],
         };
-        let field = Field::new(&model, &law, &layout, 330.0, &Spread::default());
-        let x = state(&model);
-        let mid: Vec<f64> = (0..4).chain(4..8).chain(8..12).map(|s| x[s]).collect();
-        // A box of ±1 % of typical scales around the state.
-        let scale = |s: usize| match s {
-            0 | 1 | 8 | 9 => 1e-5,
-            2 | 3 | 10 | 11 => 1e-4,
-            _ => 1e-2,
+        let faulted = Layout {
+            working: vec![0, 2, 3],
         };
-        let bx: Vec<Interval> = mid
-            .iter()
-            .enumerate()
-            .map(|(s, &v)| Interval::around(v, scale(s)))
-            .collect();
-        let jac = field.jacobian(&bx).full(&field);
-        let f = |p: &[f64]| -> Vec<f64> {
-            let pi: Vec<Interval> = p.iter().map(|&v| pt(v)).collect();
-            field.eval(&pi, &[]).iter().map(|v| v.mid_rad().0).collect()
-        };
-        for c in 0..layout.n() {
-            let h = scale(c) * 0.5;
-            let (mut p, mut m) = (mid.clone(), mid.clone());
-            p[c] += h;
-            m[c] -= h;
-            let (fp, fm) = (f(&p), f(&m));
-            for r in 0..layout.n() {
-                // A secant between two points of the box lies in the
-                // interval Jacobian over the box (mean-value theorem).
-                let slope = (fp[r] - fm[r]) / (2.0 * h);
-                let tol = 1e-6 * (1.0 + slope.abs());
-                assert!(
-                    jac[r][c].lo - tol <= slope && slope <= jac[r][c].hi + tol,
-                    "∂{r}/∂{c}: {:?} vs {slope}",
-                    jac[r][c]
-                );
+        for (layout, lift) in [(&healthy, vec![]), (&faulted, vec![FailedLift::Coil])] {
+            let field = Field::new(&model, &law, layout, 330.0, &Spread::default(), true);
+            let mid = ordered(&field, &state(&model));
+            // A box of ±1 % of typical scales around the state.
+            let scale = |s: usize| match s {
+                0 | 1 => 1e-5,
+                2 | 3 => 1e-4,
+                _ if s == layout.y(0) || s == layout.y(1) => 1e-5,
+                _ if s == layout.yd(0) || s == layout.yd(1) => 1e-4,
+                _ => 1e-2,
+            };
+            let bx: Vec<Interval> = mid
+                .iter()
+                .enumerate()
+                .map(|(s, &v)| Interval::around(v, scale(s)))
+                .collect();
+            let jac = field.jacobian(&bx, &lift).full(&field);
+            let f = |p: &[f64]| -> Vec<f64> {
+                let pi: Vec<Interval> = p.iter().map(|&v| pt(v)).collect();
+                field
+                    .eval(&pi, &lift)
+                    .iter()
+                    .map(|v| v.mid_rad().0)
+                    .collect()
+            };
+            for c in 0..field.dim() {
+                let h = scale(c) * 0.5;
+                let (mut p, mut m) = (mid.clone(), mid.clone());
+                p[c] += h;
+                m[c] -= h;
+                let (fp, fm) = (f(&p), f(&m));
+                for r in 0..field.dim() {
+                    let slope = (fp[r] - fm[r]) / (2.0 * h);
+                    let tol = 1e-6 * (1.0 + slope.abs());
+                    assert!(
+                        jac[r][c].lo - tol <= slope && slope <= jac[r][c].hi + tol,
+                        "∂{r}/∂{c}: {:?} vs {slope}",
+                        jac[r][c]
+                    );
+                }
             }
         }
     }

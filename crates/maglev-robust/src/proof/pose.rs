@@ -34,6 +34,9 @@ pub(crate) struct Posed<'a> {
     pub(crate) reach: Vec<f64>,
     /// The failed magnets' lift (N) and flux linkage (Wb) at the fault.
     pub(crate) flux: Vec<(Interval, Interval)>,
+    /// The failed magnets' currents at the fault (A): where a coil
+    /// de-excites, the validated transient carries it as a state from there.
+    pub(crate) failed_current: Vec<Interval>,
 }
 
 /// One box of a posed case: the loop enclosed on it, and the fault state
@@ -239,6 +242,7 @@ pub(crate) fn pose<'a>(
     let reach: Vec<f64> = (0..layout.n())
         .map(|s| (x_fault[s] - Interval::point(centre.x[s])).mag())
         .collect();
+    let failed_current = failed.iter().map(|&j| zpre[2 + j]).collect();
     Ok(Posing::Posed(Box::new(Posed {
         kind,
         failed,
@@ -248,6 +252,7 @@ pub(crate) fn pose<'a>(
         centre,
         x_fault,
         reach,
+        failed_current,
         flux,
     })))
 }

@@ -69,19 +69,29 @@ pub fn prove(
     // Boxes fitted to the fault-instant state first; then, to measure by
     // what factor that state lies outside the best set that can be
     // certified, plain boxes (the fault state need not fit in them).
+    //
+    // Under gate-drive loss with the validated transient, the plain boxes
+    // are also solved for the state alone (no lift in the objective): the
+    // coil is de-excited within ψ0/U_dc (13 ms at 330 V), and the transient
+    // then needs the sets a coil break's would, which the objective with
+    // the lift shapes otherwise. Every such set is checked with the case's
+    // own transient like any other.
     let nonzero_reach = posed.reach.iter().any(|r| *r > 0.0);
-    let attempts: Vec<(f64, bool)> = opts
+    let de_excites = opts.reach.is_some() && posed.kind == FaultKind::GateDriveLoss;
+    let plain = |ignore_lift: bool| {
+        opts.fallback_scales
+            .iter()
+            .filter(move |_| nonzero_reach)
+            .map(move |&s| (s, false, ignore_lift))
+    };
+    let attempts: Vec<(f64, bool, bool)> = opts
         .box_scales
         .iter()
-        .map(|&s| (s, true))
-        .chain(
-            opts.fallback_scales
-                .iter()
-                .filter(|_| nonzero_reach)
-                .map(|&s| (s, false)),
-        )
+        .map(|&s| (s, true, false))
+        .chain(plain(false))
+        .chain(plain(true).filter(|_| de_excites))
         .collect();
-    for (scale, fit) in attempts {
+    for (scale, fit, ignore_lift) in attempts {
         let Enclosed {
             bx,
             sys,
@@ -116,9 +126,11 @@ pub fn prove(
                 continue;
             }
             let phi = transient::phi_bound(window, lambda);
-            let mut split = if phi > 0.0 { 0.5 } else { 1.0 };
+            // The objective's window (the check's is always the case's).
+            let phi_objective = if ignore_lift { 0.0 } else { phi };
+            let mut split = if phi_objective > 0.0 { 0.5 } else { 1.0 };
             for _round in 0..2 {
-                let targets = targets(&e0, &sys, &lift, split, lambda, phi);
+                let targets = targets(&e0, &sys, &lift, split, lambda, phi_objective);
                 report.solves += 1;
                 let data = lmi::LmiData::new(&sys, lambda, &targets);
                 let prop = lmi::solve(&data, opts.solver);
@@ -133,10 +145,10 @@ pub fn prove(
                     }
                 };
                 let rep = check::check(&sys, &prop.cert, &tr);
-                let label = if fit {
-                    format!("box ×{scale} fitted to the fault state")
-                } else {
-                    format!("plain box ×{scale}")
+                let label = match (fit, ignore_lift) {
+                    (true, _) => format!("box ×{scale} fitted to the fault state"),
+                    (false, false) => format!("plain box ×{scale}"),
+                    (false, true) => format!("plain box ×{scale} (shaped without the lift)"),
                 };
                 // Kept only for the validated transient, which alone uses them.
                 if opts.reach.is_some() && rep.set_certified() && !rep.proven() {
@@ -181,7 +193,7 @@ pub fn prove(
                 }
                 note(&mut best, score, why);
                 // Re-split between the state and the lift from the check.
-                if phi > 0.0 && rep.set_certified() {
+                if phi_objective > 0.0 && rep.set_certified() {
                     let a = rep.fault_level.max(rep.residual_level / lambda);
                     let b = rep.lift_level * phi;
                     if a + b > 0.0 {

@@ -116,6 +116,12 @@ impl Data {
         self.c * i.sqr() / a.sqr() * s.sqrt().sqrt().recip()
     }
 
+    /// The flux linkage `ψ = 2 √(C F(i, a))` (Wb; `F = ψ²/(4C)`, saturation
+    /// included).
+    pub(crate) fn flux(&self, i: Interval, a: Interval) -> Interval {
+        (self.c * self.force(i, a)).sqrt() * 2.0
+    }
+
     /// The force's increments along `(i*, a*) → (i*, a) → (i, a)`, each in
     /// secant form. At fixed `i*`, `F = H(1/a²)` with
     /// `H'(w) = C i*² s^(−5/4)`, so `F(i*, a) − F(i*, a*) =
@@ -195,10 +201,7 @@ pub fn failed_flux(
     a: Interval,
 ) -> (Interval, Interval) {
     let data = Data::new(model, spread);
-    let f = data.force(i, a);
-    // ψ = 2 √(C F) (F = ψ²/(4C)).
-    let psi = (data.c * f).sqrt() * 2.0;
-    (f, psi)
+    (data.force(i, a), data.flux(i, a))
 }
 
 /// `2C` over the spread (for the freewheel decay rate `R a_min / (2C)`).

@@ -5,15 +5,16 @@ use super::options::ReachOptions;
 use super::pt;
 use super::report::{ReachEnd, ReachReport};
 use super::step::{step, Set};
-use crate::proof::field::Field;
+use crate::proof::field::{FailedLift, Field};
 use crate::proof::interval::Interval;
 use crate::proof::transient::lift_bound;
 use maglev_control::chopper::FaultKind;
 use maglev_model::units::{Current, Time};
 use nalgebra::DMatrix;
 
-/// What the targets are asked at a check: the set's hull (SI, reduced
-/// layout) and each failed magnet's flux-linkage bound (Wb).
+/// What the targets are asked at a check: the set's hull (SI, the field's
+/// states, the reduced layout's first) and each failed magnet's
+/// flux-linkage bound (Wb).
 pub(crate) struct Probe<'a> {
     pub(crate) hull: &'a [Interval],
     pub(crate) psi: &'a [f64],
@@ -29,17 +30,52 @@ pub(crate) struct Probe<'a> {
 /// stays thin for the whole transient.
 fn scales(field: &Field, x0: &[Interval]) -> Vec<f64> {
     let n = x0.len();
-    let j = field.jacobian(x0).full(field);
+    let coils: Vec<FailedLift> = (0..field.failed.len())
+        .map(|m| match field.coil(m) {
+            Some(_) => FailedLift::Coil,
+            None => FailedLift::Input(pt(0.0)),
+        })
+        .collect();
+    let j = field.jacobian(x0, &coils).full(field);
     let mid = DMatrix::from_fn(n, n, |r, c| j[r][c].mid_rad().0);
     let t = crate::scaling::balancing(&mid);
     t.diagonal().iter().map(|t| 1.0 / t).collect()
 }
 
-/// The failed magnets' lift bound `[0, ψ²/(4C)]` (N).
-fn lift(field: &Field, psi: &[f64]) -> Vec<Interval> {
-    psi.iter()
-        .map(|&p| Interval::new(0.0, lift_bound(p, field.data.c.lo)))
-        .collect()
+/// A failed magnet after the fault: a coil that still de-excites as a
+/// state of the field, or one whose flux linkage is bounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Failed {
+    /// Its current is the field's state, positive on every a-priori box so
+    /// far: the diodes conduct and the coil is at `−U_dc`.
+    Conducting,
+    /// `ψ ≤` this (Wb), and the lift `F = ψ²/(4C)` is an input in
+    /// `[0, ψ²/(4C)]`.
+    Flux(f64),
+}
+
+impl Failed {
+    fn lift(self, field: &Field) -> FailedLift {
+        match self {
+            Failed::Conducting => FailedLift::Coil,
+            Failed::Flux(p) => {
+                FailedLift::Input(Interval::new(0.0, lift_bound(p, field.data.c.lo)))
+            }
+        }
+    }
+
+    /// Its flux-linkage bound (Wb) on the set with hull `hull` (SI).
+    fn flux(self, field: &Field, m: usize, hull: &[Interval]) -> f64 {
+        match self {
+            Failed::Conducting => {
+                field
+                    .coil_flux(m, hull)
+                    .expect("a conducting coil is a state")
+                    .hi
+            }
+            Failed::Flux(p) => p,
+        }
+    }
 }
 
 /// The domain test of one a-priori box: `Err(reason)` when the field may
@@ -70,9 +106,17 @@ fn in_domain(field: &Field, b: &[Interval], opts: &ReachOptions, skid: f64) -> R
     Ok(())
 }
 
-/// Integrates the enclosure from `x0` (SI, reduced layout) with the failed
-/// magnets' flux-linkage bounds `psi0` under `kind`; at every check,
+/// Integrates the enclosure from `x0` (SI, the field's states) with the
+/// failed magnets' flux-linkage bounds `psi0` under `kind`; at every check,
 /// `target` returns the best bound (`< 1`: inside) and which target gave it.
+///
+/// A failed coil that is a state of the field (gate-drive loss) stays one
+/// while its current is positive on every a-priori box. Before a step whose
+/// box may reach zero (the diodes would block, and the coil law with them),
+/// it is dropped for the bound of its flux linkage over the set at the
+/// step's start, `ψ ≤ max ψ(i, a)`, which from then on falls by at least
+/// `U_dc` per second (`dψ/dt = −U_dc − R i` while `i > 0`), as under
+/// gate-drive loss without the state; its state is frozen.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reach(
     field: &Field,
@@ -85,7 +129,7 @@ pub(crate) fn reach(
     mut target: impl FnMut(&Probe) -> Option<(usize, f64)>,
 ) -> ReachReport {
     let lay = field.layout;
-    let n = lay.n();
+    let n = field.dim();
     let mut report = ReachReport {
         end: ReachEnd::Undecided {
             reason: String::new(),
@@ -95,6 +139,7 @@ pub(crate) fn reach(
         gap_range_mm: [[f64::INFINITY, f64::NEG_INFINITY]; 4],
         peak_current: Current::ZERO,
         best_level: f64::INFINITY,
+        de_excited: None,
     };
     let undecided = |mut r: ReachReport, t: f64, reason: String| {
         r.end = ReachEnd::Undecided { reason };
@@ -124,10 +169,13 @@ pub(crate) fn reach(
     for (k, v) in xi0.iter().enumerate() {
         set.r[k] = *v - pt(set.centre[k]);
     }
-    let mut psi: Vec<f64> = match kind {
-        FaultKind::MagnetOpen => vec![0.0; psi0.len()],
-        _ => psi0.to_vec(),
-    };
+    let mut failed: Vec<Failed> = (0..psi0.len())
+        .map(|m| match (kind, field.coil(m)) {
+            (FaultKind::MagnetOpen, _) => Failed::Flux(0.0),
+            (_, Some(_)) => Failed::Conducting,
+            _ => Failed::Flux(psi0[m]),
+        })
+        .collect();
     let mut touched_rail = false;
     let mut h = opts.initial_step.s();
     let mut t = 0.0f64;
@@ -146,6 +194,9 @@ pub(crate) fn reach(
         }
         if t >= next_check && !touched_rail {
             next_check = t + opts.check_every.s();
+            let psi: Vec<f64> = (failed.iter().enumerate())
+                .map(|(m, f)| f.flux(field, m, &hull))
+                .collect();
             let probe = Probe {
                 hull: &hull,
                 psi: &psi,
@@ -188,10 +239,20 @@ pub(crate) fn reach(
                 ),
             );
         }
-        let w = lift(field, &psi);
+        let w: Vec<FailedLift> = failed.iter().map(|f| f.lift(field)).collect();
         match step(field, &set, &hull, &w, h, &s) {
             Some((next, b, rem_width)) => {
                 let b_si = to_si(&b);
+                if let Some(m) = (0..failed.len()).find(|&m| {
+                    failed[m] == Failed::Conducting
+                        && field.coil(m).is_some_and(|c| b_si[c].lo <= 0.0)
+                }) {
+                    // The coil may stop conducting within the step: redo
+                    // it with the coil's flux bound at the step's start.
+                    failed[m] = Failed::Flux(failed[m].flux(field, m, &hull));
+                    report.de_excited.get_or_insert(Time::from_s(t));
+                    continue;
+                }
                 if let Err(why) = in_domain(field, &b_si, opts, skid) {
                     return undecided(report, t, format!("at t = {:.2} ms {why}", t * 1e3));
                 }
@@ -206,7 +267,11 @@ pub(crate) fn reach(
                         .peak_current
                         .max(Current::from_a(b_si[lay.cur(kk)].hi));
                 }
-                psi = next_psi(field, &psi, kind, dc_voltage, &b_si, h);
+                for (m, f) in failed.iter_mut().enumerate() {
+                    if let Failed::Flux(p) = f {
+                        *p = next_psi(field, m, *p, kind, dc_voltage, &b_si, h);
+                    }
+                }
                 set = next;
                 t += h;
                 report.steps += 1;
@@ -238,29 +303,27 @@ pub(crate) fn reach(
     }
 }
 
-/// The failed magnets' flux-linkage bounds after a step of `h` on the
-/// a-priori box `b` (SI).
+/// Failed magnet `m`'s flux-linkage bound after a step of `h` from `psi` on
+/// the a-priori box `b` (SI).
 fn next_psi(
     field: &Field,
-    psi: &[f64],
+    m: usize,
+    psi: f64,
     kind: FaultKind,
     dc_voltage: f64,
     b: &[Interval],
     h: f64,
-) -> Vec<f64> {
-    psi.iter()
-        .enumerate()
-        .map(|(m, &p)| match kind {
-            FaultKind::GateDriveLoss => (pt(p) - pt(dc_voltage) * h).hi.max(0.0),
-            FaultKind::SwitchOpen => {
-                let a_min = field
-                    .gap(field.failed[m], b)
-                    .max(pt(maglev_model::contact::FORCE_FLOOR))
-                    .lo;
-                let decay = pt(field.data.r.lo) * a_min * h / (field.data.c.hi * 2.0);
-                (pt(p) / (pt(1.0) + pt(decay.lo))).hi
-            }
-            _ => 0.0,
-        })
-        .collect()
+) -> f64 {
+    match kind {
+        FaultKind::GateDriveLoss => (pt(psi) - pt(dc_voltage) * h).hi.max(0.0),
+        FaultKind::SwitchOpen => {
+            let a_min = field
+                .gap(field.failed[m], b)
+                .max(pt(maglev_model::contact::FORCE_FLOOR))
+                .lo;
+            let decay = pt(field.data.r.lo) * a_min * h / (field.data.c.hi * 2.0);
+            (pt(psi) / (pt(1.0) + pt(decay.lo))).hi
+        }
+        _ => 0.0,
+    }
 }

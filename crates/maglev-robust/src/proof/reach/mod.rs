@@ -10,13 +10,17 @@
 //! however, is one trajectory (or a thin bundle, the Krawczyk box of the
 //! pre-fault state), and it can be enclosed directly:
 //!
-//! * **Step**: with an a-priori box `B ⊇ x([t, t+h])` from Picard's test
-//!   `X + [0, h] f(B) ⊆ B`, the centre `x̂` of the set moves by
-//!   `x̂ + h f₀(x̂) + (h²/2) J(B) f(B) + h G_w [0, W]` (`f₀` the field without
-//!   the failed lift `w ∈ [0, W]`, `J` its interval Jacobian,
+//! * **Step**: with a-priori boxes from Picard's test `X + [0, h] f(B) ⊆ B`,
+//!   `B ⊇ x([t, t+h])` of the whole set and `B_c` of the centre's own
+//!   trajectory, the centre `x̂` of the set moves by
+//!   `x̂ + h f₀(x̂) + (h²/2) J(B_c) f(B_c) + h G_w [0, W]` (`f₀` the field
+//!   without the failed lift input `w ∈ [0, W]`, `J` its interval Jacobian,
 //!   [`crate::proof::field`]), and the rest of the set by the flow's
 //!   derivative `V(h)`, enclosed by Picard's series of `V' = J V` over `B`
 //!   to sixth order with its remainder: `x(t+h) ∈ Φ_h(x̂) + V (X − x̂)`.
+//!   (The centre's box keeps the remainder as thin as the step: with `B`
+//!   it adds about `(h²/2)|J|² width(X)` a step, which made the set grow
+//!   at ~70/s where the flow contracts.)
 //! * **Wrapping** (Lohner's QR method): the set is `x̂ + A r` with `r` an
 //!   interval vector and `A` an orthogonal basis that follows the flow, so
 //!   a bundle that rotates and shears is not re-boxed at every step; the
@@ -30,11 +34,20 @@
 //! * **Steps** are controlled by the remainder's width: an absolute rate
 //!   per second, or a small share of the set's width where the field has a
 //!   kink (the voltage limit) inside the step.
-//! * **The failed lift**: the failed coil's flux linkage `ψ` bounds it
-//!   (`F = ψ²/(4C)`, [`crate::proof::transient`]) and is tracked as an upper
-//!   bound: 0 after a coil break, `ψ − U_dc h` per step under gate-drive loss,
-//!   `ψ / (1 + R a_min h / (2C))` freewheeling with `a_min` the failed
-//!   magnet's smallest (floored) gap on the step's a-priori box.
+//! * **The failed lift**: under gate-drive loss the de-exciting coil is a
+//!   state of the field, its current driven at `−U_dc` by the model's own
+//!   coil law, and its lift the force law's, as long as its current is
+//!   positive on every a-priori box (the diodes conduct); otherwise the
+//!   failed coil's flux linkage `ψ` bounds the lift (`F = ψ²/(4C)`,
+//!   [`crate::proof::transient`]) as an input in `[0, ψ²/(4C)]`, and is
+//!   tracked as an upper bound: 0 after a coil break,
+//!   `ψ − U_dc h` per step under gate-drive loss once the coil's state is
+//!   dropped (before a step on which its current may reach zero: from the
+//!   bound of `ψ(i, a)` over the set), `ψ / (1 + R a_min h / (2C))`
+//!   freewheeling with `a_min` the failed magnet's smallest (floored) gap
+//!   on the step's a-priori box. (As an input from the fault on, the
+//!   de-exciting lift was any value between zero and ~10 kN, which widened
+//!   the set beyond the domain within 3 ms.)
 //! * **Domain**: the field is the real loop only while the diodes do not
 //!   block (working currents positive), the trip does not fire (below the
 //!   trip current) and nothing touches the skids or the rail. Every a-priori

@@ -29,4 +29,7 @@ pub struct ReachReport {
     pub peak_current: Current,
     /// The best (smallest) target bound seen (∞ if never finite).
     pub best_level: f64,
+    /// When a de-exciting coil carried as a state (gate-drive loss) was
+    /// first dropped for its flux bound, its current possibly near zero.
+    pub de_excited: Option<Time>,
 }

@@ -4,7 +4,7 @@
 use super::midrad::{orthogonal_inverse_radius, MidRad};
 use super::pt;
 use crate::proof::enclosure::{izeros, IMat};
-use crate::proof::field::Field;
+use crate::proof::field::{FailedLift, Field};
 use crate::proof::interval::Interval;
 use nalgebra::DMatrix;
 
@@ -44,22 +44,19 @@ fn inside(inner: &[Interval], outer: &[Interval]) -> bool {
         .all(|(a, b)| b.lo <= a.lo && a.hi <= b.hi)
 }
 
-/// One step of `h` from `set` (hull `hull`, SI) with the failed lift in
-/// `w`: the next set, the a-priori box (scaled) and the remainder's largest
-/// scaled width; `None` when Picard's test fails at this step.
-pub(super) fn step(
-    field: &Field,
-    set: &Set,
-    hull: &[Interval],
-    w: &[Interval],
-    h: f64,
-    s: &[f64],
-) -> Option<(Set, Vec<Interval>, f64)> {
-    let n = hull.len();
+/// Picard's a-priori box `B ⊇ x([t, t+h])` of every trajectory from the box
+/// `x` (SI) with the failed lift `w`: `x + [0, h] f(B) ⊆ B`; `None` when
+/// the test fails at this step.
+fn a_priori(field: &Field, x: &[Interval], w: &[FailedLift], h: f64) -> Option<Vec<Interval>> {
+    // A box that has run away (no state of this loop comes within 10⁹ of
+    // its SI unit) fails the test: its field might overflow.
+    let runaway = |b: &[Interval]| b.iter().any(|v| v.mag() >= 1e9);
+    if runaway(x) {
+        return None;
+    }
     let hi = Interval::new(0.0, h);
-    // A-priori box B ⊇ x([t, t+h]) (SI).
-    let f_x = field.eval(hull, w);
-    let mut b: Vec<Interval> = hull.iter().zip(&f_x).map(|(x, f)| *x + hi * *f).collect();
+    let f_x = field.eval(x, w);
+    let mut b: Vec<Interval> = x.iter().zip(&f_x).map(|(x, f)| *x + hi * *f).collect();
     let inflate = |b: &mut Vec<Interval>| {
         for v in b.iter_mut() {
             let (c, r) = v.mid_rad();
@@ -67,42 +64,77 @@ pub(super) fn step(
         }
     };
     inflate(&mut b);
-    let mut accepted = None;
     for _ in 0..8 {
+        if runaway(&b) {
+            return None;
+        }
         let f_b = field.eval(&b, w);
-        let next: Vec<Interval> = hull.iter().zip(&f_b).map(|(x, f)| *x + hi * *f).collect();
+        let next: Vec<Interval> = x.iter().zip(&f_b).map(|(x, f)| *x + hi * *f).collect();
         if inside(&next, &b) {
-            accepted = Some(next);
-            break;
+            return Some(next);
         }
         b = b.iter().zip(&next).map(|(a, c)| a.hull(*c)).collect();
         inflate(&mut b);
     }
-    let b = accepted?;
-    let f_b = field.eval(&b, w);
-    // Remainder (h²/2) J(B) f(B) and the lift's integral h G_w [0, W], SI.
-    let jacobian = field.jacobian(&b);
+    None
+}
+
+/// One step of `h` from `set` (hull `hull`, SI) with the failed lift
+/// `w`: the next set, the a-priori box (scaled) and the remainder's largest
+/// scaled width; `None` when Picard's test fails at this step.
+pub(super) fn step(
+    field: &Field,
+    set: &Set,
+    hull: &[Interval],
+    w: &[FailedLift],
+    h: f64,
+    s: &[f64],
+) -> Option<(Set, Vec<Interval>, f64)> {
+    let n = hull.len();
+    // The a-priori box of the whole set (for the flow's derivative and the
+    // domain), and that of the centre's own trajectory (for its Taylor
+    // remainder): the centre's is as thin as the step, so the remainder
+    // does not grow with the set (with the set's box it adds
+    // ~(h²/2) |J|² width(X) a step, a growth of ~h|J|²/2 ≈ 70/s here,
+    // where the flow contracts).
+    let b = a_priori(field, hull, w, h)?;
+    let centre_si: Vec<Interval> = set.centre.iter().zip(s).map(|(c, k)| pt(*c) * *k).collect();
+    let b_c = a_priori(field, &centre_si, w, h)?;
+    let f_b = field.eval(&b_c, w);
+    // Remainder (h²/2) J(B_c) f(B_c) and the lift's integral h G_w [0, W],
+    // SI: x̂(s) − x̂ ∈ s f(B_c) for s ∈ [0, h], so ∫ f₀(x̂(s)) ds ∈
+    // h f₀(x̂) + (h²/2) J(B_c) f(B_c).
+    let jacobian = field.jacobian(&b_c, w);
     let j_b = &jacobian;
     let half_h2 = pt(h) * h * 0.5;
     let mut jf = imat_vec(&j_b.rest, &f_b);
     for (kk, c) in j_b.through.iter().enumerate() {
-        // The command's rate g_k · f(B), then the chopper's slope.
+        // The command's rate g_k · f(B_c), then the chopper's slope.
         let du = (0..n).fold(pt(0.0), |acc, s| acc + field.gain(kk, s) * f_b[s]);
         let ci = field.layout.cur(kk);
         jf[ci] = jf[ci] + *c * du;
     }
     let mut rest: Vec<Interval> = jf.iter().map(|v| *v * half_h2).collect();
-    let zero_lift = vec![pt(0.0); w.len()];
+    // The centre moves without the input lifts; a coil's lift is the
+    // field's own.
+    let zero_lift: Vec<FailedLift> = w
+        .iter()
+        .map(|l| match l {
+            FailedLift::Input(_) => FailedLift::Input(pt(0.0)),
+            FailedLift::Coil => FailedLift::Coil,
+        })
+        .collect();
     for (end, rest) in rest[2..4].iter_mut().enumerate() {
         // ∫ G_w w over the step: the lift only accelerates the beam ends.
         let mut acc = pt(0.0);
-        for (m, &j) in field.failed.iter().enumerate() {
-            acc = acc - field.data.mob[end][j] * field.data.inv_rho_b * w[m];
+        for (&j, lift) in field.failed.iter().zip(w) {
+            if let FailedLift::Input(w) = lift {
+                acc = acc - field.data.mob[end][j] * field.data.inv_rho_b * *w;
+            }
         }
         *rest = *rest + acc * h;
     }
     // The centre's Euler step φ(x̂) = x̂ + h f₀(x̂), scaled.
-    let centre_si: Vec<Interval> = set.centre.iter().zip(s).map(|(c, k)| pt(*c) * *k).collect();
     let f_c = field.eval(&centre_si, &zero_lift);
     let z: Vec<Interval> = (0..n)
         .map(|i| pt(set.centre[i]) + (f_c[i] * h + rest[i]) / s[i])
@@ -119,7 +151,7 @@ pub(super) fn step(
     // amplifies the fast, lightly damped current–gap modes, |1 + hλ| > 1,
     // and the enclosure would grow where the flow contracts.) Then
     // x(t+h) ∈ Φ_h(x̂) + V (X − x̂), and C = V A.
-    let j_b = jacobian.full(field);
+    let j_b = field.jacobian(&b, w).full(field);
     let mut hj = izeros(n, n);
     for i in 0..n {
         for k in 0..n {
