@@ -120,6 +120,7 @@ pub fn run(args: Args) -> CmdResult {
             args.out.as_deref(),
             args.format,
             &model,
+            &params.chopper.protection(),
         );
     }
     let mut opts = SynthesisOptions::seed(&model);

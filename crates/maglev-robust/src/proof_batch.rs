@@ -40,10 +40,7 @@ pub fn prove_all(
     cases: &[ProofCase],
     transient: Option<&Protection>,
 ) -> Result<Vec<ProofReport>, ProofError> {
-    let mut opts = ProofOptions::default();
-    if let Some(protection) = transient {
-        opts.reach = Some(ReachOptions::default().protected_by(protection));
-    }
+    let opts = options(transient);
     cases
         .par_iter()
         .map(|c| proof::prove(lp.model, lp.gain, lp.alpha, c, &opts))
@@ -74,20 +71,33 @@ impl AtVoltage {
     }
 }
 
+/// The options of a proof; with `transient`, the fault transient is
+/// enclosed (for a chopper of that protection) where no certificate holds
+/// the state at the fault.
+fn options(transient: Option<&Protection>) -> ProofOptions {
+    let mut opts = ProofOptions::default();
+    if let Some(protection) = transient {
+        opts.reach = Some(ReachOptions::default().protected_by(protection));
+    }
+    opts
+}
+
 /// The free-gain relaxation of every case of `modes` × `kinds` at
 /// `dc_voltage` (in parallel), and the search of seed 001's weighted gain
 /// structure, from K' at seed 001's α, for the gain proven levitated in
-/// the most of them, judging at most `evaluations` gains.
+/// the most of them, judging at most `evaluations` gains; with
+/// `transient`, each gain is judged with the validated transient too.
 pub fn design_at(
     model: &ModuleModel,
     modes: &[FaultMode],
     kinds: &[FaultKind],
     dc_voltage: f64,
     evaluations: usize,
+    transient: Option<&Protection>,
 ) -> Result<AtVoltage, ProofError> {
     let base = seed001::k_prime();
     let alpha = seed001::ALPHA;
-    let opts = ProofOptions::default();
+    let opts = options(transient);
     let cases = cases(modes, kinds, &[dc_voltage]);
     let relaxations: Vec<Relaxation> = cases
         .par_iter()

@@ -9,6 +9,7 @@ use maglev_control::chopper::FaultKind;
 use maglev_control::file::ControllerFile;
 use maglev_control::FaultMode;
 use maglev_model::module::ModuleModel;
+use maglev_model::params::Protection;
 use maglev_robust::proof::synthesis::{Bound, Relaxation};
 use maglev_robust::proof::ProofReport;
 use maglev_robust::proof_batch::{design_at, AtVoltage};
@@ -42,6 +43,11 @@ pub struct ProofArgs {
     /// proven on every case).
     #[arg(long, default_value_t = 24, value_name = "N")]
     pub evaluations: usize,
+    /// With --prove: judge each gain with the validated transient too
+    /// (`certify --prove-transient`), where no certificate holds the state
+    /// at the fault. Tens of seconds per case and gain.
+    #[arg(long)]
+    pub prove_transient: bool,
 }
 
 /// `synthesize --prove` for `modes` (none: the tolerable ones), writing
@@ -52,6 +58,7 @@ pub fn run(
     out: Option<&Path>,
     format: Format,
     model: &ModuleModel,
+    protection: &Protection,
 ) -> CmdResult {
     let kinds = mode_kinds(&args.proof_kinds)?;
     if let Some(u) = args
@@ -69,10 +76,11 @@ pub fn run(
     } else {
         modes.to_vec()
     };
+    let transient = args.prove_transient.then_some(protection);
     let outcomes = args
         .proof_udc
         .iter()
-        .map(|&u| design_at(model, &modes, &kinds, u, args.evaluations))
+        .map(|&u| design_at(model, &modes, &kinds, u, args.evaluations, transient))
         .collect::<Result<Vec<_>, _>>()?;
     let first = &outcomes[0];
     let best = &first.search.best;
@@ -87,7 +95,7 @@ pub fn run(
         ),
         alpha,
         &gain,
-        Some(notes(first, &kinds, &modes)),
+        Some(notes(first, &kinds, &modes, args.prove_transient)),
     );
     let mut text = String::new();
     for o in &outcomes {
@@ -203,10 +211,11 @@ fn summary(o: &AtVoltage) -> String {
     )
 }
 
-fn notes(o: &AtVoltage, kinds: &[FaultKind], modes: &[FaultMode]) -> String {
+fn notes(o: &AtVoltage, kinds: &[FaultKind], modes: &[FaultMode], transient: bool) -> String {
     let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
     format!(
-        "Made by `maglev synthesize --prove` for modes {} under {} at {} V: {}",
+        "Made by `maglev synthesize --prove{}` for modes {} under {} at {} V: {}",
+        if transient { " --prove-transient" } else { "" },
         list(modes),
         names.join(", "),
         o.dc_voltage.v(),

@@ -267,7 +267,10 @@ pub struct Judged {
     /// Cases proven levitated.
     pub proven: usize,
     /// Product of `min(bound, CAP)` over the cases not proven levitated
-    /// (in log: the search's second criterion).
+    /// (in log: the search's second criterion); the bound is the lower of
+    /// the factor by which the fault state lies outside the best certified
+    /// set and, with the validated transient, the best level its enclosure
+    /// reached.
     pub log_factor: f64,
     pub reports: Vec<ProofReport>,
 }
@@ -315,6 +318,9 @@ pub fn judge(
                 .as_ref()
                 .filter(|c| c.set_certified())
                 .map_or(FACTOR_CAP, |c| c.bound);
+            // With the validated transient, how close its enclosure came
+            // to a certified set counts too.
+            let b = r.reach.as_ref().map_or(b, |t| b.min(t.best_level));
             b.clamp(1.0, FACTOR_CAP).ln()
         })
         .sum();
