@@ -438,27 +438,23 @@ fn double_magnet_failures_of_the_vehicle_by_place() {
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
 
-/// A single coil break at 330 V, whose state at the fault lies outside every
-/// certified ellipsoid (by 7×), is proven levitated through its transient:
-/// the validated enclosure of every trajectory from that state enters a
-/// certified set before it can touch the rail, and the simulation levitates.
-/// Magnets 1 and 2 sit at different lever arms (mode 8, magnet 4, mirrors
-/// mode 1; the sweep at 330 V proves all four single breaks).
-#[test]
-fn single_coil_breaks_are_proven_levitated_through_their_transient() {
+/// Sweeps `modes` under `kind` at 330 V with the validated transient and
+/// checks that each is proven levitated through it, simulated levitated,
+/// and agrees.
+fn assert_proven_through_the_transient(modes: &str, kind: &str) {
     let report = sweep(&[
         "scenarios/module-fault-sweep.toml",
         "--modes",
-        "1,2",
+        modes,
         "--mode-kind",
-        "magnet-open",
+        kind,
         "--udc",
         "330",
         "--prove",
         "--prove-transient",
     ]);
     let cases = report["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 2);
+    assert_eq!(cases.len(), modes.split(',').count());
     for c in cases {
         let reason = c["proof_reason"].as_str().unwrap_or("");
         assert_eq!(c["proof"], "levitated", "{}: {reason}", c["label"]);
@@ -469,4 +465,26 @@ fn single_coil_breaks_are_proven_levitated_through_their_transient() {
         assert_eq!(c["outcome"], "levitated");
         assert_eq!(c["agree"], true);
     }
+}
+
+/// A single coil break at 330 V, whose state at the fault lies outside every
+/// certified ellipsoid (by 7×), is proven levitated through its transient:
+/// the validated enclosure of every trajectory from that state enters a
+/// certified set before it can touch the rail, and the simulation levitates.
+/// Magnets 1 and 2 sit at different lever arms (mode 8, magnet 4, mirrors
+/// mode 1; the sweep at 330 V proves all four single breaks).
+#[test]
+fn single_coil_breaks_are_proven_levitated_through_their_transient() {
+    assert_proven_through_the_transient("1,2", "magnet-open");
+}
+
+/// A single gate-drive loss at 330 V (fault state outside every certified
+/// set by 10–20×) is proven levitated through its transient with the
+/// de-exciting coil as a state: its current falls at −U_dc through the
+/// diodes (to zero by 13.4 ms) and its lift is the force law's, not any
+/// value up to the ~10 kN its flux linkage allows; the simulation levitates
+/// (0.87 and 0.49 mm).
+#[test]
+fn single_gate_drive_losses_are_proven_levitated_through_their_transient() {
+    assert_proven_through_the_transient("1,2", "gate-drive-loss");
 }
