@@ -488,3 +488,62 @@ fn single_coil_breaks_are_proven_levitated_through_their_transient() {
 fn single_gate_drive_losses_are_proven_levitated_through_their_transient() {
     assert_proven_through_the_transient("1,2", "gate-drive-loss");
 }
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransientExpectations {
+    scenario: String,
+    dc_voltage: String,
+    modes: Vec<u8>,
+    kinds: Vec<String>,
+    /// Per kind, the verdict of each mode of `modes`.
+    proofs: Vec<Vec<String>>,
+}
+
+/// The gain shipped for the proof (`assets/controllers/proof-2k.toml`, 2 K')
+/// is proven levitated through the transient where K' is not: the double
+/// failures 5 {1,3} and 9 {1,4} under gate-drive loss at 330 V. Each
+/// verdict is the reviewed one, none contradicts the simulation, and every
+/// case agrees.
+#[test]
+fn the_gain_for_the_proof_is_proven_on_double_gate_drive_losses() {
+    let exp: TransientExpectations = expectations("module-proofs-proof-gain.toml");
+    let modes: Vec<String> = exp.modes.iter().map(u8::to_string).collect();
+    let (modes, kinds) = (modes.join(","), exp.kinds.join(","));
+    let report = sweep(&[
+        &exp.scenario,
+        "--modes",
+        &modes,
+        "--mode-kind",
+        &kinds,
+        "--udc",
+        &exp.dc_voltage,
+        "--prove",
+        "--prove-transient",
+    ]);
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), exp.modes.len() * exp.kinds.len());
+    let mut failures = Vec::new();
+    for (k, c) in cases.iter().enumerate() {
+        // Cases run kind by kind, mode by mode.
+        let want = &exp.proofs[k / exp.modes.len()][k % exp.modes.len()];
+        let (proof, outcome) = (
+            c["proof"].as_str().unwrap_or("none"),
+            c["outcome"].as_str().unwrap(),
+        );
+        let mut fail = |why: String| failures.push(format!("{}: {why}", c["label"]));
+        if proof != want {
+            fail(format!(
+                "proof expected {want}, got {proof} ({})",
+                c["proof_reason"]
+            ));
+        }
+        if proof == "levitated" && outcome != "levitated" {
+            fail(format!("proven levitated, simulated {outcome}"));
+        }
+        if !c["agree"].as_bool().unwrap() {
+            fail(format!("disagrees: {}", c["disagreement"]));
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
