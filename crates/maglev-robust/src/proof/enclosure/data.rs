@@ -95,10 +95,7 @@ pub fn failed_flux(
     a: Interval,
 ) -> (Interval, Interval) {
     let data = Data::new(model, spread);
-    let f = data.law.force(i, a);
-    // ψ = 2 √(C F) (F = ψ²/(4C)).
-    let psi = (data.law.c * f).sqrt() * 2.0;
-    (f, psi)
+    (data.law.force(i, a), data.law.flux(i, a))
 }
 
 /// `2C` over the spread (for the freewheel decay rate `R a_min / (2C)`).

@@ -51,6 +51,12 @@ impl MagnetLaw {
         self.c * i.sqr() / a.sqr() * s.sqrt().sqrt().recip()
     }
 
+    /// The flux linkage `ψ = 2 √(C F(i, a))` (Wb; `F = ψ²/(4C)`, saturation
+    /// included).
+    pub(crate) fn flux(&self, i: Interval, a: Interval) -> Interval {
+        (self.c * self.force(i, a)).sqrt() * 2.0
+    }
+
     /// The force's increments along `(i*, a*) → (i*, a) → (i, a)`, each in
     /// secant form. At fixed `i*`, `F = H(1/a²)` with
     /// `H'(w) = C i*² s^(−5/4)`, so `F(i*, a) − F(i*, a*) =
