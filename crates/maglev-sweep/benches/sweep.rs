@@ -1,14 +1,14 @@
 //! The 16-mode module sweep (1 s of simulated time each, on all cores) and
 //! the 20-point vehicle (1 s and 10 s, one core): the figures to set against
 //! the scipy reduced-model sweep of `bench/scipy_sweep.py` (see the README's
-//! benchmark section).
+//! benchmark section); and the coupled vehicle's proof of one case.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_control::chopper::FaultKind;
 use maglev_model::ModuleParams;
 use maglev_sim::recorder::Tee;
 use maglev_sim::{setup::Setup, vehicle::CarModel, RunControl, Simulation};
-use maglev_sweep::{cases, run_cases, Analyses, Hooks, SweepSpec};
+use maglev_sweep::{cases, run_cases, vehicle, Analyses, Fault, Hooks, SweepSpec};
 use std::time::Duration;
 
 fn module_sweep(c: &mut Criterion) {
@@ -46,5 +46,31 @@ fn module_sweep(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, module_sweep);
+/// The coupled vehicle's proof of one case, as `--prove` makes it per case:
+/// a single coil break (both equilibria, the lost argument, two Lyapunov
+/// matrices and the bracketing of the largest certified set) and a dead
+/// module end (the lost argument alone).
+fn vehicle_proofs(c: &mut Criterion) {
+    let setup = Setup::train(&ModuleParams::cms3());
+    let single = Fault::Channel {
+        module: 2,
+        magnet: 1,
+        kind: FaultKind::MagnetOpen,
+    };
+    let dead_end = Fault::Pair {
+        module: 2,
+        magnet: 1,
+        other_module: 2,
+        other_magnet: 2,
+        kind: FaultKind::MagnetOpen,
+    };
+    let mut g = c.benchmark_group("vehicle_proof");
+    g.sample_size(10);
+    for (name, fault) in [("single_coil_break", single), ("dead_module_end", dead_end)] {
+        g.bench_function(name, |b| b.iter(|| vehicle::prove(&setup, &fault).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, module_sweep, vehicle_proofs);
 criterion_main!(benches);
