@@ -84,7 +84,7 @@ fn pt(x: f64) -> Interval {
 }
 
 /// `[X] · Q` for an interval `X` (r×n) and a point `Q` (n×m).
-fn imul_point(x: &IMat, q: &[Vec<f64>]) -> IMat {
+pub(crate) fn imul_point(x: &IMat, q: &[Vec<f64>]) -> IMat {
     let (r, n) = (x.len(), q.len());
     let m = if n == 0 { 0 } else { q[0].len() };
     let mut out = izeros(r, m);

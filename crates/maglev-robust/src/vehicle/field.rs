@@ -21,8 +21,9 @@ fn pt(x: f64) -> Interval {
     Interval::point(x)
 }
 
-/// `Σ_k a_k x_k` for f64 `a` over intervals `x`, skipping zero terms.
-fn dot(a: impl IntoIterator<Item = f64>, x: &[Interval]) -> Interval {
+/// `Σ_k a_k x_k` for f64 `a` over intervals `x`, skipping zero terms (an
+/// outward-rounded `0·x` is not exactly 0).
+pub(super) fn dot(a: impl IntoIterator<Item = f64>, x: &[Interval]) -> Interval {
     a.into_iter()
         .zip(x)
         .filter(|(a, _)| *a != 0.0)
@@ -51,6 +52,9 @@ pub(crate) struct Field<'a> {
     magnets: Vec<Option<OnBox<'a>>>,
     /// `M⁻¹ h_m` of every magnet, over the degrees of freedom.
     lever: Vec<Vec<Interval>>,
+    /// The hulls of every magnet's gap and every working current.
+    gaps: Interval,
+    currents: Interval,
 }
 
 impl<'a> Field<'a> {
@@ -74,6 +78,7 @@ impl<'a> Field<'a> {
         let u_dc = lp.dc_voltage.v();
         let trip = lp.protection.trip_current.a();
         let mut magnets = Vec::with_capacity(lp.magnets.len());
+        let (mut gaps, mut currents): (Option<Interval>, Option<Interval>) = (None, None);
         for (m, site) in lp.magnets.iter().enumerate() {
             let a = pt(site.rest_gap.m()) - dot(site.height.iter().copied(), q);
             if !(a.lo > FORCE_FLOOR && a.hi < lp.skid_gap.m()) {
@@ -86,11 +91,13 @@ impl<'a> Field<'a> {
                     lp.skid_gap.mm()
                 ));
             }
+            gaps = Some(gaps.map_or(a, |g| g.hull(a)));
             let Some(drive) = &site.drive else {
                 magnets.push(None);
                 continue;
             };
             let i = x[drive.current];
+            currents = Some(currents.map_or(i, |c| c.hull(i)));
             if !(i.lo > 0.0 && i.hi < trip) {
                 return Err(format!(
                     "{} may carry [{:.1}, {:.1}] A, outside (0, {trip:.0}) A",
@@ -141,7 +148,15 @@ impl<'a> Field<'a> {
             x,
             magnets,
             lever,
+            gaps: gaps.unwrap_or(pt(0.0)),
+            currents: currents.unwrap_or(pt(0.0)),
         })
+    }
+
+    /// The hulls of every magnet's gap (m) and every working current (A)
+    /// over the box.
+    pub(crate) fn ranges(&self) -> (Interval, Interval) {
+        (self.gaps, self.currents)
     }
 
     /// `ẋ` on the box.

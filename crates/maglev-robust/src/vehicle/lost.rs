@@ -17,6 +17,7 @@
 //! down, which the module's dynamic moment argument gives for a lone
 //! module).
 
+use super::field::dot;
 use crate::proof::enclosure::{izeros, IMat};
 use crate::proof::interval::Interval;
 use maglev_model::coupled::CoupledLoop;
@@ -290,9 +291,7 @@ fn upper_accel(lp: &CoupledLoop, q: &[Interval], hp: &[Interval]) -> Option<Inte
         if lever.lo == 0.0 && lever.hi == 0.0 {
             continue;
         }
-        let compression = (0..n)
-            .filter(|&d| s.row[d] != 0.0)
-            .fold(pt(0.0), |acc, d| acc + q[d] * s.row[d]);
+        let compression = dot(s.row.iter().copied(), q);
         let f = pt(s.preload.n()) + compression * s.stiffness;
         acc = acc - lever * f;
     }

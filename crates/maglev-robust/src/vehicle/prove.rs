@@ -4,7 +4,7 @@
 
 use super::field::Field;
 use crate::lyapunov::{lyapunov_doubling, spectrum};
-use crate::proof::check::level;
+use crate::proof::check::{imul_point, level};
 use crate::proof::enclosure::{izeros, IMat};
 use crate::proof::interval::Interval;
 use crate::proof::spd::is_spd;
@@ -137,7 +137,7 @@ pub fn prove_vehicle(case: &VehicleCase) -> VehicleProof {
         let Ok(q) = lyapunov_doubling(&shifted.transpose(), &DMatrix::identity(ns, ns)) else {
             continue;
         };
-        let attempt = fit(lp, case, &scale, &residual, &e0, &q, lambda, &mut checks);
+        let attempt = fit(case, &scale, &residual, &e0, &q, lambda, &mut checks);
         let better = match (&best, &attempt) {
             (None, _) => true,
             (Some(b), a) => rank(a) < rank(b),
@@ -185,9 +185,7 @@ fn scaled(j: &IMat, t: &[f64]) -> IMat {
 
 /// The levels through the fault state and the residual's drift, the set
 /// drawn there, and, when its check fails, the largest set that passes.
-#[allow(clippy::too_many_arguments)]
 fn fit(
-    lp: &CoupledLoop,
     case: &VehicleCase,
     scale: &[f64],
     residual: &[Interval],
@@ -196,7 +194,7 @@ fn fit(
     lambda: f64,
     checks: &mut usize,
 ) -> VehicleProof {
-    let ns = lp.n_states;
+    let ns = case.lp.n_states;
     let rows = |c: f64| -> Vec<Vec<f64>> {
         (0..ns)
             .map(|i| (0..ns).map(|j| c * 0.5 * (q[(i, j)] + q[(j, i)])).collect())
@@ -217,7 +215,7 @@ fn fit(
         .powi(2)
         .max(f64::MIN_POSITIVE);
     *checks += 1;
-    let first = check(lp, case, scale, residual, e0, &rows(need), lambda);
+    let first = check(case, scale, residual, e0, &rows(need), lambda);
     if let Ok(done) = first {
         return VehicleProof {
             verdict: Verdict::ProvenLevitated { reason: done },
@@ -234,7 +232,7 @@ fn fit(
     for _ in 0..SHRINK_STEPS {
         let c = fails / SHRINK;
         *checks += 1;
-        if certified(lp, case, scale, &rows(c), lambda) {
+        if certified(case, scale, &rows(c), lambda) {
             passes = Some(c);
             break;
         }
@@ -244,7 +242,7 @@ fn fit(
         for _ in 0..REFINE_STEPS {
             let mid = (ok * fails).sqrt();
             *checks += 1;
-            if certified(lp, case, scale, &rows(mid), lambda) {
+            if certified(case, scale, &rows(mid), lambda) {
                 ok = mid;
             } else {
                 fails = mid;
@@ -289,36 +287,30 @@ fn box_around(case: &VehicleCase, scale: &[f64], q: &[Vec<f64>]) -> Vec<Interval
 
 /// The ellipsoid `{eᵀQ⁻¹e ≤ 1}` is a certified contractive set: its box
 /// stays in the smooth region and `[J]Q + Q[J]ᵀ + 2λQ ≺ 0` over the box.
-fn certified(
-    lp: &CoupledLoop,
-    case: &VehicleCase,
-    scale: &[f64],
-    q: &[Vec<f64>],
-    lambda: f64,
-) -> bool {
-    set_check(lp, case, scale, q, lambda).is_ok()
+fn certified(case: &VehicleCase, scale: &[f64], q: &[Vec<f64>], lambda: f64) -> bool {
+    set_check(case, scale, q, lambda).is_ok()
 }
 
+/// [`certified`], or why not; `Ok` with the hulls of the gaps and the
+/// working currents over the box.
 fn set_check(
-    lp: &CoupledLoop,
     case: &VehicleCase,
     scale: &[f64],
     q: &[Vec<f64>],
     lambda: f64,
-) -> Result<Vec<Interval>, String> {
+) -> Result<(Interval, Interval), String> {
     let bx = box_around(case, scale, q);
-    let field = Field::on(lp, &bx, case.names)?;
+    let field = Field::on(case.lp, &bx, case.names)?;
     let j = scaled(&field.jacobian(), scale);
     if !is_spd(&neg_lyapunov(&j, q, lambda)).proven {
         return Err("the Lyapunov inequality is not proven over its box".into());
     }
-    Ok(bx)
+    Ok(field.ranges())
 }
 
 /// The whole check: the set, and the bound `max(β0, β_r/λ) < 1` that keeps
 /// the trajectory from the fault in it. `Ok` with the reason in words.
 fn check(
-    lp: &CoupledLoop,
     case: &VehicleCase,
     scale: &[f64],
     residual: &[Interval],
@@ -326,7 +318,7 @@ fn check(
     q: &[Vec<f64>],
     lambda: f64,
 ) -> Result<String, String> {
-    let bx = set_check(lp, case, scale, q, lambda)?;
+    let (gaps, currents) = set_check(case, scale, q, lambda)?;
     let b0 = level(q, e0).unwrap_or(f64::INFINITY);
     let br = level(q, residual).unwrap_or(f64::INFINITY);
     let bound = b0.max((br / lambda).next_up());
@@ -335,7 +327,6 @@ fn check(
             "the state at the fault has √V ≤ {bound:.3}, not below 1"
         ));
     }
-    let (gaps, currents) = ranges(lp, &bx);
     Ok(format!(
         "the coupled vehicle's certified ellipsoid (decay rate {lambda:.2} 1/s) holds the state at the fault (√V ≤ {bound:.3} < 1); in it every gap stays within [{:.2}, {:.2}] mm and every current within [{:.1}, {:.1}] A",
         gaps.lo * 1e3,
@@ -345,44 +336,10 @@ fn check(
     ))
 }
 
-/// The hull of every gap and every working current over the box.
-fn ranges(lp: &CoupledLoop, bx: &[Interval]) -> (Interval, Interval) {
-    let n = lp.n_dof;
-    let mut gaps: Option<Interval> = None;
-    let mut currents: Option<Interval> = None;
-    for m in &lp.magnets {
-        let a = m
-            .height
-            .iter()
-            .zip(&bx[..n])
-            .filter(|(h, _)| **h != 0.0)
-            .fold(Interval::point(m.rest_gap.m()), |acc, (h, q)| acc - *q * *h);
-        gaps = Some(gaps.map_or(a, |g| g.hull(a)));
-        if let Some(d) = &m.drive {
-            let i = bx[d.current];
-            currents = Some(currents.map_or(i, |c| c.hull(i)));
-        }
-    }
-    let zero = Interval::point(0.0);
-    (gaps.unwrap_or(zero), currents.unwrap_or(zero))
-}
-
 /// `−([J]Q + Q[J]ᵀ + 2λQ)`, built on the upper triangle and mirrored.
 fn neg_lyapunov(j: &IMat, q: &[Vec<f64>], lambda: f64) -> IMat {
     let n = q.len();
-    let mut jq = izeros(n, n);
-    for (r, row) in j.iter().enumerate() {
-        for (k, x) in row.iter().enumerate() {
-            if x.lo == 0.0 && x.hi == 0.0 {
-                continue;
-            }
-            for c in 0..n {
-                if q[k][c] != 0.0 {
-                    jq[r][c] = jq[r][c] + *x * q[k][c];
-                }
-            }
-        }
-    }
+    let jq = imul_point(j, q);
     let two_lambda = Interval::point(2.0) * Interval::point(lambda);
     let mut m = izeros(n, n);
     for r in 0..n {
