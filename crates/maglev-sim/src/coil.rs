@@ -98,62 +98,184 @@ pub struct Stepper {
     unsaturation_cap: f64,
 }
 
+/// How a step evaluates its saturation factors and its relaxation: the
+/// library functions, valid everywhere ([`Exact`]), or their series alone,
+/// valid near the operating points but free of branches ([`Series`]).
+trait Evaluation {
+    /// `(1 + u)^(−1/8)`.
+    fn root8_1p(u: f64) -> f64;
+    /// `φ(x) = (1 − e^{−x})/x`.
+    fn relax(x: f64) -> f64;
+}
+
+/// [`root8_1p`] and [`relax`]: their series where those hold, the roots
+/// and the exponential beyond.
+enum Exact {}
+
+/// [`root8_1p_series`] and [`relax_series`] alone: the caller checks that
+/// the arguments lay within their bounds.
+enum Series {}
+
+impl Evaluation for Exact {
+    #[inline(always)]
+    fn root8_1p(u: f64) -> f64 {
+        root8_1p(u)
+    }
+    #[inline(always)]
+    fn relax(x: f64) -> f64 {
+        relax(x)
+    }
+}
+
+impl Evaluation for Series {
+    #[inline(always)]
+    fn root8_1p(u: f64) -> f64 {
+        root8_1p_series(u)
+    }
+    #[inline(always)]
+    fn relax(x: f64) -> f64 {
+        relax_series(x)
+    }
+}
+
+/// `(1 − y⁸)^(−1/8)` with `y⁸` held 1e-14 below saturation ([`unsaturate`])
+/// by `E`, and the `y⁸` it was evaluated at.
+#[inline(always)]
+fn unsaturation<E: Evaluation>(y: f64) -> (f64, f64) {
+    let y2 = y * y;
+    let y8 = ((y2 * y2) * (y2 * y2)).min(1.0 - 1e-14);
+    (E::root8_1p(-y8), y8)
+}
+
+/// The part of a step that [`Stepper::advance`] and its common case share:
+/// the flux at the start and, by the exponential step, at the end.
+struct Flux {
+    /// The floored gaps at the end and the midpoint (m).
+    g1: f64,
+    gm: f64,
+    /// Flux linkage at the start and, before the saturated step and the
+    /// diodes, at the end (Wb).
+    psi0: f64,
+    psi1: f64,
+    /// `R dt/L` at mid-step.
+    x: f64,
+    /// `(1 + u)^(−1/8)`'s arguments at the start and at mid-step.
+    u0: f64,
+    u_half: f64,
+    lambda: f64,
+}
+
 impl Stepper {
     /// [`Coil::advance`].
     pub fn advance(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> Advance {
-        let coil = &self.coil;
-        let (g0, g1) = (coil.gap(a0), coil.gap(a1));
-        let gm = coil.gap(0.5 * (a0 + a1)).m();
-        let magnet = &coil.magnet;
-        let (inv_two_c, psi_s, inv_psi_s) = (self.inv_two_c, self.psi_s, self.inv_psi_s);
-        // ψ0 = [`Magnet::flux_linkage`] at i0: the ideal iron's `2C i/a`
-        // times the saturation factor `(1 + q⁴)^(−1/8)`, `q = (C/F_s)(i/a)²`.
-        let i0 = i0.max(0.0);
-        let inv_a = 1.0 / g0.m();
-        let linear0 = self.two_c * inv_a * i0;
-        let q = self.c_over_fs * (i0 * inv_a) * (i0 * inv_a);
-        let r0 = root8_1p((q * q) * (q * q));
-        let psi0 = linear0 * r0;
-        // R/L at the midpoint gap, L = ψ/i the secant inductance: the ideal
-        // iron's `2C/a` over the saturation factor at the flux of mid-step
-        // (an Euler half step predicts it: second order, like the gap).
-        let lambda_ideal = magnet.resistance * gm * inv_two_c;
-        // The factor at ψ0, `unsaturate(ψ0/ψ_s)`, is `1/r0`, so the flux's
-        // resistive decay there is `λ_ideal ψ_lin`: no root or division,
-        // `unsaturate`'s cap kept.
-        let decay0 = if r0 * self.unsaturation_cap >= 1.0 {
-            lambda_ideal * linear0
-        } else {
-            lambda_ideal * self.unsaturation_cap * psi0
-        };
-        let half = psi0 + 0.5 * dt * (v - decay0);
-        let lambda = lambda_ideal * unsaturate(half.max(0.0) * inv_psi_s);
-        // ψ(dt) = ψ0 e^{−λdt} + v (1 − e^{−λdt})/λ, the second term as
-        // v dt φ(λdt): no division by λ, exact as λ → 0.
-        let x = lambda * dt;
-        let phi = relax(x);
-        let mut psi1 = (psi0 * (1.0 - x * phi) + v * dt * phi).min(psi_s);
+        let f = self.flux::<Exact>(i0, v, a0, a1, dt);
+        let (psi0, psi_s) = (f.psi0, self.psi_s);
+        let mut psi1 = f.psi1;
         if v > 0.0 && psi1.max(psi0) > 0.9 * psi_s {
             // Near saturation the current grows ever more steeply with the
             // flux, and a frozen R/L over- or undershoots: take the step
             // implicitly there (the trapezoidal rule, second order like the
             // exponential step it replaces).
-            psi1 = coil.saturated_step(psi0, v, Gap::from_m(gm), dt);
+            psi1 = self.coil.saturated_step(psi0, v, Gap::from_m(f.gm), dt);
         }
         let mut conducting = dt;
         if psi1 < 0.0 {
             // The current reaches zero at t* and the diodes block after it;
             // ψ relaxes towards v/λ < 0.
-            let psi_inf = v / lambda;
+            let psi_inf = v / f.lambda;
             conducting = if psi0 > 0.0 {
-                ((psi0 - psi_inf) / -psi_inf).ln() / lambda
+                ((psi0 - psi_inf) / -psi_inf).ln() / f.lambda
             } else {
                 0.0
             };
             psi1 = 0.0;
         }
-        let current = psi1 * g1.m() * inv_two_c * unsaturate(psi1 * inv_psi_s);
-        let f0 = 0.5 * psi0 * psi0 * inv_two_c;
+        self.end::<Exact>(&f, psi1, v, conducting, dt).0
+    }
+
+    /// [`Stepper::advance`] in its common case, without a branch: the
+    /// saturation factors and the relaxation summed by their series, the
+    /// flux below 0.9 of saturation when the voltage raises it, and the
+    /// current staying above zero. Returns the step and whether the case
+    /// held; where it held the step is `advance`'s to the bit (the same
+    /// code, with the series in place of the functions that would have
+    /// summed them; tested below).
+    #[inline(always)]
+    fn common(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> (Advance, bool) {
+        let f = self.flux::<Series>(i0, v, a0, a1, dt);
+        let (adv, u1) = self.end::<Series>(&f, f.psi1, v, dt, dt);
+        let series = f.u0 <= ROOT8_SERIES_BOUND
+            && f.u_half <= ROOT8_SERIES_BOUND
+            && u1 <= ROOT8_SERIES_BOUND
+            && f.x < RELAX_SERIES_BOUND;
+        let unsaturated = v <= 0.0 || f.psi1.max(f.psi0) <= 0.9 * self.psi_s;
+        (adv, series & unsaturated & (f.psi1 >= 0.0))
+    }
+
+    /// The flux over a step by the exponential step (see the module's doc).
+    #[inline(always)]
+    fn flux<E: Evaluation>(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> Flux {
+        let coil = &self.coil;
+        let (g0, g1) = (coil.gap(a0).m(), coil.gap(a1).m());
+        let gm = coil.gap(0.5 * (a0 + a1)).m();
+        // ψ0 = [`Magnet::flux_linkage`] at i0: the ideal iron's `2C i/a`
+        // times the saturation factor `(1 + q⁴)^(−1/8)`, `q = (C/F_s)(i/a)²`.
+        let i0 = i0.max(0.0);
+        let inv_a = 1.0 / g0;
+        let linear0 = self.two_c * inv_a * i0;
+        let q = self.c_over_fs * (i0 * inv_a) * (i0 * inv_a);
+        let u0 = (q * q) * (q * q);
+        let r0 = E::root8_1p(u0);
+        let psi0 = linear0 * r0;
+        // R/L at the midpoint gap, L = ψ/i the secant inductance: the ideal
+        // iron's `2C/a` over the saturation factor at the flux of mid-step
+        // (an Euler half step predicts it: second order, like the gap).
+        let lambda_ideal = coil.magnet.resistance * gm * self.inv_two_c;
+        // The factor at ψ0, `unsaturate(ψ0/ψ_s)`, is `1/r0`, so the flux's
+        // resistive decay there is `λ_ideal ψ_lin`: no root or division,
+        // `unsaturate`'s cap kept.
+        let capped = lambda_ideal * self.unsaturation_cap * psi0;
+        let decay0 = if r0 * self.unsaturation_cap >= 1.0 {
+            lambda_ideal * linear0
+        } else {
+            capped
+        };
+        let half = psi0 + 0.5 * dt * (v - decay0);
+        let (s_half, u_half) = unsaturation::<E>(half.max(0.0) * self.inv_psi_s);
+        let lambda = lambda_ideal * s_half;
+        // ψ(dt) = ψ0 e^{−λdt} + v (1 − e^{−λdt})/λ, the second term as
+        // v dt φ(λdt): no division by λ, exact as λ → 0.
+        let x = lambda * dt;
+        let phi = E::relax(x);
+        let psi1 = (psi0 * (1.0 - x * phi) + v * dt * phi).min(self.psi_s);
+        Flux {
+            g1,
+            gm,
+            psi0,
+            psi1,
+            x,
+            u0,
+            u_half,
+            lambda,
+        }
+    }
+
+    /// The step's current, force and impulse from its fluxes, the end's
+    /// `psi1`, the coil conducting for the first `conducting` of `dt`; and
+    /// the `y⁸` of the end's saturation factor.
+    #[inline(always)]
+    fn end<E: Evaluation>(
+        &self,
+        f: &Flux,
+        psi1: f64,
+        v: f64,
+        conducting: f64,
+        dt: f64,
+    ) -> (Advance, f64) {
+        let inv_two_c = self.inv_two_c;
+        let (s1, u1) = unsaturation::<E>(psi1 * self.inv_psi_s);
+        let current = psi1 * f.g1 * inv_two_c * s1;
+        let f0 = 0.5 * f.psi0 * f.psi0 * inv_two_c;
         let f1 = 0.5 * psi1 * psi1 * inv_two_c;
         let impulse = if conducting < dt {
             // Up to t* the force falls to zero; the trapezoid over [0, t*].
@@ -161,27 +283,65 @@ impl Stepper {
         } else {
             0.5 * (f0 + f1) * dt
         };
-        Advance {
+        let adv = Advance {
             current,
             force: f0,
             impulse,
             volt_seconds: v * conducting,
-        }
+        };
+        (adv, u1)
     }
 }
 
-/// The coils of a run advanced together ([`Stepper::advance_all`]): their
-/// inputs and what each step did, one slot per magnet.
+/// What the steps of a batch of coils did, one slot per coil: the fields
+/// of [`Advance`] as arrays, which a loop over the coils reads and writes
+/// four at a time.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Advances {
+    pub current: Vec<f64>,
+    pub force: Vec<f64>,
+    pub impulse: Vec<f64>,
+    pub volt_seconds: Vec<f64>,
+}
+
+impl Advances {
+    /// `n` broken coils' steps.
+    pub fn new(n: usize) -> Self {
+        Self {
+            current: vec![0.0; n],
+            force: vec![0.0; n],
+            impulse: vec![0.0; n],
+            volt_seconds: vec![0.0; n],
+        }
+    }
+
+    pub fn get(&self, k: usize) -> Advance {
+        Advance {
+            current: self.current[k],
+            force: self.force[k],
+            impulse: self.impulse[k],
+            volt_seconds: self.volt_seconds[k],
+        }
+    }
+
+    pub fn set(&mut self, k: usize, a: Advance) {
+        self.current[k] = a.current;
+        self.force[k] = a.force;
+        self.impulse[k] = a.impulse;
+        self.volt_seconds[k] = a.volt_seconds;
+    }
+}
+
+/// The coils of a run advanced together ([`Stepper::advance_all`]): the
+/// inputs their caller does not already hold, and what each step did, one
+/// slot per magnet.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Batch {
-    /// Current (A) and voltage (V) over the step, and the gaps (m) at its
-    /// two ends.
-    pub current: Vec<f64>,
+    /// Voltage (V) over the step, and the gap (m) at its end.
     pub voltage: Vec<f64>,
-    pub gap_start: Vec<f64>,
     pub gap_end: Vec<f64>,
     /// The step of each coil.
-    pub advance: Vec<Advance>,
+    pub advance: Advances,
     /// Whether a coil's step took the common case (scratch).
     common: Vec<bool>,
 }
@@ -190,35 +350,34 @@ impl Batch {
     /// Room for `n` coils, all zero.
     pub fn new(n: usize) -> Self {
         Self {
-            current: vec![0.0; n],
             voltage: vec![0.0; n],
-            gap_start: vec![0.0; n],
             gap_end: vec![0.0; n],
-            advance: vec![Advance::OPEN; n],
+            advance: Advances::new(n),
             common: vec![false; n],
         }
     }
 }
 
 impl Stepper {
-    /// [`Stepper::advance`] of every coil of `batch` over `dt`, into its
-    /// `advance`. The coils are independent, and one coil's step is a long
-    /// chain of dependent arithmetic: a loop without branches over all of
-    /// them lets the processor overlap the chains (and the compiler pair
-    /// them in vector registers), where one coil at a time waits on each.
-    /// So every coil first takes `Stepper::common`; the few that leave
-    /// the common case (near saturation or the series' bounds, a current
-    /// reaching zero) are then stepped again by `advance`. The result is
-    /// `advance`'s to the bit.
-    pub fn advance_all(&self, batch: &mut Batch, dt: f64) {
+    /// [`Stepper::advance`] of every coil of `batch` over `dt`, from the
+    /// currents `current` and the gaps `gap_start` at the step's start,
+    /// into its `advance`. The coils are independent, and one coil's step
+    /// is a long chain of dependent arithmetic: a loop without branches
+    /// over all of them lets the processor overlap the chains (and the
+    /// compiler pair them in vector registers), where one coil at a time
+    /// waits on each. So every coil first takes `Stepper::common`; the few
+    /// that leave the common case (near saturation or the series' bounds,
+    /// a current reaching zero) are then stepped again by `advance`. The
+    /// result is `advance`'s to the bit.
+    pub fn advance_all(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the processor has AVX, checked just above.
-            unsafe { self.common_all_avx(batch, dt) };
-            return self.fall_back(batch, dt);
+            unsafe { self.common_all_avx(current, gap_start, batch, dt) };
+            return self.fall_back(current, gap_start, batch, dt);
         }
-        self.common_all(batch, dt);
-        self.fall_back(batch, dt);
+        self.common_all(current, gap_start, batch, dt);
+        self.fall_back(current, gap_start, batch, dt);
     }
 
     /// [`Stepper::common_all`] compiled for AVX: four coils to a vector
@@ -226,98 +385,43 @@ impl Stepper {
     /// operations, so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    fn common_all_avx(&self, batch: &mut Batch, dt: f64) {
-        self.common_all(batch, dt)
+    fn common_all_avx(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
+        self.common_all(current, gap_start, batch, dt)
     }
 
     /// Every coil of `batch` through [`Stepper::common`].
     #[inline(always)]
-    fn common_all(&self, batch: &mut Batch, dt: f64) {
-        let n = batch.current.len();
+    fn common_all(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
+        let n = batch.voltage.len();
         let Batch {
-            current,
             voltage,
-            gap_start,
             gap_end,
             advance,
             common,
         } = batch;
-        let (voltage, gap_start, gap_end) = (&voltage[..n], &gap_start[..n], &gap_end[..n]);
-        let (advance, common) = (&mut advance[..n], &mut common[..n]);
+        // Slices of one length, so that the loop indexes them unchecked.
+        let (current, gap_start) = (&current[..n], &gap_start[..n]);
+        let (voltage, gap_end, common) = (&voltage[..n], &gap_end[..n], &mut common[..n]);
+        let (i1, force) = (&mut advance.current[..n], &mut advance.force[..n]);
+        let (impulse, volt_seconds) = (&mut advance.impulse[..n], &mut advance.volt_seconds[..n]);
         for k in 0..n {
             let (adv, ok) = self.common(current[k], voltage[k], gap_start[k], gap_end[k], dt);
-            advance[k] = adv;
+            i1[k] = adv.current;
+            force[k] = adv.force;
+            impulse[k] = adv.impulse;
+            volt_seconds[k] = adv.volt_seconds;
             common[k] = ok;
         }
     }
 
     /// The coils of `batch` that left the common case, by [`Stepper::advance`].
-    fn fall_back(&self, batch: &mut Batch, dt: f64) {
+    fn fall_back(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
         let b = batch;
-        for k in (0..b.current.len()).filter(|&k| !b.common[k]) {
-            b.advance[k] =
-                self.advance(b.current[k], b.voltage[k], b.gap_start[k], b.gap_end[k], dt);
+        for k in (0..b.voltage.len()).filter(|&k| !b.common[k]) {
+            let adv = self.advance(current[k], b.voltage[k], gap_start[k], b.gap_end[k], dt);
+            b.advance.set(k, adv);
         }
     }
-
-    /// [`Stepper::advance`] in its common case, without a branch: the
-    /// saturation factors and the relaxation summed by their series, the
-    /// flux below 0.9 of saturation when the voltage raises it, and the
-    /// current staying above zero. Returns the step and whether the case
-    /// held; where it held the step is `advance`'s to the bit (the same
-    /// operations in the same order, tested below).
-    #[inline(always)]
-    fn common(&self, i0: f64, v: f64, a0: f64, a1: f64, dt: f64) -> (Advance, bool) {
-        let coil = &self.coil;
-        let (g0, g1) = (coil.gap(a0).m(), coil.gap(a1).m());
-        let gm = coil.gap(0.5 * (a0 + a1)).m();
-        let (inv_two_c, psi_s, inv_psi_s) = (self.inv_two_c, self.psi_s, self.inv_psi_s);
-        let i0 = i0.max(0.0);
-        let inv_a = 1.0 / g0;
-        let linear0 = self.two_c * inv_a * i0;
-        let q = self.c_over_fs * (i0 * inv_a) * (i0 * inv_a);
-        let u0 = (q * q) * (q * q);
-        let r0 = root8_1p_series(u0);
-        let psi0 = linear0 * r0;
-        let lambda_ideal = coil.magnet.resistance * gm * inv_two_c;
-        let capped = lambda_ideal * self.unsaturation_cap * psi0;
-        let decay0 = if r0 * self.unsaturation_cap >= 1.0 {
-            lambda_ideal * linear0
-        } else {
-            capped
-        };
-        let half = psi0 + 0.5 * dt * (v - decay0);
-        let (s_half, u_half) = unsaturate_series(half.max(0.0) * inv_psi_s);
-        let lambda = lambda_ideal * s_half;
-        let x = lambda * dt;
-        let phi = relax_series(x);
-        let psi1 = (psi0 * (1.0 - x * phi) + v * dt * phi).min(psi_s);
-        let (s1, u1) = unsaturate_series(psi1 * inv_psi_s);
-        let current = psi1 * g1 * inv_two_c * s1;
-        let f0 = 0.5 * psi0 * psi0 * inv_two_c;
-        let f1 = 0.5 * psi1 * psi1 * inv_two_c;
-        let series = u0 <= ROOT8_SERIES_BOUND
-            && u_half <= ROOT8_SERIES_BOUND
-            && u1 <= ROOT8_SERIES_BOUND
-            && x < RELAX_SERIES_BOUND;
-        let unsaturated = v <= 0.0 || psi1.max(psi0) <= 0.9 * psi_s;
-        let adv = Advance {
-            current,
-            force: f0,
-            impulse: 0.5 * (f0 + f1) * dt,
-            volt_seconds: v * dt,
-        };
-        (adv, series & unsaturated & (psi1 >= 0.0))
-    }
-}
-
-/// [`unsaturate`] by the series alone, and the `|u|` it was summed at
-/// (valid up to [`ROOT8_SERIES_BOUND`]).
-#[inline(always)]
-fn unsaturate_series(y: f64) -> (f64, f64) {
-    let y2 = y * y;
-    let y8 = ((y2 * y2) * (y2 * y2)).min(1.0 - 1e-14);
-    (root8_1p_series(-y8), y8)
 }
 
 impl Coil {
@@ -540,19 +644,20 @@ mod tests {
             }
         }
         let mut batch = Batch::new(cases.len());
+        let (mut current, mut gap_start) = (vec![0.0; cases.len()], vec![0.0; cases.len()]);
         for (k, &(i, v, a0, a1)) in cases.iter().enumerate() {
-            batch.current[k] = i;
+            current[k] = i;
             batch.voltage[k] = v;
-            batch.gap_start[k] = a0;
+            gap_start[k] = a0;
             batch.gap_end[k] = a1;
         }
         let stepper = c.stepper();
         for dt in [1e-4, 1e-3] {
-            stepper.advance_all(&mut batch, dt);
+            stepper.advance_all(&current, &gap_start, &mut batch, dt);
             let mut common = 0;
             for (k, &(i, v, a0, a1)) in cases.iter().enumerate() {
                 let one = stepper.advance(i, v, a0, a1, dt);
-                let got = batch.advance[k];
+                let got = batch.advance.get(k);
                 let bits =
                     |a: Advance| [a.current, a.force, a.impulse, a.volt_seconds].map(f64::to_bits);
                 assert_eq!(bits(got), bits(one), "{i} A {v} V {a0}..{a1} m {dt} s");

@@ -17,33 +17,37 @@ impl Simulation {
     /// each did.
     ///
     /// [`Stepper::advance_all`]: crate::coil::Stepper::advance_all
-    pub(super) fn advance_coils(&mut self, t: f64, tau: f64, h: f64) {
-        self.coil_inputs(tau, h);
+    pub(super) fn advance_coils(&mut self, t: f64, h: f64) {
+        self.coil_inputs(h);
         let coil = self.setup.vehicle.coil;
         let mg = &mut self.magnets;
         match self.setup.chopper {
-            ChopperModel::Averaged => coil.stepper().advance_all(&mut mg.batch, h),
+            ChopperModel::Averaged => {
+                coil.stepper()
+                    .advance_all(&mg.current, &mg.gap, &mut mg.batch, h)
+            }
             ChopperModel::Pwm { carrier_frequency } => {
                 let pwm = PwmChopper {
                     dc_voltage: self.setup.vehicle.dc_voltage,
                     carrier_frequency,
                 };
                 let b = &mut mg.batch;
-                for g in 0..b.current.len() {
-                    let (i0, v) = (b.current[g], b.voltage[g]);
-                    let (a0, a1) = (b.gap_start[g], b.gap_end[g]);
-                    b.advance[g] =
+                for g in 0..b.voltage.len() {
+                    let (i0, v) = (mg.current[g], b.voltage[g]);
+                    let (a0, a1) = (mg.gap[g], b.gap_end[g]);
+                    let adv =
                         coil.advance_pattern(i0, a0, a1, h, |piece| pwm.pattern(v, t, h, piece));
+                    b.advance.set(g, adv);
                 }
             }
         }
         self.coil_outputs(t, h);
     }
 
-    /// Every coil's current, voltage (the chopper's output of the held
-    /// command under the protection's cap) and gaps over the step, into
-    /// the batch; whether its chopper saturated.
-    fn coil_inputs(&mut self, tau: f64, h: f64) {
+    /// Every coil's voltage over the step (the chopper's output of the held
+    /// command under the protection's cap), into the batch; whether its
+    /// chopper saturated. The gaps at the step's end are `update_gaps`'s.
+    fn coil_inputs(&mut self, h: f64) {
         let dc_voltage = self.setup.vehicle.dc_voltage;
         let dc = dc_voltage.v();
         let coil = self.setup.vehicle.coil;
@@ -51,13 +55,6 @@ impl Simulation {
         let period = self.control_period() as f64 * h;
         let averaged = AveragedChopper { dc_voltage };
         let mg = &mut self.magnets;
-        for (range, b) in self.magnets_of.iter().zip(&self.bodies) {
-            for g in range.clone() {
-                mg.batch.gap_end[g] = mg.gap_ahead(g, b, tau, h);
-            }
-        }
-        mg.batch.current.copy_from_slice(&mg.current);
-        mg.batch.gap_start.copy_from_slice(&mg.gap);
         let inputs = mg.command.iter().zip(&mg.current).zip(&mg.gap);
         let outputs = mg.batch.voltage.iter_mut().zip(&mut mg.saturated);
         for (((&cmd, &i0), &a0), (channel, (v, sat))) in inputs.zip(mg.channel.iter().zip(outputs))
@@ -80,23 +77,31 @@ impl Simulation {
     fn coil_outputs(&mut self, t: f64, h: f64) {
         let protection = self.setup.vehicle.protection;
         let mg = &mut self.magnets;
-        // Slices of one length, so that the loop indexes them unchecked.
+        // Slices of one length, so that the loops index them unchecked.
         let n = mg.gap.len();
         let (gap, command, saturated) = (&mg.gap[..n], &mg.command[..n], &mg.saturated[..n]);
-        let (advance, channels) = (&mg.batch.advance[..n], &mut mg.channel[..n]);
+        let (adv, channels) = (&mut mg.batch.advance, &mut mg.channel[..n]);
         let (current, impulse, force) = (
             &mut mg.current[..n],
             &mut mg.impulse[..n],
             &mut mg.force[..n],
         );
+        for (g, channel) in channels.iter().enumerate() {
+            if channel.open {
+                adv.set(g, Advance::OPEN);
+            }
+        }
+        let (i1, f0) = (&adv.current[..n], &adv.force[..n]);
+        let (step_impulse, volt_seconds) = (&adv.impulse[..n], &mut adv.volt_seconds[..n]);
+        // The step's mean force and voltage, four magnets to a division.
+        for g in 0..n {
+            force[g] = step_impulse[g] / h;
+            volt_seconds[g] /= h;
+        }
+        let voltage = &volt_seconds[..n];
         let samples = &mut mg.samples[..n];
         for g in 0..n {
             let channel = &mut channels[g];
-            let adv = if channel.open {
-                Advance::OPEN
-            } else {
-                advance[g]
-            };
             // The sample's health is the channel's over the step, before
             // the protection sees its end.
             let health = if channel.is_faulty() {
@@ -106,20 +111,21 @@ impl Simulation {
             } else {
                 MagnetHealth::Healthy
             };
-            if channel.trip.observe(&protection, t + h, adv.current) {
-                self.trips.push((g, adv.current));
+            if channel.trip.observe(&protection, t + h, i1[g]) {
+                self.trips.push((g, i1[g]));
             }
             samples[g] = MagnetSample {
                 gap: Gap::from_m(gap[g]),
                 current: Current::from_a(current[g]),
-                voltage: Voltage::from_v(adv.volt_seconds / h),
-                force: Force::from_n(adv.force),
+                voltage: Voltage::from_v(voltage[g]),
+                force: Force::from_n(f0[g]),
                 command: Voltage::from_v(command[g]),
                 health,
             };
-            current[g] = adv.current;
-            impulse[g] += adv.impulse;
-            force[g] = adv.impulse / h;
+        }
+        for g in 0..n {
+            current[g] = i1[g];
+            impulse[g] += step_impulse[g];
         }
     }
 }

@@ -1,7 +1,6 @@
 //! The magnets' state, and their gaps and gap rates at each electrical
 //! step from the bodies' predicted motion and the rail under them.
 
-use super::bodies::BodyStep;
 use super::Simulation;
 use crate::coil::Batch;
 use crate::fault::Channel;
@@ -22,15 +21,31 @@ pub(super) struct Magnets {
     pub(super) noise: Vec<SplitMix64>,
     /// Carrier of each magnet and its local index.
     pub(super) owner: Vec<(usize, usize)>,
-    /// World pole-face point, lever arm and velocity at the step start.
+    /// World pole-face point at the step start.
     pub(super) point: Vec<Vector>,
-    pub(super) lever: Vec<Vector>,
-    pub(super) velocity: Vec<Vector>,
+    /// What the gaps need of the point, its velocity and its lever arm at
+    /// the step start, one array per component (every magnet's gap at
+    /// every electrical step is a loop over them, four magnets at a time):
+    /// the point's height, its vertical velocity, the lever arm's x and y.
+    pub(super) height: Vec<f64>,
+    pub(super) climb: Vec<f64>,
+    pub(super) lever_x: Vec<f64>,
+    pub(super) lever_y: Vec<f64>,
     /// Range the predicted gap may take in a step: the rail (0) and the
     /// skids (the skid gap) stop it, the prediction knowing no contacts.
-    pub(super) bounds: Vec<(f64, f64)>,
-    /// The rail under each magnet over the mechanical step.
+    pub(super) low: Vec<f64>,
+    pub(super) high: Vec<f64>,
+    /// The rail under each magnet over the mechanical step, and whether it
+    /// is flat under all of them.
     pub(super) rail: Vec<RailSpan>,
+    pub(super) flat: bool,
+    /// The rail's height and rate under each magnet at the current
+    /// electrical step, and its height at the step's end; all zero while
+    /// `zero_rails` (so not filled again while the rail stays flat).
+    rail_height: Vec<f64>,
+    rail_rate: Vec<f64>,
+    rail_ahead: Vec<f64>,
+    zero_rails: bool,
     /// Gap and gap rate at the current electrical step.
     pub(super) gap: Vec<f64>,
     pub(super) rate: Vec<f64>,
@@ -46,22 +61,6 @@ pub(super) struct Magnets {
 }
 
 impl Magnets {
-    /// The gap of magnet `g` at `t + h`: this step's predicted motion of its
-    /// body `b` plus last step's acceleration at the magnet (second order in
-    /// `h`), bounded by the rail and the skids. Keeps the rail under it at
-    /// `t + h` for the next step's gaps.
-    pub(super) fn gap_ahead(&self, g: usize, b: &BodyStep, tau: f64, h: f64) -> f64 {
-        let r = self.lever[g];
-        let acc = (b.accel + b.alpha.cross(r)).z;
-        let z1 = self.point[g].z
-            + self.velocity[g].z * (tau + h)
-            + b.motion.displacement(r).z
-            + b.motion.velocity(r).z * h
-            + 0.5 * acc * h * h;
-        let (lo, hi) = self.bounds[g];
-        (self.rail[g].at(tau + h).0 - z1).clamp(lo, hi)
-    }
-
     /// `n` magnets at rest at `gap` with currents `current`; the noise of a
     /// sensor fault is seeded from its fault.
     pub(super) fn new(setup: &Setup, gap: f64, current: Vec<f64>) -> Self {
@@ -93,10 +92,18 @@ impl Magnets {
             noise: rng_seeds.into_iter().map(SplitMix64::new).collect(),
             owner,
             point: vec![Vector::ZERO; n],
-            lever: vec![Vector::ZERO; n],
-            velocity: vec![Vector::ZERO; n],
-            bounds: vec![(0.0, v.skid_gap.m()); n],
+            height: vec![0.0; n],
+            climb: vec![0.0; n],
+            lever_x: vec![0.0; n],
+            lever_y: vec![0.0; n],
+            low: vec![0.0; n],
+            high: vec![v.skid_gap.m(); n],
             rail: vec![RailSpan::default(); n],
+            flat: true,
+            rail_height: vec![0.0; n],
+            rail_rate: vec![0.0; n],
+            rail_ahead: vec![0.0; n],
+            zero_rails: true,
             gap: vec![gap; n],
             rate: vec![0.0; n],
             impulse: vec![0.0; n],
@@ -109,27 +116,73 @@ impl Magnets {
 }
 
 impl Simulation {
-    /// Gaps and rates at time `t`, `tau` into the mechanical step: carrier
-    /// by carrier, so that each body's motion is read once for its magnets.
-    pub(super) fn update_gaps(&mut self, tau: f64) {
+    /// Gaps and rates at time `t`, `tau` into the mechanical step, and the
+    /// gaps predicted at `t + h` (the coils' step needs them): carrier by
+    /// carrier, so that each body's motion is read once for its magnets.
+    ///
+    /// The gap at `t + h` is this step's predicted motion of the body plus
+    /// last step's acceleration at the magnet (second order in `h`). Both
+    /// gaps are bounded by the rail and the skids.
+    pub(super) fn update_gaps(&mut self, tau: f64, h: f64) {
         let mg = &mut self.magnets;
+        if !(mg.flat && mg.zero_rails) {
+            for (g, rail) in mg.rail.iter().enumerate() {
+                (mg.rail_height[g], mg.rail_rate[g]) = rail.at(tau);
+                mg.rail_ahead[g] = rail.at(tau + h).0;
+            }
+            mg.zero_rails = mg.flat;
+        }
         for (range, b) in self.magnets_of.iter().zip(&self.bodies) {
+            // The z components of the body's motion at a lever arm `(x, y)`
+            // are `d.z + (θ.x y − x θ.y)`: `(d + θ × r).z` term for term.
+            let (dx, dv, accel) = (b.motion.dx.z, b.motion.dv.z, b.accel.z);
+            let (dtheta, domega, alpha) = (b.motion.dtheta, b.motion.domega, b.alpha);
             // Slices of one length, so that the loop indexes them unchecked.
-            let (range, n) = (range.clone(), range.len());
-            let (lever, point) = (&mg.lever[range.clone()], &mg.point[range.clone()]);
-            let (velocity, rails) = (&mg.velocity[range.clone()], &mg.rail[range.clone()]);
-            let bounds = &mg.bounds[range.clone()];
-            let (gaps, rates) = (&mut mg.gap[range.clone()], &mut mg.rate[range]);
+            let (r, n) = (range.clone(), range.len());
+            let (height, climb) = (&mg.height[r.clone()][..n], &mg.climb[r.clone()][..n]);
+            let (lever_x, lever_y) = (&mg.lever_x[r.clone()][..n], &mg.lever_y[r.clone()][..n]);
+            let (low, high) = (&mg.low[r.clone()][..n], &mg.high[r.clone()][..n]);
+            let rail_height = &mg.rail_height[r.clone()][..n];
+            let (rail_rate, rail_ahead) = (
+                &mg.rail_rate[r.clone()][..n],
+                &mg.rail_ahead[r.clone()][..n],
+            );
+            let (gaps, rates) = (&mut mg.gap[r.clone()][..n], &mut mg.rate[r.clone()][..n]);
+            let ends = &mut mg.batch.gap_end[r][..n];
             for g in 0..n {
-                let r = lever[g];
-                let z = point[g].z + velocity[g].z * tau + b.motion.displacement(r).z;
-                let vz = velocity[g].z + b.motion.velocity(r).z;
-                let (rail, rail_rate) = rails[g].at(tau);
-                let (lo, hi) = bounds[g];
-                let gap = rail - z;
-                gaps[g] = gap.clamp(lo, hi);
-                rates[g] = if gap == gaps[g] { rail_rate - vz } else { 0.0 };
+                let (x, y) = (lever_x[g], lever_y[g]);
+                let displacement = dx + (dtheta.x * y - x * dtheta.y);
+                let velocity = dv + (domega.x * y - x * domega.y);
+                let z = height[g] + climb[g] * tau + displacement;
+                let vz = climb[g] + velocity;
+                let gap = rail_height[g] - z;
+                let bounded = clamp(gap, low[g], high[g]);
+                gaps[g] = bounded;
+                rates[g] = if gap == bounded {
+                    rail_rate[g] - vz
+                } else {
+                    0.0
+                };
+                let acc = accel + (alpha.x * y - x * alpha.y);
+                let z1 = height[g]
+                    + climb[g] * (tau + h)
+                    + displacement
+                    + velocity * h
+                    + 0.5 * acc * h * h;
+                ends[g] = clamp(rail_ahead[g] - z1, low[g], high[g]);
             }
         }
+    }
+}
+
+/// [`f64::clamp`] for `lo <= hi` (a NaN stays NaN), without its check of
+/// the bounds, which would keep the loop from being vectorised.
+#[inline(always)]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    let x = if x < lo { lo } else { x };
+    if x > hi {
+        hi
+    } else {
+        x
     }
 }

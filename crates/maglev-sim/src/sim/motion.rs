@@ -31,8 +31,11 @@ impl Simulation {
         total.extend(self.bodies.iter().enumerate().map(|(c, b)| {
             let mut sum = (b.force, b.torque);
             let magnets = self.magnets_of.get(c).cloned().unwrap_or_default();
-            for (&r, &f) in mg.lever[magnets.clone()].iter().zip(&mg.force[magnets]) {
-                push_vertical(&mut sum, r, f);
+            let lever = mg.lever_x[magnets.clone()]
+                .iter()
+                .zip(&mg.lever_y[magnets.clone()]);
+            for ((&x, &y), &f) in lever.zip(&mg.force[magnets]) {
+                push_vertical(&mut sum, Vector::new(x, y, 0.0), f);
             }
             sum
         }));

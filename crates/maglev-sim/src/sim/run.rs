@@ -134,7 +134,7 @@ impl Simulation {
     fn observe_end(&mut self, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
         self.begin_step();
         let t = self.time();
-        self.update_gaps(0.0);
+        self.update_gaps(0.0, self.setup.steps.dt.s());
         let coil = self.setup.vehicle.coil;
         for g in 0..self.magnets.gap.len() {
             let s = &mut self.magnets.samples[g];

@@ -30,12 +30,12 @@ impl Simulation {
         for sub in 0..m {
             let t = self.time();
             let tau = sub as f64 * h;
-            self.update_gaps(tau);
+            self.update_gaps(tau, h);
             self.strike_faults(t, feed)?;
             if self.step.is_multiple_of(self.control_period()) {
                 self.control(t);
             }
-            self.advance_coils(t, tau, h);
+            self.advance_coils(t, h);
             self.report_trips(t + h, feed)?;
             self.summary.observe(t, &self.magnets.samples);
             if feed.wants(t) {
@@ -84,6 +84,8 @@ impl Simulation {
         let t0 = self.time();
         let h = self.setup.steps.mechanical_dt.s();
         let mut near = false;
+        let mg = &mut self.magnets;
+        mg.flat = true;
         for (c, carrier) in v.carriers.iter().enumerate() {
             let st = self.bodies[c].state;
             let mut carrier_near = false;
@@ -91,19 +93,21 @@ impl Simulation {
                 let g = self.magnets_of[c].start + j;
                 let p = st.pose.transform_point(Vector::new(x, 0.0, 0.0));
                 let r = p - st.com;
-                self.magnets.point[g] = p;
-                self.magnets.lever[g] = r;
-                self.magnets.velocity[g] = st.linvel + st.angvel.cross(r);
-                self.magnets.impulse[g] = 0.0;
+                let velocity = st.linvel + st.angvel.cross(r);
+                mg.point[g] = p;
+                (mg.height[g], mg.climb[g]) = (p.z, velocity.z);
+                (mg.lever_x[g], mg.lever_y[g]) = (r.x, r.y);
+                mg.impulse[g] = 0.0;
                 let rail = RailSpan::new(&self.setup.track, p.x, t0, h);
-                self.magnets.rail[g] = rail;
+                mg.rail[g] = rail;
+                mg.flat &= rail.is_flat();
                 let a0 = rail.start_height() - p.z;
-                self.magnets.bounds[g] = (a0.min(0.0), a0.max(v.skid_gap.m()));
+                (mg.low[g], mg.high[g]) = (a0.min(0.0), a0.max(v.skid_gap.m()));
                 // Near at either end of the step, at its current speed: a
                 // fast magnet or a rail feature passed within the step
                 // must not let it coast through a contact.
                 let a1 = rail.end_height() - p.z;
-                let travel = self.magnets.velocity[g].z.abs() * h;
+                let travel = velocity.z.abs() * h;
                 carrier_near |= a0.min(a1) - travel < NEAR_CONTACT
                     || a0.max(a1) + travel > v.skid_gap.m() - NEAR_CONTACT;
             }

@@ -34,6 +34,12 @@ impl RailSpan {
         }
     }
 
+    /// Whether the rail is level at height 0 over the whole step, where
+    /// [`RailSpan::at`] is `(0, 0)`.
+    pub fn is_flat(&self) -> bool {
+        self.flat
+    }
+
     /// Height (m) at the start of the step.
     pub fn start_height(&self) -> f64 {
         self.z0
