@@ -55,6 +55,7 @@ pub mod sim;
 pub mod summary;
 pub mod track;
 pub mod vehicle;
+mod wide;
 pub mod world;
 
 pub use scenario::ScenarioFile;

@@ -1,12 +1,14 @@
 //! The magnets' state, and their gaps and gap rates at each electrical
 //! step from the bodies' predicted motion and the rail under them.
 
+use super::bodies::BodyStep;
 use super::Simulation;
 use crate::coil::Batch;
 use crate::fault::Channel;
 use crate::recorder::{MagnetHealth, MagnetSample};
 use crate::setup::Setup;
 use crate::track::RailSpan;
+use crate::wide::with_avx;
 use maglev_model::rng::SplitMix64;
 use maglev_model::units::{Current, Force, Gap, Voltage};
 use rapier3d::math::Vector;
@@ -132,46 +134,66 @@ impl Simulation {
             }
             mg.zero_rails = mg.flat;
         }
-        for (range, b) in self.magnets_of.iter().zip(&self.bodies) {
-            // The z components of the body's motion at a lever arm `(x, y)`
-            // are `d.z + (θ.x y − x θ.y)`: `(d + θ × r).z` term for term.
-            let (dx, dv, accel) = (b.motion.dx.z, b.motion.dv.z, b.accel.z);
-            let (dtheta, domega, alpha) = (b.motion.dtheta, b.motion.domega, b.alpha);
-            // Slices of one length, so that the loop indexes them unchecked.
-            let (r, n) = (range.clone(), range.len());
-            let (height, climb) = (&mg.height[r.clone()][..n], &mg.climb[r.clone()][..n]);
-            let (lever_x, lever_y) = (&mg.lever_x[r.clone()][..n], &mg.lever_y[r.clone()][..n]);
-            let (low, high) = (&mg.low[r.clone()][..n], &mg.high[r.clone()][..n]);
-            let rail_height = &mg.rail_height[r.clone()][..n];
-            let (rail_rate, rail_ahead) = (
-                &mg.rail_rate[r.clone()][..n],
-                &mg.rail_ahead[r.clone()][..n],
-            );
-            let (gaps, rates) = (&mut mg.gap[r.clone()][..n], &mut mg.rate[r.clone()][..n]);
-            let ends = &mut mg.batch.gap_end[r][..n];
-            for g in 0..n {
-                let (x, y) = (lever_x[g], lever_y[g]);
-                let displacement = dx + (dtheta.x * y - x * dtheta.y);
-                let velocity = dv + (domega.x * y - x * domega.y);
-                let z = height[g] + climb[g] * tau + displacement;
-                let vz = climb[g] + velocity;
-                let gap = rail_height[g] - z;
-                let bounded = clamp(gap, low[g], high[g]);
-                gaps[g] = bounded;
-                rates[g] = if gap == bounded {
-                    rail_rate[g] - vz
-                } else {
-                    0.0
-                };
-                let acc = accel + (alpha.x * y - x * alpha.y);
-                let z1 = height[g]
-                    + climb[g] * (tau + h)
-                    + displacement
-                    + velocity * h
-                    + 0.5 * acc * h * h;
-                ends[g] = clamp(rail_ahead[g] - z1, low[g], high[g]);
-            }
+        let (magnets_of, bodies) = (&self.magnets_of, &self.bodies);
+        with_avx(
+            #[inline(always)]
+            || {
+                for (range, b) in magnets_of.iter().zip(bodies) {
+                    // A module's four magnets together, in vector registers.
+                    if range.len() == 4 {
+                        mg.gaps_of::<4>(range.start, b, tau, h);
+                    } else {
+                        for g in range.clone() {
+                            mg.gaps_of::<1>(g, b, tau, h);
+                        }
+                    }
+                }
+            },
+        );
+    }
+}
+
+impl Magnets {
+    /// [`Simulation::update_gaps`] of the `N` magnets from `start` on, all
+    /// on the body `b`. They are copied into arrays and back: the compiler
+    /// pairs the magnets' operations in vector registers only where it
+    /// knows that nothing it writes is something it reads.
+    #[inline(always)]
+    fn gaps_of<const N: usize>(&mut self, start: usize, b: &BodyStep, tau: f64, h: f64) {
+        // The z components of the body's motion at a lever arm `(x, y)` are
+        // `d.z + (θ.x y − x θ.y)`: `(d + θ × r).z` term for term.
+        let (dx, dv, accel) = (b.motion.dx.z, b.motion.dv.z, b.accel.z);
+        let (dtheta, domega, alpha) = (b.motion.dtheta, b.motion.domega, b.alpha);
+        let r = start..start + N;
+        let load = |v: &[f64]| -> [f64; N] { v[r.clone()].try_into().expect("N magnets") };
+        let (height, climb) = (load(&self.height), load(&self.climb));
+        let (lever_x, lever_y) = (load(&self.lever_x), load(&self.lever_y));
+        let (low, high) = (load(&self.low), load(&self.high));
+        let (rail_height, rail_rate) = (load(&self.rail_height), load(&self.rail_rate));
+        let rail_ahead = load(&self.rail_ahead);
+        let (mut gaps, mut rates, mut ends) = ([0.0; N], [0.0; N], [0.0; N]);
+        for g in 0..N {
+            let (x, y) = (lever_x[g], lever_y[g]);
+            let displacement = dx + (dtheta.x * y - x * dtheta.y);
+            let velocity = dv + (domega.x * y - x * domega.y);
+            let z = height[g] + climb[g] * tau + displacement;
+            let vz = climb[g] + velocity;
+            let gap = rail_height[g] - z;
+            let bounded = clamp(gap, low[g], high[g]);
+            gaps[g] = bounded;
+            rates[g] = if gap == bounded {
+                rail_rate[g] - vz
+            } else {
+                0.0
+            };
+            let acc = accel + (alpha.x * y - x * alpha.y);
+            let z1 =
+                height[g] + climb[g] * (tau + h) + displacement + velocity * h + 0.5 * acc * h * h;
+            ends[g] = clamp(rail_ahead[g] - z1, low[g], high[g]);
         }
+        self.gap[r.clone()].copy_from_slice(&gaps);
+        self.rate[r.clone()].copy_from_slice(&rates);
+        self.batch.gap_end[r].copy_from_slice(&ends);
     }
 }
 
