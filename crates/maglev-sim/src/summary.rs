@@ -3,6 +3,7 @@
 
 use crate::recorder::MagnetSample;
 use crate::vehicle::Vehicle;
+use crate::wide::with_avx;
 use maglev_model::units::{Current, Gap, Time, Voltage};
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -168,19 +169,59 @@ impl Extremes {
         max_voltage: Voltage::ZERO,
     };
 
-    fn observe(&mut self, m: &MagnetSample) {
-        self.min_gap = self.min_gap.min(m.gap);
-        self.max_gap = self.max_gap.max(m.gap);
-        self.max_current = self.max_current.max(m.current);
-        self.max_voltage = self.max_voltage.max(m.voltage.abs());
-    }
-
     fn merge(self, other: Extremes) -> Extremes {
         Extremes {
             min_gap: self.min_gap.min(other.min_gap),
             max_gap: self.max_gap.max(other.max_gap),
             max_current: self.max_current.max(other.max_current),
             max_voltage: self.max_voltage.max(other.max_voltage),
+        }
+    }
+}
+
+/// Every magnet's [`Extremes`], one array per quantity (the loop over the
+/// magnets at every step runs on them four at a time).
+#[derive(Debug, Clone)]
+struct MagnetExtremes {
+    min_gap: Vec<f64>,
+    max_gap: Vec<f64>,
+    max_current: Vec<f64>,
+    max_voltage: Vec<f64>,
+}
+
+impl MagnetExtremes {
+    fn new(n: usize) -> Self {
+        let none = Extremes::NONE;
+        Self {
+            min_gap: vec![none.min_gap.m(); n],
+            max_gap: vec![none.max_gap.m(); n],
+            max_current: vec![none.max_current.a(); n],
+            max_voltage: vec![none.max_voltage.v(); n],
+        }
+    }
+
+    /// Takes in every magnet's gap (m), current (A) and voltage (V).
+    #[inline(always)]
+    fn observe(&mut self, gap: &[f64], current: &[f64], voltage: &[f64]) {
+        // Slices of one length, so that the loop indexes them unchecked.
+        let n = self.min_gap.len();
+        let (gap, current, voltage) = (&gap[..n], &current[..n], &voltage[..n]);
+        let (min_gap, max_gap) = (&mut self.min_gap[..n], &mut self.max_gap[..n]);
+        let (max_current, max_voltage) = (&mut self.max_current[..n], &mut self.max_voltage[..n]);
+        for g in 0..n {
+            min_gap[g] = min_gap[g].min(gap[g]);
+            max_gap[g] = max_gap[g].max(gap[g]);
+            max_current[g] = max_current[g].max(current[g]);
+            max_voltage[g] = max_voltage[g].max(voltage[g].abs());
+        }
+    }
+
+    fn of(&self, g: usize) -> Extremes {
+        Extremes {
+            min_gap: Gap::from_m(self.min_gap[g]),
+            max_gap: Gap::from_m(self.max_gap[g]),
+            max_current: Current::from_a(self.max_current[g]),
+            max_voltage: Voltage::from_v(self.max_voltage[g]),
         }
     }
 }
@@ -195,7 +236,7 @@ pub struct SummaryBuilder {
     /// Each magnet's extremes, kept per magnet in one flat loop at every
     /// step and gathered into its point's at the end: `min` and `max`
     /// (which a NaN loses) give the same whatever the grouping.
-    extremes: Vec<Extremes>,
+    extremes: MagnetExtremes,
     /// Point index of each (module, local magnet) and (module, skid).
     point_of_magnet: Vec<Vec<usize>>,
     next_history: f64,
@@ -231,7 +272,7 @@ impl SummaryBuilder {
             duration,
             skid_gap: vehicle.skid_gap.m(),
             points,
-            extremes: vec![Extremes::NONE; vehicle.magnet_count()],
+            extremes: MagnetExtremes::new(vehicle.magnet_count()),
             point_of_magnet,
             next_history: 0.0,
         }
@@ -250,13 +291,24 @@ impl SummaryBuilder {
     }
 
     pub fn observe(&mut self, t: f64, magnets: &[MagnetSample]) {
+        let gap: Vec<f64> = magnets.iter().map(|m| m.gap.m()).collect();
+        let current: Vec<f64> = magnets.iter().map(|m| m.current.a()).collect();
+        let voltage: Vec<f64> = magnets.iter().map(|m| m.voltage.v()).collect();
+        self.observe_magnets(t, &gap, &current, &voltage);
+    }
+
+    /// [`SummaryBuilder::observe`] of every magnet's gap (m), current (A)
+    /// and voltage (V) at `t`, in the magnets' order.
+    pub fn observe_magnets(&mut self, t: f64, gap: &[f64], current: &[f64], voltage: &[f64]) {
         let keep = t + 1e-12 >= self.next_history;
         if keep {
             self.next_history += HISTORY_STEP;
         }
-        for (e, m) in self.extremes.iter_mut().zip(magnets) {
-            e.observe(m);
-        }
+        let extremes = &mut self.extremes;
+        with_avx(
+            #[inline(always)]
+            || extremes.observe(gap, current, voltage),
+        );
         if !keep {
             return;
         }
@@ -270,7 +322,7 @@ impl SummaryBuilder {
             {
                 p.history.pop_front();
             }
-            p.history.push_back((t, magnets[p.sensor].gap.m()));
+            p.history.push_back((t, gap[p.sensor]));
         }
     }
 
@@ -312,9 +364,10 @@ impl SummaryBuilder {
                 } else {
                     Verdict::Levitated
                 };
-                let extremes = self.extremes[p.magnets.clone()]
-                    .iter()
-                    .fold(Extremes::NONE, |a, &b| a.merge(b));
+                let extremes = p
+                    .magnets
+                    .clone()
+                    .fold(Extremes::NONE, |a, g| a.merge(self.extremes.of(g)));
                 let tail: Vec<f64> = p
                     .history
                     .iter()

@@ -3,11 +3,10 @@
 
 use super::Simulation;
 use crate::coil::Advance;
-use crate::recorder::{MagnetHealth, MagnetSample};
+use crate::recorder::MagnetHealth;
 use crate::setup::ChopperModel;
 use maglev_control::chopper::AveragedChopper;
 use maglev_control::pwm::PwmChopper;
-use maglev_model::units::{Current, Force, Gap, Voltage};
 
 impl Simulation {
     /// Advances every coil over `[t, t + h]` and fills the samples at `t`;
@@ -73,13 +72,16 @@ impl Simulation {
     }
 
     /// What each coil's step did: its current and impulse, the protection's
-    /// watch, the sample at `t` (a broken coil has no current or force).
+    /// watch, what the sample at `t` needs (a broken coil has no current or
+    /// force; [`Magnets::fill_samples`] makes the samples of it).
+    ///
+    /// [`Magnets::fill_samples`]: super::magnets::Magnets::fill_samples
     fn coil_outputs(&mut self, t: f64, h: f64) {
         let protection = self.setup.vehicle.protection;
         let mg = &mut self.magnets;
         // Slices of one length, so that the loops index them unchecked.
         let n = mg.gap.len();
-        let (gap, command, saturated) = (&mg.gap[..n], &mg.command[..n], &mg.saturated[..n]);
+        let saturated = &mg.saturated[..n];
         let (adv, channels) = (&mut mg.batch.advance, &mut mg.channel[..n]);
         let (current, impulse, force) = (
             &mut mg.current[..n],
@@ -91,20 +93,19 @@ impl Simulation {
                 adv.set(g, Advance::OPEN);
             }
         }
-        let (i1, f0) = (&adv.current[..n], &adv.force[..n]);
+        let i1 = &adv.current[..n];
         let (step_impulse, volt_seconds) = (&adv.impulse[..n], &mut adv.volt_seconds[..n]);
         // The step's mean force and voltage, four magnets to a division.
         for g in 0..n {
             force[g] = step_impulse[g] / h;
             volt_seconds[g] /= h;
         }
-        let voltage = &volt_seconds[..n];
-        let samples = &mut mg.samples[..n];
+        let (start_current, healths) = (&mut mg.start_current[..n], &mut mg.health[..n]);
         for g in 0..n {
             let channel = &mut channels[g];
             // The sample's health is the channel's over the step, before
             // the protection sees its end.
-            let health = if channel.is_faulty() {
+            healths[g] = if channel.is_faulty() {
                 MagnetHealth::Failed
             } else if saturated[g] {
                 MagnetHealth::Saturated
@@ -114,16 +115,9 @@ impl Simulation {
             if channel.trip.observe(&protection, t + h, i1[g]) {
                 self.trips.push((g, i1[g]));
             }
-            samples[g] = MagnetSample {
-                gap: Gap::from_m(gap[g]),
-                current: Current::from_a(current[g]),
-                voltage: Voltage::from_v(voltage[g]),
-                force: Force::from_n(f0[g]),
-                command: Voltage::from_v(command[g]),
-                health,
-            };
         }
         for g in 0..n {
+            start_current[g] = current[g];
             current[g] = i1[g];
             impulse[g] += step_impulse[g];
         }

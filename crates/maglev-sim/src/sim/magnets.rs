@@ -55,7 +55,12 @@ pub(super) struct Magnets {
     pub(super) impulse: Vec<f64>,
     /// Mean force over the current electrical step (N).
     pub(super) force: Vec<f64>,
+    /// The last electrical step's samples, made by
+    /// [`Magnets::fill_samples`] when they are wanted; and what they hold
+    /// that the step changes: the current at its start and the health.
     pub(super) samples: Vec<MagnetSample>,
+    pub(super) start_current: Vec<f64>,
+    pub(super) health: Vec<MagnetHealth>,
     /// The coils' step inputs and results (`coils.rs`), and whether each
     /// chopper saturated this electrical step.
     pub(super) batch: Batch,
@@ -63,6 +68,23 @@ pub(super) struct Magnets {
 }
 
 impl Magnets {
+    /// The samples of the last electrical step, at its start `t`: gap,
+    /// current, the voltage applied over it, the force at `t`, the command
+    /// and the health.
+    pub(super) fn fill_samples(&mut self) {
+        let adv = &self.batch.advance;
+        for (g, s) in self.samples.iter_mut().enumerate() {
+            *s = MagnetSample {
+                gap: Gap::from_m(self.gap[g]),
+                current: Current::from_a(self.start_current[g]),
+                voltage: Voltage::from_v(adv.volt_seconds[g]),
+                force: Force::from_n(adv.force[g]),
+                command: Voltage::from_v(self.command[g]),
+                health: self.health[g],
+            };
+        }
+    }
+
     /// `n` magnets at rest at `gap` with currents `current`; the noise of a
     /// sensor fault is seeded from its fault.
     pub(super) fn new(setup: &Setup, gap: f64, current: Vec<f64>) -> Self {
@@ -111,6 +133,8 @@ impl Magnets {
             impulse: vec![0.0; n],
             force: vec![0.0; n],
             samples: vec![rest; n],
+            start_current: vec![0.0; n],
+            health: vec![MagnetHealth::Healthy; n],
             batch: Batch::new(n),
             saturated: vec![false; n],
         }

@@ -134,6 +134,9 @@ impl Simulation {
     fn observe_end(&mut self, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
         self.begin_step();
         let t = self.time();
+        // The last electrical step's samples, the gaps, currents and
+        // forces replaced by the final ones.
+        self.magnets.fill_samples();
         self.update_gaps(0.0, self.setup.steps.dt.s());
         let coil = self.setup.vehicle.coil;
         for g in 0..self.magnets.gap.len() {

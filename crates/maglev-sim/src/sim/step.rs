@@ -37,8 +37,12 @@ impl Simulation {
             }
             self.advance_coils(t, h);
             self.report_trips(t + h, feed)?;
-            self.summary.observe(t, &self.magnets.samples);
+            let mg = &self.magnets;
+            let voltage = &mg.batch.advance.volt_seconds;
+            self.summary
+                .observe_magnets(t, &mg.gap, &mg.start_current, voltage);
             if feed.wants(t) {
+                self.magnets.fill_samples();
                 let poses = self.poses(tau);
                 feed.sample(&Sample {
                     time: Time::from_s(t),
