@@ -63,7 +63,13 @@ impl Simulation {
             step: 0,
             readings: Vec::new(),
             trips: Vec::new(),
-            scratch: Vec::new(),
+            springs_of: (0..v.carriers.len())
+                .map(|c| {
+                    let at_c = v.springs.iter().enumerate().filter(|(_, s)| s.carrier == c);
+                    at_c.map(|(k, _)| k).collect()
+                })
+                .collect(),
+            spring_mid: vec![0.0; v.springs.len()],
             motions: Vec::new(),
             near_contact: true,
             setup,

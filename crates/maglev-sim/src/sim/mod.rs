@@ -29,7 +29,6 @@ use bodies::BodyStep;
 use contacts::ContactState;
 use maglev_model::units::Force;
 use magnets::Magnets;
-use rapier3d::math::Vector;
 use rapier3d::prelude::RigidBodyHandle;
 use springs::SpringStep;
 use std::ops::Range;
@@ -97,8 +96,10 @@ pub struct Simulation {
     /// Electrical steps done.
     step: u64,
     readings: Vec<Reading>,
-    /// Force and torque per body, rebuilt every electrical step.
-    scratch: Vec<(Vector, Vector)>,
+    /// The air springs at each carrier (body index), in the springs' order.
+    springs_of: Vec<Vec<usize>>,
+    /// Each spring's mean force over the current electrical step (N).
+    spring_mid: Vec<f64>,
     /// Channels whose over-current protection tripped this electrical
     /// step, with their current (A).
     trips: Vec<(usize, f64)>,

@@ -18,63 +18,68 @@ fn push_vertical(total: &mut (Vector, Vector), r: Vector, fz: f64) {
 
 impl Simulation {
     /// Advances each body's predicted motion by `h` under this step's mean
-    /// magnet forces and its held forces.
+    /// magnet forces, the air springs and its held forces.
     pub(super) fn advance_motion(&mut self, tau: f64, h: f64) {
+        self.spring_step(tau, h);
         let gravity = self.world.gravity();
         let mg = &self.magnets;
-        // Each body's total summed in registers, its magnets (a carrier's
-        // are contiguous) then the springs in their order: the same sums as
-        // one accumulator per body in memory, without a load and store per
-        // magnet.
-        let total = &mut self.scratch;
-        total.clear();
-        total.extend(self.bodies.iter().enumerate().map(|(c, b)| {
+        let mid = &self.spring_mid;
+        // Each body's total summed in registers: its held forces, its
+        // magnets (a carrier's are contiguous) and the springs at it in
+        // their order, as one accumulator per body would have them.
+        for (c, b) in self.bodies.iter_mut().enumerate() {
             let mut sum = (b.force, b.torque);
-            let magnets = self.magnets_of.get(c).cloned().unwrap_or_default();
-            let lever = mg.lever_x[magnets.clone()]
-                .iter()
-                .zip(&mg.lever_y[magnets.clone()]);
-            for ((&x, &y), &f) in lever.zip(&mg.force[magnets]) {
-                push_vertical(&mut sum, Vector::new(x, y, 0.0), f);
+            if let Some(magnets) = self.magnets_of.get(c) {
+                let lever = mg.lever_x[magnets.clone()]
+                    .iter()
+                    .zip(&mg.lever_y[magnets.clone()]);
+                for ((&x, &y), &f) in lever.zip(&mg.force[magnets.clone()]) {
+                    push_vertical(&mut sum, Vector::new(x, y, 0.0), f);
+                }
             }
-            sum
-        }));
-        // Every spring joins a carrier to the car (`hold_forces`: none
-        // without one), so the car's sum, which each adds to, is held in
-        // registers too.
-        if let Some(car) = self.car {
-            let bcar = &self.bodies[car];
-            let mut car_sum = total[car];
-            for (k, (sp, spec)) in self
-                .springs
-                .iter_mut()
-                .zip(&self.setup.vehicle.springs)
-                .enumerate()
-            {
-                debug_assert_eq!(sp.car, car);
-                let bc = &self.bodies[sp.carrier];
-                let (r_c, r_car) = sp.lever;
-                let compression = sp.compression + sp.rate * tau + bc.motion.displacement(r_c).z
-                    - bcar.motion.displacement(r_car).z;
-                let rate = sp.rate + bc.motion.velocity(r_c).z - bcar.motion.velocity(r_car).z;
-                let f = spec.force(compression, rate);
-                self.spring_forces[k] = Force::from_n(f);
-                // The mean over the step: the spring at its middle, the rate
-                // moved on by last step's accelerations.
-                let accel =
-                    (bc.accel + bc.alpha.cross(r_c)).z - (bcar.accel + bcar.alpha.cross(r_car)).z;
-                let f_mid = f + (spec.stiffness * rate + spec.damping * accel) * h / 2.0;
-                sp.impulse += f_mid * h;
-                push_vertical(&mut total[sp.carrier], r_c, -f_mid);
-                push_vertical(&mut car_sum, r_car, f_mid);
+            for &k in self.springs_of.get(c).map_or(&[][..], |k| &k[..]) {
+                push_vertical(&mut sum, self.springs[k].lever.0, -mid[k]);
             }
-            total[car] = car_sum;
-        }
-        for (b, &(f, tq)) in self.bodies.iter_mut().zip(total.iter()) {
-            let (a, alpha) = b.mobility.accel(f, tq, gravity);
+            // Every spring joins a carrier to the car (`hold_forces`: none
+            // without one).
+            if self.car == Some(c) {
+                for (sp, &f_mid) in self.springs.iter().zip(mid) {
+                    push_vertical(&mut sum, sp.lever.1, f_mid);
+                }
+            }
+            let (a, alpha) = b.mobility.accel(sum.0, sum.1, gravity);
             b.motion.advance(a, alpha, h);
             b.accel = a;
             b.alpha = alpha;
+        }
+    }
+
+    /// Every air spring's force, which follows the predicted motion of its
+    /// two ends, at `tau` (for the samples) and its mean over the next `h`,
+    /// into `spring_mid`; its impulse.
+    fn spring_step(&mut self, tau: f64, h: f64) {
+        let Some(car) = self.car else {
+            return;
+        };
+        let bcar = &self.bodies[car];
+        let specs = &self.setup.vehicle.springs;
+        self.spring_mid.resize(self.springs.len(), 0.0);
+        let mid = self.spring_mid.iter_mut().zip(&mut self.spring_forces);
+        for ((sp, spec), (f_mid, force)) in self.springs.iter_mut().zip(specs).zip(mid) {
+            debug_assert_eq!(sp.car, car);
+            let bc = &self.bodies[sp.carrier];
+            let (r_c, r_car) = sp.lever;
+            let compression = sp.compression + sp.rate * tau + bc.motion.displacement(r_c).z
+                - bcar.motion.displacement(r_car).z;
+            let rate = sp.rate + bc.motion.velocity(r_c).z - bcar.motion.velocity(r_car).z;
+            let f = spec.force(compression, rate);
+            *force = Force::from_n(f);
+            // The mean over the step: the spring at its middle, the rate
+            // moved on by last step's accelerations.
+            let accel =
+                (bc.accel + bc.alpha.cross(r_c)).z - (bcar.accel + bcar.alpha.cross(r_car)).z;
+            *f_mid = f + (spec.stiffness * rate + spec.damping * accel) * h / 2.0;
+            sp.impulse += *f_mid * h;
         }
     }
 }
