@@ -1,7 +1,6 @@
 //! What a run comes to, per suspension point: gap range, peak current and
 //! voltage, contacts, whether it settled, and the verdict.
 
-use crate::recorder::MagnetSample;
 use crate::vehicle::Vehicle;
 use crate::wide::with_avx;
 use maglev_model::units::{Current, Gap, Time, Voltage};
@@ -186,7 +185,10 @@ struct MagnetExtremes {
     min_gap: Vec<f64>,
     max_gap: Vec<f64>,
     max_current: Vec<f64>,
-    max_voltage: Vec<f64>,
+    /// The largest `|∫ v dt|` over an electrical step (V·s): divided by the
+    /// step at the end it is the largest `|v|`, to the bit, since a
+    /// correctly rounded division keeps the order of what it divides.
+    max_volt_seconds: Vec<f64>,
 }
 
 impl MagnetExtremes {
@@ -196,18 +198,20 @@ impl MagnetExtremes {
             min_gap: vec![none.min_gap.m(); n],
             max_gap: vec![none.max_gap.m(); n],
             max_current: vec![none.max_current.a(); n],
-            max_voltage: vec![none.max_voltage.v(); n],
+            max_volt_seconds: vec![none.max_voltage.v(); n],
         }
     }
 
-    /// Takes in every magnet's gap (m), current (A) and voltage (V).
+    /// Takes in every magnet's gap (m), current (A) and `∫ v dt` (V·s)
+    /// over an electrical step.
     #[inline(always)]
     fn observe(&mut self, gap: &[f64], current: &[f64], voltage: &[f64]) {
         // Slices of one length, so that the loop indexes them unchecked.
         let n = self.min_gap.len();
         let (gap, current, voltage) = (&gap[..n], &current[..n], &voltage[..n]);
         let (min_gap, max_gap) = (&mut self.min_gap[..n], &mut self.max_gap[..n]);
-        let (max_current, max_voltage) = (&mut self.max_current[..n], &mut self.max_voltage[..n]);
+        let max_current = &mut self.max_current[..n];
+        let max_voltage = &mut self.max_volt_seconds[..n];
         for g in 0..n {
             min_gap[g] = min_gap[g].min(gap[g]);
             max_gap[g] = max_gap[g].max(gap[g]);
@@ -216,12 +220,13 @@ impl MagnetExtremes {
         }
     }
 
-    fn of(&self, g: usize) -> Extremes {
+    /// Magnet `g`'s extremes, of electrical steps `dt` (s).
+    fn of(&self, g: usize, dt: f64) -> Extremes {
         Extremes {
             min_gap: Gap::from_m(self.min_gap[g]),
             max_gap: Gap::from_m(self.max_gap[g]),
             max_current: Current::from_a(self.max_current[g]),
-            max_voltage: Voltage::from_v(self.max_voltage[g]),
+            max_voltage: Voltage::from_v(self.max_volt_seconds[g] / dt),
         }
     }
 }
@@ -231,6 +236,8 @@ impl MagnetExtremes {
 pub struct SummaryBuilder {
     name: String,
     duration: f64,
+    /// The electrical step (s).
+    dt: f64,
     skid_gap: f64,
     points: Vec<PointStats>,
     /// Each magnet's extremes, kept per magnet in one flat loop at every
@@ -243,7 +250,8 @@ pub struct SummaryBuilder {
 }
 
 impl SummaryBuilder {
-    pub fn new(name: &str, vehicle: &Vehicle, duration: f64) -> Self {
+    /// The summary of a run of `duration` in electrical steps `dt` (s).
+    pub fn new(name: &str, vehicle: &Vehicle, duration: f64, dt: f64) -> Self {
         let offsets = vehicle.magnet_offsets();
         let mut points = Vec::new();
         let mut point_of_magnet = Vec::new();
@@ -270,6 +278,7 @@ impl SummaryBuilder {
         Self {
             name: name.to_owned(),
             duration,
+            dt,
             skid_gap: vehicle.skid_gap.m(),
             points,
             extremes: MagnetExtremes::new(vehicle.magnet_count()),
@@ -290,16 +299,10 @@ impl SummaryBuilder {
         first + skid
     }
 
-    pub fn observe(&mut self, t: f64, magnets: &[MagnetSample]) {
-        let gap: Vec<f64> = magnets.iter().map(|m| m.gap.m()).collect();
-        let current: Vec<f64> = magnets.iter().map(|m| m.current.a()).collect();
-        let voltage: Vec<f64> = magnets.iter().map(|m| m.voltage.v()).collect();
-        self.observe_magnets(t, &gap, &current, &voltage);
-    }
-
-    /// [`SummaryBuilder::observe`] of every magnet's gap (m), current (A)
-    /// and voltage (V) at `t`, in the magnets' order.
-    pub fn observe_magnets(&mut self, t: f64, gap: &[f64], current: &[f64], voltage: &[f64]) {
+    /// Takes in every magnet's gap (m) and current (A) at `t`, and the
+    /// `∫ v dt` (V·s) of the electrical step from `t`, in the magnets'
+    /// order.
+    pub fn observe_magnets(&mut self, t: f64, gap: &[f64], current: &[f64], volt_seconds: &[f64]) {
         let keep = t + 1e-12 >= self.next_history;
         if keep {
             self.next_history += HISTORY_STEP;
@@ -307,7 +310,7 @@ impl SummaryBuilder {
         let extremes = &mut self.extremes;
         with_avx(
             #[inline(always)]
-            || extremes.observe(gap, current, voltage),
+            || extremes.observe(gap, current, volt_seconds),
         );
         if !keep {
             return;
@@ -367,7 +370,7 @@ impl SummaryBuilder {
                 let extremes = p
                     .magnets
                     .clone()
-                    .fold(Extremes::NONE, |a, g| a.merge(self.extremes.of(g)));
+                    .fold(Extremes::NONE, |a, g| a.merge(self.extremes.of(g, self.dt)));
                 let tail: Vec<f64> = p
                     .history
                     .iter()
@@ -406,8 +409,6 @@ impl SummaryBuilder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::recorder::MagnetHealth;
-    use maglev_model::units::Force;
     use maglev_model::ModuleParams;
 
     /// A long run keeps a bounded history per point (the memory of the
@@ -419,8 +420,8 @@ mod tests {
         let vehicle = Vehicle::train(&ModuleParams::cms3());
         let n = vehicle.magnet_count();
         let run = |moving: fn(f64) -> bool| {
-            let mut b = SummaryBuilder::new("t", &vehicle, 20.0);
             let dt = 1e-4;
+            let mut b = SummaryBuilder::new("t", &vehicle, 20.0, dt);
             for k in 0..=200_000 {
                 let t = k as f64 * dt;
                 let gap = 8e-3
@@ -429,15 +430,7 @@ mod tests {
                     } else {
                         0.0
                     };
-                let m = MagnetSample {
-                    gap: Gap::from_m(gap),
-                    current: Current::from_a(20.0),
-                    voltage: Voltage::ZERO,
-                    force: Force::ZERO,
-                    command: Voltage::ZERO,
-                    health: MagnetHealth::Healthy,
-                };
-                b.observe(t, &vec![m; n]);
+                b.observe_magnets(t, &vec![gap; n], &vec![20.0; n], &vec![0.0; n]);
                 assert!(b.points.iter().all(|p| p.history.len() <= HISTORY_LEN));
             }
             b.finish(20.0, Outcome::Completed)

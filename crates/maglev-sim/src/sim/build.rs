@@ -40,7 +40,8 @@ impl Simulation {
             bodies.push(body_step(&world, h));
             bodies.len() - 1
         });
-        let mut summary = SummaryBuilder::new(&setup.name, v, setup.steps.duration.s());
+        let mut summary =
+            SummaryBuilder::new(&setup.name, v, setup.steps.duration.s(), setup.steps.dt.s());
         let contacts = world_contacts(&world, &setup, &mut summary);
         Ok(Self {
             magnets: Magnets::new(&setup, start_gap, current),

@@ -5,6 +5,7 @@ use super::Simulation;
 use crate::coil::Advance;
 use crate::recorder::MagnetHealth;
 use crate::setup::ChopperModel;
+use crate::wide::with_avx;
 use maglev_control::chopper::AveragedChopper;
 use maglev_control::pwm::PwmChopper;
 
@@ -81,28 +82,12 @@ impl Simulation {
         let mg = &mut self.magnets;
         // Slices of one length, so that the loops index them unchecked.
         let n = mg.gap.len();
-        let saturated = &mg.saturated[..n];
-        let (adv, channels) = (&mut mg.batch.advance, &mut mg.channel[..n]);
-        let (current, impulse, force) = (
-            &mut mg.current[..n],
-            &mut mg.impulse[..n],
-            &mut mg.force[..n],
-        );
-        for (g, channel) in channels.iter().enumerate() {
+        let (saturated, healths) = (&mg.saturated[..n], &mut mg.health[..n]);
+        let adv = &mut mg.batch.advance;
+        for (g, channel) in mg.channel[..n].iter_mut().enumerate() {
             if channel.open {
                 adv.set(g, Advance::OPEN);
             }
-        }
-        let i1 = &adv.current[..n];
-        let (step_impulse, volt_seconds) = (&adv.impulse[..n], &mut adv.volt_seconds[..n]);
-        // The step's mean force and voltage, four magnets to a division.
-        for g in 0..n {
-            force[g] = step_impulse[g] / h;
-            volt_seconds[g] /= h;
-        }
-        let (start_current, healths) = (&mut mg.start_current[..n], &mut mg.health[..n]);
-        for g in 0..n {
-            let channel = &mut channels[g];
             // The sample's health is the channel's over the step, before
             // the protection sees its end.
             healths[g] = if channel.is_faulty() {
@@ -112,14 +97,27 @@ impl Simulation {
             } else {
                 MagnetHealth::Healthy
             };
-            if channel.trip.observe(&protection, t + h, i1[g]) {
-                self.trips.push((g, i1[g]));
+            let i1 = adv.current[g];
+            if channel.trip.observe(&protection, t + h, i1) {
+                self.trips.push((g, i1));
             }
         }
-        for g in 0..n {
-            start_current[g] = current[g];
-            current[g] = i1[g];
-            impulse[g] += step_impulse[g];
-        }
+        let (i1, step_impulse) = (&adv.current[..n], &adv.impulse[..n]);
+        let (start_current, current) = (&mut mg.start_current[..n], &mut mg.current[..n]);
+        let (impulse, force) = (&mut mg.impulse[..n], &mut mg.force[..n]);
+        with_avx(
+            #[inline(always)]
+            || {
+                // The step's mean force, four magnets to a division.
+                for g in 0..n {
+                    force[g] = step_impulse[g] / h;
+                }
+                for g in 0..n {
+                    start_current[g] = current[g];
+                    current[g] = i1[g];
+                    impulse[g] += step_impulse[g];
+                }
+            },
+        );
     }
 }

@@ -68,16 +68,16 @@ pub(super) struct Magnets {
 }
 
 impl Magnets {
-    /// The samples of the last electrical step, at its start `t`: gap,
+    /// The samples of the last electrical step `h`, at its start `t`: gap,
     /// current, the voltage applied over it, the force at `t`, the command
     /// and the health.
-    pub(super) fn fill_samples(&mut self) {
+    pub(super) fn fill_samples(&mut self, h: f64) {
         let adv = &self.batch.advance;
         for (g, s) in self.samples.iter_mut().enumerate() {
             *s = MagnetSample {
                 gap: Gap::from_m(self.gap[g]),
                 current: Current::from_a(self.start_current[g]),
-                voltage: Voltage::from_v(adv.volt_seconds[g]),
+                voltage: Voltage::from_v(adv.volt_seconds[g] / h),
                 force: Force::from_n(adv.force[g]),
                 command: Voltage::from_v(self.command[g]),
                 health: self.health[g],

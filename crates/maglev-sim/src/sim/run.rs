@@ -136,8 +136,9 @@ impl Simulation {
         let t = self.time();
         // The last electrical step's samples, the gaps, currents and
         // forces replaced by the final ones.
-        self.magnets.fill_samples();
-        self.update_gaps(0.0, self.setup.steps.dt.s());
+        let h = self.setup.steps.dt.s();
+        self.magnets.fill_samples(h);
+        self.update_gaps(0.0, h);
         let coil = self.setup.vehicle.coil;
         for g in 0..self.magnets.gap.len() {
             let s = &mut self.magnets.samples[g];
@@ -150,7 +151,12 @@ impl Simulation {
                 coil.force(current, gap)
             });
         }
-        self.summary.observe(t, &self.magnets.samples);
+        // The voltage is the last electrical step's, which the summary
+        // has seen already.
+        let mg = &self.magnets;
+        let volt_seconds = &mg.batch.advance.volt_seconds;
+        self.summary
+            .observe_magnets(t, &mg.gap, &mg.current, volt_seconds);
         let poses = self.poses(0.0);
         feed.last_sample(&Sample {
             time: Time::from_s(t),

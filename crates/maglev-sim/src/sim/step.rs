@@ -38,11 +38,11 @@ impl Simulation {
             self.advance_coils(t, h);
             self.report_trips(t + h, feed)?;
             let mg = &self.magnets;
-            let voltage = &mg.batch.advance.volt_seconds;
+            let volt_seconds = &mg.batch.advance.volt_seconds;
             self.summary
-                .observe_magnets(t, &mg.gap, &mg.start_current, voltage);
+                .observe_magnets(t, &mg.gap, &mg.start_current, volt_seconds);
             if feed.wants(t) {
-                self.magnets.fill_samples();
+                self.magnets.fill_samples(h);
                 let poses = self.poses(tau);
                 feed.sample(&Sample {
                     time: Time::from_s(t),
