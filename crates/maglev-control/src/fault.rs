@@ -64,7 +64,9 @@ impl FaultMode {
         self.0.count_ones()
     }
 
-    /// `diag(l1..l4)`, `l_k = 1` for a working actuator.
+    /// `diag(l1..l4)`, `l_k = 1` for a working actuator. Inline: for a
+    /// mode known where it is called, the diagonal is a constant.
+    #[inline]
     pub fn switch_diagonal(self) -> Vector4<f64> {
         Vector4::from_fn(|k, _| if self.is_failed(k + 1) { 0.0 } else { 1.0 })
     }

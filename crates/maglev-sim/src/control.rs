@@ -122,6 +122,8 @@ impl Controller {
     /// The voltages the law asks for, one per magnet, from the sensor
     /// readings of the carrier's points, the measured currents and the gap
     /// reference; `period` is the sample period (the integrator's step).
+    /// Inline: the loop over the carriers compiles it for AVX.
+    #[inline(always)]
     pub fn update(
         &mut self,
         points: &[Reading],

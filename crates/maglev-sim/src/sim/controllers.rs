@@ -4,12 +4,23 @@
 use super::Simulation;
 use crate::control::Reading;
 use crate::fault::SensorState;
+use crate::wide::with_avx;
 
 impl Simulation {
     /// Samples the sensors and runs every controller.
     pub(super) fn control(&mut self, t: f64) {
         let reference = self.setup.reference_at(t);
         let period = self.control_period() as f64 * self.setup.steps.dt.s();
+        // A module's four commands in one AVX register where the processor
+        // has it, two SSE registers where not: the same sums either way.
+        with_avx(
+            #[inline(always)]
+            || self.control_all(reference, period),
+        );
+    }
+
+    #[inline(always)]
+    fn control_all(&mut self, reference: f64, period: f64) {
         for (c, carrier) in self.setup.vehicle.carriers.iter().enumerate() {
             let magnets = self.magnets_of[c].clone();
             self.readings.clear();
