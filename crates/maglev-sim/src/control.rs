@@ -100,6 +100,14 @@ impl Controller {
         Ok(Self { law, point_of })
     }
 
+    /// The weighted law, if that is this controller's.
+    pub fn weighted_law(&self) -> Option<&WeightedLaw> {
+        match &self.law {
+            Law::Weighted(law) => Some(law),
+            Law::DoubleLoop(_) => None,
+        }
+    }
+
     /// The law's [`Sensitivity`]: the weighted law's `−αK'` split by what
     /// it reads; an error for the double loop, whose integrators are states
     /// of their own.

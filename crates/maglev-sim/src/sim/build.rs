@@ -3,6 +3,7 @@
 
 use super::bodies::{body_step, BodyStep};
 use super::contacts::world_contacts;
+use super::controllers::Bank;
 use super::faults::check_faults;
 use super::magnets::Magnets;
 use super::{SimError, Simulation};
@@ -56,6 +57,7 @@ impl Simulation {
             schedule: Schedule::new(setup.faults.clone()),
             layout: setup.layout(),
             world,
+            bank: Bank::of(&controllers, &v.carriers),
             controllers,
             bodies,
             car,

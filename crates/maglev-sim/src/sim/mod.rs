@@ -82,6 +82,9 @@ pub struct Simulation {
     world: SimWorld,
     layout: Layout,
     controllers: Vec<Controller>,
+    /// The controllers side by side, when every one is a module's weighted
+    /// law: what runs them at each sample.
+    bank: Option<controllers::Bank>,
     schedule: Schedule,
     magnets: Magnets,
     /// Each carrier's magnets, contiguous in `magnets` in carrier order.
