@@ -54,7 +54,7 @@ pub struct Batch {
     /// The step of each coil.
     pub advance: Advances,
     /// Whether a coil's step took the common case (scratch).
-    common: Vec<bool>,
+    pub(super) common: Vec<bool>,
 }
 
 impl Batch {
