@@ -158,8 +158,34 @@ cases=$(grep -c '"index":' "$work/whole.json")
 say "reference: $cases cases in $(($(date +%s) - t0))s since start"
 
 # --- 4. the array, a cancelled task, the resubmission ------------------
+# The shards run maglev through this wrapper. While $work/hold exists, shard
+# 2 is frozen (SIGSTOP) at its first progress line that counts a finished
+# case, so the test sees it running with that line as its comment and
+# cancels it before it can finish, however fast the machine is (an idle one
+# used to finish the shard between the line and squeue). Every other task,
+# and shard 2 of the resubmission, is maglev itself.
+cat >"$work/maglev-held" <<WRAPPER
+#!/usr/bin/env bash
+if [ "\${SLURM_ARRAY_TASK_ID:-}" != 2 ] || [ ! -e "$work/hold" ]; then
+    exec "$MAGLEV" "\$@"
+fi
+fifo="$work/shard-2.stderr"
+rm -f "\$fifo" && mkfifo "\$fifo"
+"$MAGLEV" "\$@" 2>"\$fifo" &
+pid=\$!
+held=0
+while IFS= read -r line; do
+    printf '%s\\n' "\$line" >&2
+    case \$held:\$line in
+    0:progress*" done="[1-9]*) held=1 && kill -STOP "\$pid" ;;
+    esac
+done <"\$fifo"
+wait "\$pid"
+WRAPPER
+chmod 755 "$work/maglev-held"
+touch "$work/hold"
 submit() {
-    "$here/submit.sh" --shards "$shards" --results "$work/results" --maglev "$MAGLEV" \
+    "$here/submit.sh" --shards "$shards" --results "$work/results" --maglev "$work/maglev-held" \
         -- "$scenario" "$@"
 }
 export MAGLEV_PROGRESS_EVERY=2
@@ -170,11 +196,17 @@ task_running() { squeue -h -j "${array}_2" -o %T 2>/dev/null | grep -qx RUNNING;
 until_ok "shard 2 to start" task_running
 progress_logged() { grep -qs '^progress shard=2/4 done=[1-9]' "$dir/logs/shard-2.$array.out"; }
 until_ok "shard 2 to finish a case" progress_logged
-say "squeue while shard 2 runs:"
-squeue -o "%.10i %.14j %.9T %.6M %k" | tee "$work/squeue.txt" | sed 's/^/    /'
-# Each running task's comment is its own shard's progress.
-grep -q "${array}_2 .*RUNNING.* shard=2/4 " "$work/squeue.txt" || fail "shard 2's comment is not its progress"
+# Each running task's comment is its own shard's progress (the comment is
+# set just after the line is logged, so wait for it).
+comment_shown() {
+    squeue -o "%.10i %.14j %.9T %.6M %k" >"$work/squeue.txt" &&
+        grep -q "${array}_2 .*RUNNING.* shard=2/4 " "$work/squeue.txt"
+}
+until_ok "shard 2's comment to be its progress" comment_shown
+say "squeue while shard 2 runs (held after its first case):"
+sed 's/^/    /' "$work/squeue.txt"
 scancel "${array}_2"
+rm -f "$work/hold"
 say "cancelled shard 2 (job ${array}_2)"
 queue_empty() { [ -z "$(squeue -h -o %i)" ]; }
 until_ok "the first submission to leave the queue" queue_empty
