@@ -8,7 +8,7 @@ use maglev_model::module::{ModuleCarState, ModuleInput, ModuleModel};
 use maglev_model::{Current, Gap, ModuleParams};
 use maglev_robust::proof::check::{check, neg_psi, Certificate, Transient};
 use maglev_robust::proof::enclosure::{
-    enclose, BoxShape, Centre, Factor, LawData, Layout, Voltages,
+    enclose, BoxShape, Bridges, Centre, Factor, LawData, Layout, Voltages,
 };
 use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
 use maglev_robust::proof::interval::Interval;
@@ -51,6 +51,11 @@ fn healthy() -> &'static ProofReport {
 
 /// The healthy loop's enclosure on the box the healthy proof used.
 fn healthy_system() -> (maglev_robust::proof::enclosure::UncertainSystem, Transient) {
+    system_with(&Bridges::full(330.0))
+}
+
+/// [`healthy_system`] with `bridges` instead of four healthy ones.
+fn system_with(bridges: &Bridges) -> (maglev_robust::proof::enclosure::UncertainSystem, Transient) {
     let m = model();
     let k = seed001::k_prime();
     let working = vec![0, 1, 2, 3];
@@ -64,7 +69,7 @@ fn healthy_system() -> (maglev_robust::proof::enclosure::UncertainSystem, Transi
         &layout,
         &centre,
         &bx,
-        330.0,
+        bridges,
         &Default::default(),
         Voltages::Commanded,
     )
@@ -246,7 +251,7 @@ fn enclosure_holds_on(
         layout,
         centre,
         &bx,
-        330.0,
+        &Bridges::full(330.0),
         &Default::default(),
         Voltages::Commanded,
     )
@@ -393,6 +398,60 @@ fn perturbed_certificates_are_rejected() {
     let mut asym = cert;
     asym.q[1][2] += 1e-12;
     assert!(!check(&sys, &asym, &tr).q_positive);
+}
+
+/// One switch of magnet 1's bridge shorted: the coil is still controlled,
+/// but only within `0..+U_dc`. The healthy equilibrium holds (the law asks
+/// `u* ≈ 13 V` there), the room left to the nearer limit is `u*` itself
+/// rather than `U_dc − u*`, and a certificate whose ellipsoid asks magnet 1
+/// for 1 % more than that room (`max |H_1 e| = √(Z_1 Q⁻¹ Z_1ᵀ)`) is refused
+/// on the one-way bridge, while the same certificate passes with four
+/// healthy bridges.
+#[test]
+fn a_shorted_switch_leaves_only_the_room_to_zero_volts() {
+    let (full, tr) = healthy_system();
+    let (one_way, _) = system_with(&Bridges {
+        dc_voltage: 330.0,
+        one_way: vec![0],
+    });
+    let u_star = 330.0 - full.u_room[0];
+    assert!(u_star > 5.0 && u_star < 30.0, "u* = {u_star} V");
+    // Both rooms are one rounded subtraction from the same u*: 1e-12 V.
+    assert!(
+        (one_way.u_room[0] - u_star).abs() < 1e-12,
+        "{:?}",
+        one_way.u_room
+    );
+    assert_eq!(one_way.u_room[1..], full.u_room[1..]);
+    let cert = healthy().certificate.clone().unwrap();
+    let n = cert.q.len();
+    let q = nalgebra::DMatrix::from_fn(n, n, |r, c| cert.q[r][c]);
+    let z = nalgebra::DVector::from_fn(n, |c, _| cert.z[0][c]);
+    let reach = z.dot(&(q.cholesky().unwrap().solve(&z))).sqrt();
+    // The LMIs are homogeneous: scaling (Q, Z, μ) by f scales the reach by √f.
+    let f = (1.01 * one_way.u_room[0] / reach).powi(2);
+    let mut scaled = cert.clone();
+    scaled.q.iter_mut().flatten().for_each(|v| *v *= f);
+    scaled.z.iter_mut().flatten().for_each(|v| *v *= f);
+    scaled
+        .multipliers
+        .iter_mut()
+        .flatten()
+        .for_each(|v| *v *= f);
+    let on_full = check(&full, &scaled, &tr);
+    assert!(on_full.set_certified(), "f = {f}: {on_full:?}");
+    let on_one_way = check(&one_way, &scaled, &tr);
+    assert!(!on_one_way.in_linear_region, "f = {f}: {on_one_way:?}");
+}
+
+/// Every mode under a shorted switch keeps its lift and the healthy
+/// equilibrium, so the fault moves nothing: mode 15 (all four bridges
+/// one-way) is proven levitated like the healthy module.
+#[test]
+fn all_four_switches_shorted_are_proven_levitated() {
+    let c = case(15, FaultKind::SwitchShort, 330.0);
+    let r = prove(&model(), &seed001::k_prime(), seed001::ALPHA, &c, &quick()).unwrap();
+    assert!(r.verdict.is_levitated(), "{:?}", r.verdict);
 }
 
 /// `S = I − (1 + ε) J/n` (`J` all ones, `n` a power of two, so `J/n` and

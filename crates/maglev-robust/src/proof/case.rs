@@ -8,13 +8,16 @@ use serde::{Deserialize, Serialize};
 
 /// The fault kinds a proof covers: the failed coil's current goes to zero
 /// at once (coil break), by de-excitation at `−U_dc` (gate-drive loss) or
-/// by freewheeling at 0 V (one switch open). For the other kinds
-/// [`prove`](super::prove) answers
+/// by freewheeling at 0 V (one switch open); or the coil stays controlled
+/// by a bridge that can no longer reverse (one switch shorted: `0..+U_dc`,
+/// which holds the healthy equilibrium where the law asks `0 < u* < U_dc`).
+/// For the other kinds [`prove`](super::prove) answers
 /// [`Verdict::NotProven`](super::Verdict::NotProven) and says why.
-pub const PROVABLE_KINDS: [FaultKind; 3] = [
+pub const PROVABLE_KINDS: [FaultKind; 4] = [
     FaultKind::MagnetOpen,
     FaultKind::GateDriveLoss,
     FaultKind::SwitchOpen,
+    FaultKind::SwitchShort,
 ];
 
 /// One case: which magnets fail, how, and the DC-link voltage.

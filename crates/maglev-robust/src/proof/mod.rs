@@ -3,7 +3,8 @@
 //! [`prove`] answers, for one fault mode, fault kind and DC-link voltage,
 //! one of three [`Verdict`]s about the 12-state module (beam, four coils,
 //! car body on its air springs) under seed 001's weighted law and the
-//! averaged chopper `v = clamp(u, ±U_dc)`:
+//! averaged chopper `v = clamp(u, ±U_dc)` (`0..+U_dc` for a bridge with a
+//! shorted switch, [`enclosure::Bridges`]):
 //!
 //! * **proven lost** — every working magnet lies on one side of the centre
 //!   of mass, so no force and pitch balance exists and the first moment of

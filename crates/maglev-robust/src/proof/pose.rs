@@ -3,8 +3,8 @@
 
 use super::case::{proven_kind, ProofCase, Spread, PROVABLE_KINDS};
 use super::enclosure::{
-    enclose, failed_flux, two_c, BoxOutside, Centre, LawData, Layout, ProofBox, UncertainSystem,
-    Voltages,
+    enclose, failed_flux, two_c, BoxOutside, Bridges, Centre, LawData, Layout, ProofBox,
+    UncertainSystem, Voltages,
 };
 use super::equilibrium::{closed_loop_equilibrium, moment_argument, NoEquilibrium};
 use super::interval::Interval;
@@ -23,7 +23,11 @@ use maglev_model::module::ModuleModel;
 /// [`synthesis`](super::synthesis) searches gains.
 pub(crate) struct Posed<'a> {
     pub(crate) kind: FaultKind,
+    /// The magnets that lost their lift (their currents are not states).
     pub(crate) failed: Vec<usize>,
+    /// Working magnets whose bridge can no longer reverse (one switch
+    /// shorted): their voltage is `0..+U_dc`.
+    pub(crate) one_way: Vec<usize>,
     pub(crate) layout: Layout,
     pub(crate) law: LawData<'a>,
     pub(crate) centre: Centre,
@@ -63,13 +67,17 @@ impl Posed<'_> {
             opts.box_shape.scaled(scale),
             fit.then_some((&self.reach[..], opts.box_fit)),
         );
+        let bridges = Bridges {
+            dc_voltage,
+            one_way: self.one_way.clone(),
+        };
         let sys = enclose(
             model,
             &self.law,
             &self.layout,
             &self.centre,
             &bx,
-            dc_voltage,
+            &bridges,
             &opts.spread,
             voltages,
         )?;
@@ -103,7 +111,8 @@ impl Posed<'_> {
         spread: &Spread,
     ) -> Window {
         match self.kind {
-            FaultKind::MagnetOpen => Window::None,
+            // No lift lost: a shorted switch's coil is still controlled.
+            FaultKind::MagnetOpen | FaultKind::SwitchShort => Window::None,
             FaultKind::GateDriveLoss => {
                 let psi = self.flux.iter().map(|f| f.1.hi).fold(0.0, f64::max);
                 Window::Quadratic {
@@ -143,16 +152,20 @@ pub(crate) fn pose<'a>(
     case: &ProofCase,
     spread: &Spread,
 ) -> Result<Posing<'a>, ProofError> {
-    let working: Vec<usize> = (0..4).filter(|&j| !case.mode.is_failed(j + 1)).collect();
-    let failed: Vec<usize> = (0..4).filter(|&j| case.mode.is_failed(j + 1)).collect();
     let not_proven = |reason: String| Ok(Posing::Decided(Verdict::NotProven { reason }));
     let kind = proven_kind(case);
     if !PROVABLE_KINDS.contains(&kind) {
         return not_proven(format!(
-            "{}: the proof covers coil break, gate-drive loss and open switch only",
+            "{}: the proof covers coil break, gate-drive loss, open switch and shorted switch only",
             case.kind.name()
         ));
     }
+    let hit = |j: usize| case.mode.is_failed(j + 1);
+    // A shorted switch leaves its magnet working (one-way): it loses no lift.
+    let loses_lift = kind != FaultKind::SwitchShort;
+    let working: Vec<usize> = (0..4).filter(|&j| !(loses_lift && hit(j))).collect();
+    let failed: Vec<usize> = (0..4).filter(|&j| loses_lift && hit(j)).collect();
+    let one_way: Vec<usize> = (0..4).filter(|&j| !loses_lift && hit(j)).collect();
     // A coil break or a gate-drive loss leaves no lift on the failed
     // magnets (at once, or by T = ψ0/U_dc): the moment argument needs
     // nothing of the state at the fault, for any positive masses.
@@ -194,10 +207,14 @@ pub(crate) fn pose<'a>(
         FaultKind::MagnetOpen | FaultKind::GateDriveLoss => None,
         // ψ never increases: the lift stays below its pre-fault value.
         FaultKind::SwitchOpen => Some(&bound),
+        // Every magnet still works: no moment argument.
+        FaultKind::SwitchShort => None,
         _ => unreachable!("only provable kinds get here"),
     };
-    if let Some(reason) = moment_argument(model, &working, lasting, spread) {
-        return Ok(Posing::Decided(Verdict::ProvenLost { reason }));
+    if !failed.is_empty() {
+        if let Some(reason) = moment_argument(model, &working, lasting, spread) {
+            return Ok(Posing::Decided(Verdict::ProvenLost { reason }));
+        }
     }
     let post = match closed_loop_equilibrium(model, gain, alpha, &working, case.dc_voltage.v()) {
         Ok(e) => e,
@@ -246,6 +263,7 @@ pub(crate) fn pose<'a>(
     Ok(Posing::Posed(Box::new(Posed {
         kind,
         failed,
+        one_way,
         equilibrium_mm: [post.x[0] * 1e3, post.x[1] * 1e3],
         layout,
         law,

@@ -206,7 +206,13 @@ pub fn prove(
         }
     }
     let reason = best.map_or("no box tried".to_owned(), |(_, w)| w);
-    let Some(reach_opts) = opts.reach.as_ref().filter(|_| nonzero_reach) else {
+    // The validated transient's field has every working bridge at ±U_dc.
+    let transient_modelled = posed.one_way.is_empty();
+    let Some(reach_opts) = opts
+        .reach
+        .as_ref()
+        .filter(|_| nonzero_reach && transient_modelled)
+    else {
         return done(report, Verdict::NotProven { reason });
     };
     // No certified set holds the fault-instant state: enclose the

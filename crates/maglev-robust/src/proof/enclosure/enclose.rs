@@ -99,8 +99,39 @@ pub enum Voltages {
     AnyGain,
 }
 
+/// What the working choppers can apply after the fault: `±U_dc`, except
+/// that a bridge with one switch shorted can no longer reverse its voltage
+/// (`0..+U_dc`: the other switch still chops, the shorted one keeps the
+/// freewheel path closed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bridges {
+    pub dc_voltage: f64,
+    /// Working magnets (0-based) whose bridge can only apply `0..+U_dc`.
+    pub one_way: Vec<usize>,
+}
+
+impl Bridges {
+    /// Every bridge healthy: `±U_dc`.
+    pub fn full(dc_voltage: f64) -> Self {
+        Self {
+            dc_voltage,
+            one_way: Vec::new(),
+        }
+    }
+
+    /// The voltage range of magnet `j`'s bridge.
+    pub fn range(&self, j: usize) -> Interval {
+        let lo = if self.one_way.contains(&j) {
+            0.0
+        } else {
+            -self.dc_voltage
+        };
+        Interval::new(lo, self.dc_voltage)
+    }
+}
+
 /// Encloses the loop on the box `bx` around `centre`, over the chopper
-/// voltages `voltages`.
+/// voltages `voltages` within what the `bridges` can apply.
 #[allow(clippy::too_many_arguments)]
 pub fn enclose(
     model: &ModuleModel,
@@ -108,7 +139,7 @@ pub fn enclose(
     layout: &Layout,
     centre: &Centre,
     bx: &ProofBox,
-    dc_voltage: f64,
+    bridges: &Bridges,
     spread: &Spread,
     voltages: Voltages,
 ) -> Result<UncertainSystem, BoxOutside> {
@@ -172,20 +203,24 @@ pub fn enclose(
         // Rounding of κ's sum: one relative ulp per term.
         let kappa = kappa * (1.0 + 4.0 * n as f64 * f64::EPSILON);
         let u = law_voltage(law, layout, x, kk);
-        if u.mag() >= dc_voltage {
+        let all = bridges.range(j);
+        if u.lo <= all.lo || u.hi >= all.hi {
             return Err(BoxOutside(format!(
                 "the law saturates at rest in magnet {}",
                 j + 1
             )));
         }
-        let all = Interval::new(-dc_voltage, dc_voltage);
         let v_range = match voltages {
             Voltages::AnyGain => all,
             Voltages::Commanded => Interval::new(u.lo - kappa, u.hi + kappa)
                 .intersect(all)
-                .expect("u* lies within ±U_dc"),
+                .expect("u* lies within the bridge's range"),
         };
-        u_room[kk] = (Interval::point(dc_voltage) - Interval::point(u.mag())).lo;
+        // The room to the nearer limit: Hu–Lin's `|H_j e| ≤ ū_j` then
+        // keeps `sat(u* + K_j e) − u*` in `co{K_j e, H_j e}` for either.
+        u_room[kk] = (Interval::point(u.lo) - Interval::point(all.lo))
+            .lo
+            .min((Interval::point(all.hi) - Interval::point(u.hi)).lo);
         let a_j = gaps[j];
         let i_j = cur_box[kk];
         // Increments along the path (i*, a*) → (i*, a) → (i, a) for the

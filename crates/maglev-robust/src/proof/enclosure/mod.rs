@@ -51,7 +51,7 @@ mod system;
 
 pub(crate) use data::Data;
 pub use data::{failed_flux, two_c};
-pub use enclose::{enclose, Voltages};
+pub use enclose::{enclose, Bridges, Voltages};
 pub(crate) use law::k_si_exact;
 pub use law::{law_voltage, LawData};
 pub use layout::{BoxOutside, BoxShape, Centre, Layout, ProofBox, CAR_BOX};
