@@ -419,7 +419,22 @@ fn check_vehicle_proof(c: &serde_json::Value, expected: &str, failures: &mut Vec
 /// says which keep an equilibrium.
 #[test]
 fn double_magnet_failures_of_the_vehicle_by_place() {
-    let exp: PairExpectations = expectations("vehicle-pairs.toml");
+    check_pairs("vehicle-pairs.toml");
+}
+
+/// Double shorted switches of the vehicle, the same subset: a bridge that
+/// cannot reverse still holds its coil at the healthy equilibrium, so every
+/// pair stays levitated wherever it sits, and the coupled vehicle's proof
+/// (the healthy vehicle with those bridges one-way) says so.
+#[test]
+fn double_shorted_switches_of_the_vehicle_are_proven_levitated() {
+    check_pairs("vehicle-pairs-switch-short.toml");
+}
+
+/// Sweeps the pairs of the expectations `file` and checks every case
+/// against its place's rule.
+fn check_pairs(file: &str) {
+    let exp: PairExpectations = expectations(file);
     let report = sweep(&[
         &exp.scenario,
         "--pairs",

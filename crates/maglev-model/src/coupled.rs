@@ -16,9 +16,10 @@
 //!   spring's push `f_s = f_s⁰ + k_s r_s·q + d_s r_s·q̇` (down on the
 //!   carrier, up on the car: both are in the row `r_s`);
 //! * `di/dt` of the coil at the chopper's voltage
-//!   `clamp(min(u, cap(i)), ±U_dc)`, where the law's command `u` is affine
-//!   in the state ([`Drive`]) and `cap` is the current limit of
-//!   [`Protection`].
+//!   `clamp(min(u, cap(i)), v_min, U_dc)`, where the law's command `u` is
+//!   affine in the state ([`Drive`]), `cap` is the current limit of
+//!   [`Protection`], and `v_min` is `−U_dc`, or 0 for a bridge with one
+//!   switch shorted (it can no longer reverse).
 //!
 //! Contacts and the track are not in it: a proof keeps every gap between
 //! rail and skid, where no contact acts, and is about level track.
@@ -76,6 +77,9 @@ pub struct Drive {
     /// sensor readings and the currents.
     pub bias: f64,
     pub gains: DVector<f64>,
+    /// The lowest voltage the bridge can apply (V): `−U_dc`, or 0 when one
+    /// of its switches is shorted.
+    pub min_voltage: f64,
 }
 
 /// An air spring between a carrier and the car body.

@@ -83,8 +83,13 @@ pub fn analyse(setup: &Setup, fault: &Fault) -> Option<VehicleLinear> {
 /// channel carries no current, whatever the kind), proven levitated when a
 /// certified set of the post-fault vehicle holds the healthy equilibrium
 /// with the failed coils' lift gone (a coil break's transient; the other
-/// kinds' decaying currents are not in the proof).
+/// kinds' decaying currents are not in the proof). A shorted switch is
+/// proven on the healthy vehicle with those bridges one-way
+/// ([`prove_one_way`]); other kinds get no proof (`None`).
 pub fn prove(setup: &Setup, fault: &Fault) -> Option<Verdict> {
+    if fault.kind() == FaultKind::SwitchShort && setup.vehicle.carriers.len() > 1 {
+        return prove_one_way(setup, fault);
+    }
     let open = open_magnets(setup, fault)?;
     let post = VehicleModel::new(setup, &open).ok()?;
     let lp = post.coupled_loop();
@@ -123,6 +128,42 @@ pub fn prove(setup: &Setup, fault: &Fault) -> Option<Verdict> {
         lp: &lp,
         equilibrium: equilibrium.state.as_slice(),
         fault_state: &fault_state,
+        names: &names,
+    };
+    Some(prove_vehicle(&case).verdict)
+}
+
+/// A shorted switch leaves its coil controlled, by a bridge that can no
+/// longer reverse (`0..+U_dc`): where the law holds the healthy equilibrium
+/// with a positive voltage on those coils, the fault moves nothing. The
+/// state at the fault is that equilibrium, and the proof is the healthy
+/// vehicle's with those bridges one-way (the clamp's lower end at 0 V).
+fn prove_one_way(setup: &Setup, fault: &Fault) -> Option<Verdict> {
+    let model = VehicleModel::new(setup, &[]).ok()?;
+    let mut lp = model.coupled_loop();
+    let ids = model.magnet_ids();
+    for (carrier, magnet) in fault.channels() {
+        let id = MagnetId {
+            carrier,
+            magnet: magnet - 1,
+        };
+        let m = ids.iter().position(|x| *x == id)?;
+        lp.magnets[m].drive.as_mut()?.min_voltage = 0.0;
+    }
+    let equilibrium = match model.equilibrium() {
+        Ok(e) => e,
+        Err(e) => {
+            return Some(Verdict::NotProven {
+                reason: format!("the healthy vehicle has no levitated equilibrium ({e})"),
+            })
+        }
+    };
+    let names: Vec<String> = ids.iter().map(|m| model.magnet_name(m)).collect();
+    let at_rest = equilibrium.state.as_slice();
+    let case = VehicleCase {
+        lp: &lp,
+        equilibrium: at_rest,
+        fault_state: at_rest,
         names: &names,
     };
     Some(prove_vehicle(&case).verdict)

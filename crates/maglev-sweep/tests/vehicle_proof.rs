@@ -146,3 +146,30 @@ fn a_single_coil_break_is_not_proven_and_says_by_how_much() {
     assert!(matches!(v, Verdict::NotProven { .. }), "{v:?}");
     assert!(v.reason().contains("by a factor"), "{}", v.reason());
 }
+
+/// A shorted switch leaves its coil controlled by a bridge that can no
+/// longer reverse (`0..+U_dc`); the law holds the healthy equilibrium with
+/// about 13 V on every coil, so nothing moves at the fault: one channel, or
+/// both magnets of one carrier end (which a coil break would bring down),
+/// is proven levitated by the healthy vehicle's certificate with those
+/// bridges one-way.
+#[test]
+fn shorted_switches_are_proven_levitated() {
+    let setup = train();
+    let single = Fault::Channel {
+        module: 3,
+        magnet: 2,
+        kind: FaultKind::SwitchShort,
+    };
+    let end = Fault::Pair {
+        module: 0,
+        magnet: 1,
+        other_module: 0,
+        other_magnet: 2,
+        kind: FaultKind::SwitchShort,
+    };
+    for fault in [single, end] {
+        let v = vehicle::prove(&setup, &fault).unwrap();
+        assert!(v.is_levitated(), "{fault:?}: {v:?}");
+    }
+}

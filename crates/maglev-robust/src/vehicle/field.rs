@@ -6,7 +6,8 @@
 //! module proofs' ([`MagnetLaw`]). The box must keep every gap above the
 //! force law's floor and below the skids, every working current positive
 //! and below the trip, and the current limit's cap above `U_dc` (so the
-//! chopper's voltage is `clamp(u, ±U_dc)`): [`Field::on`] refuses a box
+//! chopper's voltage is `clamp(u, v_min, U_dc)`, `v_min` = `−U_dc` or 0 for
+//! a bridge with a shorted switch): [`Field::on`] refuses a box
 //! that does not, with the reason. Inside such a box the only kink left is
 //! the voltage clamp, whose slope between two points lies in `[0, 1]`.
 
@@ -38,9 +39,11 @@ struct OnBox<'a> {
     a: Interval,
     a_dot: Interval,
     i: Interval,
-    /// The law's command and the chopper's voltage.
+    /// The law's command and the chopper's voltage, within
+    /// `[min_voltage, U_dc]`.
     u: Interval,
     v: Interval,
+    min_voltage: f64,
 }
 
 /// The vehicle's field on one box.
@@ -124,8 +127,9 @@ impl<'a> Field<'a> {
                 a_dot: -dot(site.height.iter().copied(), rates),
                 a,
                 i,
-                v: clamp(u, -u_dc, u_dc),
+                v: clamp(u, drive.min_voltage, u_dc),
                 u,
+                min_voltage: drive.min_voltage,
             }));
         }
         let lever = lp
@@ -226,7 +230,7 @@ impl<'a> Field<'a> {
                 row[c] = row[c] - g_a * hc;
                 row[n + c] = row[n + c] - g_adot * hc;
             }
-            let through = g_v * clamp_slope(m.u, -lp.dc_voltage.v(), lp.dc_voltage.v());
+            let through = g_v * clamp_slope(m.u, m.min_voltage, lp.dc_voltage.v());
             for (c, &k) in m.gains.iter().enumerate().filter(|(_, v)| **v != 0.0) {
                 row[c] = row[c] + through * k;
             }

@@ -38,6 +38,7 @@ impl VehicleModel {
                         current: k,
                         bias: commands[g] - gains.dot(&start),
                         gains,
+                        min_voltage: -self.chopper.dc_voltage.v(),
                     }
                 }),
             })
