@@ -71,6 +71,7 @@ fn healthy_system() -> (maglev_robust::proof::enclosure::UncertainSystem, Transi
     .unwrap();
     let tr = Transient {
         fault_state: vec![Interval::point(0.0); layout.n()],
+        fault_set: None,
         lift: vec![],
         window: Window::None,
     };

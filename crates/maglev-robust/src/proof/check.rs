@@ -215,11 +215,40 @@ pub fn level(q: &[Vec<f64>], g: &[Interval]) -> Option<f64> {
     None
 }
 
+/// A parallelotope `c + Σ_k ρ_k m_k`, `|ρ_k| ≤ radius_k`, with interval
+/// centre `c` and columns `m_k`: the set of the validated transient as it
+/// is carried (Lohner's `x̂ + A r`), not re-boxed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parallelotope {
+    pub centre: Vec<Interval>,
+    /// `(radius_k, m_k)`.
+    pub columns: Vec<(f64, Vec<Interval>)>,
+}
+
+/// An upper bound of `√(gᵀQ⁻¹g)` over the parallelotope `p`, by the
+/// triangle inequality `‖c + Σ ρ_k m_k‖ ≤ ‖c‖ + Σ |ρ_k| ‖m_k‖` in the norm
+/// of `Q⁻¹`, each term a [`level`]. Where the set is thin along a direction
+/// in which the ellipsoid is thin too, but its box is not (a box of a
+/// rotated set is as wide as the set's projection on every axis), this is
+/// far below the box's level.
+pub fn parallelotope_level(q: &[Vec<f64>], p: &Parallelotope) -> Option<f64> {
+    let mut acc = pt(level(q, &p.centre)?);
+    for (radius, m) in &p.columns {
+        if *radius > 0.0 {
+            acc = acc + pt(level(q, m)?) * *radius;
+        }
+    }
+    Some(acc.hi)
+}
+
 /// Data of the fault transient the check needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Transient {
     /// `T(x_fault − x*)` (interval, scaled).
     pub fault_state: Vec<Interval>,
+    /// A parallelotope that holds the same state (same coordinates), if
+    /// known: the fault state's level is the smaller of the two bounds.
+    pub fault_set: Option<Parallelotope>,
     /// The failed magnets' lift at the fault instant `F0` (N), in the order
     /// of `G_w`'s columns.
     pub lift: Vec<Interval>,
@@ -243,7 +272,11 @@ pub struct Levels {
 pub fn transient_levels(sys: &UncertainSystem, cert: &Certificate, tr: &Transient) -> Levels {
     let q = &cert.q;
     let n = sys.layout.n();
-    let fault = level(q, &tr.fault_state).unwrap_or(f64::INFINITY);
+    let boxed = level(q, &tr.fault_state).unwrap_or(f64::INFINITY);
+    let fault = match &tr.fault_set {
+        Some(p) => parallelotope_level(q, p).map_or(boxed, |l| l.min(boxed)),
+        None => boxed,
+    };
     let residual = level(q, &sys.residual).unwrap_or(f64::INFINITY);
     let m = tr.lift.len();
     let lift = if matches!(tr.window, Window::None) || m == 0 {

@@ -26,20 +26,29 @@ pub(super) struct CertifiedSet {
 }
 
 impl CertifiedSet {
-    /// The check's transient data for a state `hull` (SI) whose failed
-    /// magnets have flux linkages at most `psi` (lift `ψ²/(4C)`).
+    /// The check's transient data for a state in the probe's set whose
+    /// failed magnets have flux linkages at most `psi` (lift `ψ²/(4C)`).
     fn transient_at(
         &self,
         posed: &Posed,
-        hull: &[Interval],
-        psi: &[f64],
+        probe: &reach::Probe,
         force_constant_lo: f64,
         dc_voltage: f64,
     ) -> check::Transient {
         let t = self.sys.scaling.diagonal();
-        let fault_state = (0..posed.layout.n())
-            .map(|s| (hull[s] - Interval::point(posed.centre.x[s])) * t[s])
-            .collect();
+        let n = posed.layout.n();
+        let to_cert = |s: usize, v: Interval| (v - Interval::point(posed.centre.x[s])) * t[s];
+        let fault_state = (0..n).map(|s| to_cert(s, probe.hull[s])).collect();
+        // The set's projection on the reduced states (a de-exciting coil's
+        // current, a state of the field after them, is not one of the
+        // certificate's).
+        let fault_set = check::Parallelotope {
+            centre: (0..n).map(|s| to_cert(s, probe.set.centre[s])).collect(),
+            columns: (probe.set.columns.iter())
+                .map(|(radius, m)| (*radius, (0..n).map(|s| m[s] * t[s]).collect()))
+                .collect(),
+        };
+        let psi = probe.psi;
         let lift: Vec<Interval> = psi
             .iter()
             .map(|&p| Interval::point(transient::lift_bound(p, force_constant_lo)))
@@ -54,6 +63,7 @@ impl CertifiedSet {
         };
         check::Transient {
             fault_state,
+            fault_set: Some(fault_set),
             lift,
             window,
         }
@@ -100,7 +110,7 @@ pub(super) fn transient(
         |probe| {
             let mut best: Option<(usize, f64, check::Transient)> = None;
             for (k, set) in sets.iter().enumerate() {
-                let tr = set.transient_at(posed, probe.hull, probe.psi, c_lo, case.dc_voltage.v());
+                let tr = set.transient_at(posed, probe, c_lo, case.dc_voltage.v());
                 let bound = check::transient_levels(&set.sys, &set.cert, &tr).bound;
                 if best.as_ref().is_none_or(|b| bound < b.1) {
                     best = Some((k, bound, tr));

@@ -112,6 +112,7 @@ pub fn prove(
         };
         let tr = check::Transient {
             fault_state: e0.clone(),
+            fault_set: None,
             lift: lift.clone(),
             window,
         };

@@ -5,6 +5,7 @@ use super::options::ReachOptions;
 use super::pt;
 use super::report::{ReachEnd, ReachReport};
 use super::step::{step, Set};
+use crate::proof::check::Parallelotope;
 use crate::proof::field::{FailedLift, Field};
 use crate::proof::interval::Interval;
 use crate::proof::transient::lift_bound;
@@ -17,6 +18,8 @@ use nalgebra::DMatrix;
 /// flux-linkage bound (Wb).
 pub(crate) struct Probe<'a> {
     pub(crate) hull: &'a [Interval],
+    /// The set itself (SI, the same states), of which `hull` is the box.
+    pub(crate) set: &'a Parallelotope,
     pub(crate) psi: &'a [f64],
 }
 
@@ -197,8 +200,10 @@ pub(crate) fn reach(
             let psi: Vec<f64> = (failed.iter().enumerate())
                 .map(|(m, f)| f.flux(field, m, &hull))
                 .collect();
+            let shape = set.parallelotope(&s);
             let probe = Probe {
                 hull: &hull,
+                set: &shape,
                 psi: &psi,
             };
             if let Some((which, level)) = target(&probe) {

@@ -68,7 +68,7 @@ mod options;
 mod report;
 mod step;
 
-pub(crate) use integrate::reach;
+pub(crate) use integrate::{reach, Probe};
 pub use options::ReachOptions;
 pub use report::{ReachEnd, ReachReport};
 

@@ -3,6 +3,7 @@
 
 use super::midrad::{orthogonal_inverse_radius, MidRad};
 use super::pt;
+use crate::proof::check::Parallelotope;
 use crate::proof::enclosure::{izeros, IMat};
 use crate::proof::field::{FailedLift, Field};
 use crate::proof::interval::Interval;
@@ -27,6 +28,30 @@ impl Set {
                 acc
             })
             .collect()
+    }
+}
+
+impl Set {
+    /// The set itself in SI (`s` the scales) as a parallelotope: centre
+    /// `S (x̂ + A mid r)`, columns `S A_k` with radii `rad r_k`.
+    pub(super) fn parallelotope(&self, s: &[f64]) -> Parallelotope {
+        let n = self.centre.len();
+        let (mid, rad): (Vec<f64>, Vec<f64>) = self.r.iter().map(|v| v.mid_rad()).unzip();
+        let centre = (0..n)
+            .map(|i| {
+                let c = (0..n).fold(pt(self.centre[i]), |acc, k| {
+                    acc + pt(mid[k]) * self.basis[(i, k)]
+                });
+                c * s[i]
+            })
+            .collect();
+        let columns = (0..n)
+            .map(|k| {
+                let m = (0..n).map(|i| pt(self.basis[(i, k)]) * s[i]).collect();
+                (rad[k], m)
+            })
+            .collect();
+        Parallelotope { centre, columns }
     }
 }
 
