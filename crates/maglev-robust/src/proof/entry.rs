@@ -98,31 +98,52 @@ pub(super) fn transient(
     }
     let psi0: Vec<f64> = posed.flux.iter().map(|f| f.1.hi).collect();
     let c_lo = field.data.law.c.lo;
-    let mut entry: Option<check::Transient> = None;
-    let reached = reach::reach(
-        &field,
-        &x0,
-        &psi0,
-        posed.kind,
-        case.dc_voltage.v(),
-        model.contact.skid_gap.m(),
-        reach_opts,
-        |probe| {
-            let mut best: Option<(usize, f64, check::Transient)> = None;
-            for (k, set) in sets.iter().enumerate() {
-                let tr = set.transient_at(posed, probe, c_lo, case.dc_voltage.v());
-                let bound = check::transient_levels(&set.sys, &set.cert, &tr).bound;
-                if best.as_ref().is_none_or(|b| bound < b.1) {
-                    best = Some((k, bound, tr));
+    // The enclosure with the step control of `ro`, and the entry's data.
+    let integrate = |ro: &reach::ReachOptions| {
+        let mut entry: Option<check::Transient> = None;
+        let reached = reach::reach(
+            &field,
+            &x0,
+            &psi0,
+            posed.kind,
+            case.dc_voltage.v(),
+            model.contact.skid_gap.m(),
+            ro,
+            |probe| {
+                let mut best: Option<(usize, f64, check::Transient)> = None;
+                for (k, set) in sets.iter().enumerate() {
+                    let tr = set.transient_at(posed, probe, c_lo, case.dc_voltage.v());
+                    let bound = check::transient_levels(&set.sys, &set.cert, &tr).bound;
+                    if best.as_ref().is_none_or(|b| bound < b.1) {
+                        best = Some((k, bound, tr));
+                    }
                 }
-            }
-            let (k, bound, tr) = best?;
-            if bound < 1.0 {
-                entry = Some(tr);
-            }
-            Some((k, bound))
-        },
-    );
+                let (k, bound, tr) = best?;
+                if bound < 1.0 {
+                    entry = Some(tr);
+                }
+                Some((k, bound))
+            },
+        );
+        (reached, entry)
+    };
+    // Smaller steps where the enclosure broke down before the horizon
+    // (each integration is a proof of its own: the first that decides
+    // stands).
+    let (mut reached, mut entry) = integrate(reach_opts);
+    let mut refinement = 0;
+    while matches!(reached.end, reach::ReachEnd::Undecided { .. })
+        && reached.time < reach_opts.horizon
+    {
+        let Some(ro) = reach_opts.refined(refinement) else {
+            break;
+        };
+        refinement += 1;
+        let steps = reached.steps;
+        (reached, entry) = integrate(&ro);
+        reached.steps += steps;
+        reached.refinements = refinement;
+    }
     let [lo, hi] = reached
         .gap_range_mm
         .iter()
@@ -138,6 +159,15 @@ pub(super) fn transient(
             report.certificate = Some(set.cert.clone());
             report.proof_box = Some(set.bx.clone());
             if rep.proven() {
+                let refined = match reached.refinements {
+                    0 => String::new(),
+                    k => format!(
+                        " in {} integrations, the last with the remainder's width held to \
+                         {:.0e}/s",
+                        k + 1,
+                        reach_opts.refinements[k - 1].0
+                    ),
+                };
                 let coil = reached.de_excited.map_or(String::new(), |t| {
                     format!(
                         "; the de-exciting coil a state up to t = {:.1} ms",
@@ -146,7 +176,7 @@ pub(super) fn transient(
                 });
                 Verdict::ProvenLevitated {
                     reason: format!(
-                        "the validated enclosure of the transient ({} steps{coil}) keeps every \
+                        "the validated enclosure of the transient ({} steps{refined}{coil}) keeps every \
                          gap within [{lo:.2}, {hi:.2}] mm and enters the set certified on the \
                          {} (decay {} 1/s) at t = {:.0} ms, where √V ≤ {:.3} < 1",
                         reached.steps,

@@ -143,6 +143,7 @@ pub(crate) fn reach(
         peak_current: Current::ZERO,
         best_level: f64::INFINITY,
         de_excited: None,
+        refinements: 0,
     };
     let undecided = |mut r: ReachReport, t: f64, reason: String| {
         r.end = ReachEnd::Undecided { reason };
@@ -286,7 +287,7 @@ pub(crate) fn reach(
                 // own width, whichever is larger (a crossing of the limit
                 // costs one step's kink, not a collapse of the step).
                 let set_width = set.r.iter().map(|v| v.width()).fold(0.0, f64::max);
-                let allowed = (opts.width_rate * h).max(1e-5 * set_width);
+                let allowed = (opts.width_rate * h).max(opts.width_share * set_width);
                 let ratio = (allowed / rem_width.max(1e-300)).sqrt();
                 h = (h * ratio.clamp(0.5, 1.25)).min(opts.max_step.s());
             }

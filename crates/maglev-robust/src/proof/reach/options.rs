@@ -4,7 +4,7 @@ use maglev_model::units::{Current, Gap, Time};
 use serde::Serialize;
 
 /// How the enclosure is integrated.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReachOptions {
     /// First step.
     pub initial_step: Time,
@@ -18,6 +18,15 @@ pub struct ReachOptions {
     /// Growth of the remainder's width that the step control allows per
     /// second, in scaled units (about mm and A).
     pub width_rate: f64,
+    /// Or this share of the set's own width per step, whichever is larger
+    /// (where the field has a kink inside the step).
+    pub width_share: f64,
+    /// `(width_rate, width_share)` of further integrations, in order, when
+    /// one ends undecided before the horizon (its set grew too wide, or
+    /// out of the field's domain): smaller steps for the cases whose set is
+    /// amplified (the double coil break's saturated swings grow a
+    /// remainder ~e¹² within 60 ms), at their cost only.
+    pub refinements: Vec<(f64, f64)>,
     /// Give up when a gap's enclosure is wider than this.
     pub max_gap_width: Gap,
     /// The chopper's trip current: the field holds below it.
@@ -28,6 +37,17 @@ pub struct ReachOptions {
 }
 
 impl ReachOptions {
+    /// These options with refinement `k` (0-based) of the step control.
+    pub fn refined(&self, k: usize) -> Option<Self> {
+        let &(width_rate, width_share) = self.refinements.get(k)?;
+        Some(Self {
+            width_rate,
+            width_share,
+            refinements: Vec::new(),
+            ..self.clone()
+        })
+    }
+
     /// These options for a chopper with protection `p`.
     pub fn protected_by(self, p: &maglev_model::params::Protection) -> Self {
         Self {
@@ -47,6 +67,8 @@ impl Default for ReachOptions {
             horizon: Time::from_s(3.0),
             check_every: Time::from_s(1e-3),
             width_rate: 2e-4,
+            width_share: 1e-5,
+            refinements: vec![(2e-6, 1e-6)],
             max_gap_width: Gap::from_m(1.5e-3),
             trip_current: None,
             current_limit: None,

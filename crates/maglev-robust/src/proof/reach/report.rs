@@ -32,4 +32,8 @@ pub struct ReachReport {
     /// When a de-exciting coil carried as a state (gate-drive loss) was
     /// first dropped for its flux bound, its current possibly near zero.
     pub de_excited: Option<Time>,
+    /// How many refinements of the step control the integration that
+    /// ended took ([`super::ReachOptions::refinements`]); `steps` counts
+    /// every integration's.
+    pub refinements: usize,
 }
