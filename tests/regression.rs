@@ -541,12 +541,13 @@ struct TransientExpectations {
 }
 
 /// The gain shipped for the proof (`assets/controllers/proof-2k.toml`, 2 K')
-/// is proven levitated through the transient where K' is not: the double
-/// failures 5 {1,3} and 9 {1,4} under gate-drive loss at 330 V. Each
-/// verdict is the reviewed one, none contradicts the simulation, and every
-/// case agrees.
+/// is proven levitated through the transient on the four tolerable double
+/// failures 5 {1,3}, 6 {2,3}, 9 {1,4} and 10 {2,4} under coil break and
+/// under gate-drive loss at 330 V (coil break 5 and 10 only by the second,
+/// refined integration). Each verdict is the reviewed one, none contradicts
+/// the simulation, and every case agrees.
 #[test]
-fn the_gain_for_the_proof_is_proven_on_double_gate_drive_losses() {
+fn the_gain_for_the_proof_is_proven_on_the_double_failures() {
     let exp: TransientExpectations = expectations("module-proofs-proof-gain.toml");
     let modes: Vec<String> = exp.modes.iter().map(u8::to_string).collect();
     let (modes, kinds) = (modes.join(","), exp.kinds.join(","));

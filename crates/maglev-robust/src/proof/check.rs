@@ -371,3 +371,36 @@ pub fn check(sys: &UncertainSystem, cert: &Certificate, tr: &Transient) -> Check
     rep.bound = levels.bound;
     rep
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A segment along (1, 1) in an ellipse thin across it: the box of the
+    /// segment reaches far outside the ellipse, the segment does not, and
+    /// the parallelotope's bound holds at its points.
+    #[test]
+    fn the_level_of_a_thin_rotated_set_is_below_its_box() {
+        // Q = R diag(1, 1e-6) Rᵀ, R the rotation by 45°.
+        let (a, b) = (0.5 * (1.0 + 1e-6), 0.5 * (1.0 - 1e-6));
+        let q = vec![vec![a, b], vec![b, a]];
+        let p = Parallelotope {
+            centre: vec![pt(0.1), pt(0.1)],
+            columns: vec![
+                (0.5, vec![pt(0.5), pt(0.5)]),
+                (0.0, vec![pt(0.5), pt(-0.5)]),
+            ],
+        };
+        let box_ = [Interval::new(-0.15, 0.35), Interval::new(-0.15, 0.35)];
+        let boxed = level(&q, &box_).unwrap();
+        let set = parallelotope_level(&q, &p).unwrap();
+        assert!(boxed > 100.0, "{boxed}");
+        assert!(set < 0.5, "{set}");
+        let qm = nalgebra::Matrix2::new(a, b, b, a).try_inverse().unwrap();
+        for k in 0..=20 {
+            let r = -0.5 + k as f64 / 20.0;
+            let g = nalgebra::Vector2::new(0.1 + 0.5 * r, 0.1 + 0.5 * r);
+            assert!((g.transpose() * qm * g)[0].sqrt() <= set);
+        }
+    }
+}
