@@ -33,7 +33,16 @@
 //!   normal that the boxes inflate at ~10²/s where the flow contracts.
 //! * **Steps** are controlled by the remainder's width: an absolute rate
 //!   per second, or a small share of the set's width where the field has a
-//!   kink (the voltage limit) inside the step.
+//!   kink (the voltage limit) inside the step. An integration that breaks
+//!   down before the horizon (its set too wide, or out of the domain) is
+//!   run again with the tighter rates of [`ReachOptions::refinements`]:
+//!   after a double coil break the working voltages swing through ±U_dc
+//!   for ~90 ms and amplify whatever width the remainder injects ~e¹².
+//! * **Entry** is asked of the set as it is carried, the parallelotope
+//!   `x̂ + A r` ([`crate::proof::check::Parallelotope`]), as well as of its
+//!   box: a certified ellipsoid may be thin along a direction in which the
+//!   set is thin but its box is not (the car's antisymmetric motion after a
+//!   symmetric double failure).
 //! * **The failed lift**: under gate-drive loss the de-exciting coil is a
 //!   state of the field, its current driven at `−U_dc` by the model's own
 //!   coil law, and its lift the force law's, as long as its current is
