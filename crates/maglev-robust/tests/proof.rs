@@ -76,6 +76,7 @@ fn system_with(bridges: &Bridges) -> (maglev_robust::proof::enclosure::Uncertain
     .unwrap();
     let tr = Transient {
         fault_state: vec![Interval::point(0.0); layout.n()],
+        fault_set: None,
         lift: vec![],
         window: Window::None,
     };
