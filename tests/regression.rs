@@ -419,7 +419,22 @@ fn check_vehicle_proof(c: &serde_json::Value, expected: &str, failures: &mut Vec
 /// says which keep an equilibrium.
 #[test]
 fn double_magnet_failures_of_the_vehicle_by_place() {
-    let exp: PairExpectations = expectations("vehicle-pairs.toml");
+    check_pairs("vehicle-pairs.toml");
+}
+
+/// Double shorted switches of the vehicle, the same subset: a bridge that
+/// cannot reverse still holds its coil at the healthy equilibrium, so every
+/// pair stays levitated wherever it sits, and the coupled vehicle's proof
+/// (the healthy vehicle with those bridges one-way) says so.
+#[test]
+fn double_shorted_switches_of_the_vehicle_are_proven_levitated() {
+    check_pairs("vehicle-pairs-switch-short.toml");
+}
+
+/// Sweeps the pairs of the expectations `file` and checks every case
+/// against its place's rule.
+fn check_pairs(file: &str) {
+    let exp: PairExpectations = expectations(file);
     let report = sweep(&[
         &exp.scenario,
         "--pairs",
@@ -541,12 +556,13 @@ struct TransientExpectations {
 }
 
 /// The gain shipped for the proof (`assets/controllers/proof-2k.toml`, 2 K')
-/// is proven levitated through the transient where K' is not: the double
-/// failures 5 {1,3} and 9 {1,4} under gate-drive loss at 330 V. Each
-/// verdict is the reviewed one, none contradicts the simulation, and every
-/// case agrees.
+/// is proven levitated through the transient on the four tolerable double
+/// failures 5 {1,3}, 6 {2,3}, 9 {1,4} and 10 {2,4} under coil break and
+/// under gate-drive loss at 330 V (coil break 5 and 10 only by the second,
+/// refined integration). Each verdict is the reviewed one, none contradicts
+/// the simulation, and every case agrees.
 #[test]
-fn the_gain_for_the_proof_is_proven_on_double_gate_drive_losses() {
+fn the_gain_for_the_proof_is_proven_on_the_double_failures() {
     let exp: TransientExpectations = expectations("module-proofs-proof-gain.toml");
     let modes: Vec<String> = exp.modes.iter().map(u8::to_string).collect();
     let (modes, kinds) = (modes.join(","), exp.kinds.join(","));

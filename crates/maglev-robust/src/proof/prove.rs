@@ -112,6 +112,7 @@ pub fn prove(
         };
         let tr = check::Transient {
             fault_state: e0.clone(),
+            fault_set: None,
             lift: lift.clone(),
             window,
         };
@@ -206,7 +207,13 @@ pub fn prove(
         }
     }
     let reason = best.map_or("no box tried".to_owned(), |(_, w)| w);
-    let Some(reach_opts) = opts.reach.as_ref().filter(|_| nonzero_reach) else {
+    // The validated transient's field has every working bridge at ±U_dc.
+    let transient_modelled = posed.one_way.is_empty();
+    let Some(reach_opts) = opts
+        .reach
+        .as_ref()
+        .filter(|_| nonzero_reach && transient_modelled)
+    else {
         return done(report, Verdict::NotProven { reason });
     };
     // No certified set holds the fault-instant state: enclose the

@@ -5,6 +5,7 @@ use super::options::ReachOptions;
 use super::pt;
 use super::report::{ReachEnd, ReachReport};
 use super::step::{step, Set};
+use crate::proof::check::Parallelotope;
 use crate::proof::field::{FailedLift, Field};
 use crate::proof::interval::Interval;
 use crate::proof::transient::lift_bound;
@@ -17,6 +18,8 @@ use nalgebra::DMatrix;
 /// flux-linkage bound (Wb).
 pub(crate) struct Probe<'a> {
     pub(crate) hull: &'a [Interval],
+    /// The set itself (SI, the same states), of which `hull` is the box.
+    pub(crate) set: &'a Parallelotope,
     pub(crate) psi: &'a [f64],
 }
 
@@ -140,6 +143,7 @@ pub(crate) fn reach(
         peak_current: Current::ZERO,
         best_level: f64::INFINITY,
         de_excited: None,
+        refinements: 0,
     };
     let undecided = |mut r: ReachReport, t: f64, reason: String| {
         r.end = ReachEnd::Undecided { reason };
@@ -197,8 +201,10 @@ pub(crate) fn reach(
             let psi: Vec<f64> = (failed.iter().enumerate())
                 .map(|(m, f)| f.flux(field, m, &hull))
                 .collect();
+            let shape = set.parallelotope(&s);
             let probe = Probe {
                 hull: &hull,
+                set: &shape,
                 psi: &psi,
             };
             if let Some((which, level)) = target(&probe) {
@@ -281,7 +287,7 @@ pub(crate) fn reach(
                 // own width, whichever is larger (a crossing of the limit
                 // costs one step's kink, not a collapse of the step).
                 let set_width = set.r.iter().map(|v| v.width()).fold(0.0, f64::max);
-                let allowed = (opts.width_rate * h).max(1e-5 * set_width);
+                let allowed = (opts.width_rate * h).max(opts.width_share * set_width);
                 let ratio = (allowed / rem_width.max(1e-300)).sqrt();
                 h = (h * ratio.clamp(0.5, 1.25)).min(opts.max_step.s());
             }
