@@ -112,9 +112,9 @@ impl Simulation {
                 for g in 0..n {
                     force[g] = step_impulse[g] / h;
                 }
+                start_current.copy_from_slice(current);
+                current.copy_from_slice(i1);
                 for g in 0..n {
-                    start_current[g] = current[g];
-                    current[g] = i1[g];
                     impulse[g] += step_impulse[g];
                 }
             },

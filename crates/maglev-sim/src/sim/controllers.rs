@@ -118,10 +118,7 @@ impl Bank {
             }
             let modules = &magnets_of[group * LANES..self.modules.min((group + 1) * LANES)];
             for (magnets, u) in modules.iter().zip(&u) {
-                let out = &mut command[magnets.start..magnets.start + 4];
-                for i in 0..4 {
-                    out[i] = u[i];
-                }
+                command[magnets.start..magnets.start + 4].copy_from_slice(u);
             }
         }
     }
