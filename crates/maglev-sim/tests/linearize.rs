@@ -190,7 +190,8 @@ fn a_coil_break_settles_where_newton_says() {
 /// for every one: each has an equilibrium in the gap range, and all its
 /// eigenvalues in the open left half-plane. The slowest modes are the car
 /// body's on its air springs, healthy: roll −0.72 ± 4.85j, heave and pitch
-/// ≈ −1.5 ± 6.9j (1/s).
+/// ≈ −1.5 ± 6.9j (1/s). The spectral abscissa alone, as the sweep takes
+/// it, is the analysis's.
 #[test]
 fn the_healthy_vehicle_and_every_single_coil_break_are_linearly_stable() {
     let setup = train();
@@ -208,6 +209,8 @@ fn the_healthy_vehicle_and_every_single_coil_break_are_linearly_stable() {
         );
     }
     assert!(healthy.stable());
+    let abscissa = VehicleModel::new(&setup, &[]).unwrap().spectral_abscissa();
+    assert_eq!(abscissa.unwrap(), healthy.max_re());
     let mut worst: f64 = f64::NEG_INFINITY;
     for (c, carrier) in setup.vehicle.carriers.iter().enumerate() {
         for j in 0..carrier.magnet_x.len() {
@@ -221,6 +224,9 @@ fn the_healthy_vehicle_and_every_single_coil_break_are_linearly_stable() {
                 j + 1,
                 a.max_re()
             );
+            // The sweep's verdict skips the mode shapes: the same
+            // operations on the same eigenvalues, so the same bits.
+            assert_eq!(model.spectral_abscissa().unwrap(), a.max_re());
             worst = worst.max(a.max_re());
         }
     }

@@ -63,11 +63,11 @@ pub fn open_magnets(setup: &Setup, fault: &Fault) -> Option<Vec<MagnetId>> {
 /// ```
 pub fn analyse(setup: &Setup, fault: &Fault) -> Option<VehicleLinear> {
     let open = open_magnets(setup, fault)?;
-    let analysis = VehicleModel::new(setup, &open).and_then(|m| m.analyse());
-    match analysis {
-        Ok(a) => Some(VehicleLinear {
-            stable: a.stable(),
-            max_re: Some(a.max_re()),
+    let abscissa = VehicleModel::new(setup, &open).and_then(|m| m.spectral_abscissa());
+    match abscissa {
+        Ok(max_re) => Some(VehicleLinear {
+            stable: max_re < 0.0,
+            max_re: Some(max_re),
         }),
         Err(LinearizeError::NoEquilibrium(_)) => Some(VehicleLinear {
             stable: false,

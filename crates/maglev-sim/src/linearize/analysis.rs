@@ -3,7 +3,7 @@
 use super::equilibrium::Equilibrium;
 use super::error::LinearizeError;
 use super::model::VehicleModel;
-use super::modes::{modes, Mode};
+use super::modes::{modes, spectral_abscissa, Mode};
 use nalgebra::DMatrix;
 
 /// One case of the vehicle linearised: its equilibrium, the Jacobian there
@@ -39,5 +39,12 @@ impl VehicleModel {
             jacobian,
             modes,
         })
+    }
+
+    /// [`Analysis::max_re`] of [`VehicleModel::analyse`], without the mode
+    /// shapes (a sweep's stability verdict): the same figure, to the bit.
+    pub fn spectral_abscissa(&self) -> Result<f64, LinearizeError> {
+        let equilibrium = self.equilibrium()?;
+        spectral_abscissa(&self.jacobian(&equilibrium.state))
     }
 }

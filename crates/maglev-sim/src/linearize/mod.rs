@@ -48,5 +48,5 @@ pub use analysis::Analysis;
 pub use equilibrium::Equilibrium;
 pub use error::LinearizeError;
 pub use model::VehicleModel;
-pub use modes::{modes, Mode};
+pub use modes::{modes, spectral_abscissa, Mode};
 pub use state::{Axis, BodyId, Dof, MagnetId, State};

@@ -46,18 +46,9 @@ impl Mode {
 /// generalized masses `masses`, whose velocities are the state entries
 /// `dofs.len()..2·dofs.len()`; sorted by decreasing real part.
 pub fn modes(a: &DMatrix<f64>, dofs: &[Dof], masses: &[f64]) -> Result<Vec<Mode>, LinearizeError> {
-    if !a.iter().all(|x| x.is_finite()) {
-        return Err(LinearizeError::Body("the Jacobian is not finite".into()));
-    }
-    let mut eigenvalues = eigenvalues(a)?;
-    eigenvalues.sort_by(|x, y| y.re.total_cmp(&x.re).then(y.im.total_cmp(&x.im)));
     let complex = a.map(|x| Complex::new(x, 0.0));
     let mut out = Vec::new();
-    for group in repeats(&eigenvalues) {
-        let lambda = group.iter().sum::<Complex<f64>>() / group.len() as f64;
-        if lambda.im < -REPEAT * lambda.norm().max(1.0) {
-            continue;
-        }
+    for (lambda, group) in distinct(a)? {
         let basis = eigenspace(&complex, lambda, group.len());
         out.push(Mode {
             eigenvalue: [lambda.re, lambda.im.max(0.0)],
@@ -66,6 +57,35 @@ pub fn modes(a: &DMatrix<f64>, dofs: &[Dof], masses: &[f64]) -> Result<Vec<Mode>
         });
     }
     Ok(out)
+}
+
+/// The largest real part of `a`'s eigenvalues, as [`modes`] gives it
+/// (`modes(a, ..)[0].re()`, the mean over a repeated eigenvalue) without
+/// the mode shapes, whose inverse iterations cost most of `modes`: what a
+/// stability verdict needs.
+pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, LinearizeError> {
+    Ok(distinct(a)?
+        .first()
+        .map_or(f64::NEG_INFINITY, |(lambda, _)| lambda.re))
+}
+
+/// The distinct eigenvalues of `a` with `Im ≥ 0`, each the mean of its
+/// repeats, with those repeats; by decreasing real part.
+fn distinct(a: &DMatrix<f64>) -> Result<Vec<(Complex<f64>, Vec<Complex<f64>>)>, LinearizeError> {
+    if !a.iter().all(|x| x.is_finite()) {
+        return Err(LinearizeError::Body("the Jacobian is not finite".into()));
+    }
+    let mut eigenvalues = eigenvalues(a)?;
+    eigenvalues.sort_by(|x, y| y.re.total_cmp(&x.re).then(y.im.total_cmp(&x.im)));
+    Ok(repeats(&eigenvalues)
+        .into_iter()
+        .map(|group| {
+            let lambda = group.iter().sum::<Complex<f64>>() / group.len() as f64;
+            (lambda, group)
+        })
+        // The conjugates below the axis are their partners' modes.
+        .filter(|(lambda, _)| !(lambda.im < -REPEAT * lambda.norm().max(1.0)))
+        .collect())
 }
 
 /// Every eigenvalue of `a`, by faer's real Schur decomposition (nalgebra's
