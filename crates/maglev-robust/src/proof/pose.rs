@@ -96,6 +96,10 @@ impl Posed<'_> {
     /// The fault-instant state relative to the centre, in `sys`'s scaled
     /// coordinates.
     pub(crate) fn scaled_fault_state(&self, sys: &enclosure::UncertainSystem) -> Vec<Interval> {
+        if self.centre.per_parameter.is_some() {
+            // The fault strikes at the equilibrium the error is taken from.
+            return vec![Interval::point(0.0); self.layout.n()];
+        }
         let t = sys.scaling.diagonal();
         (0..self.layout.n())
             .map(|s| (self.x_fault[s] - Interval::point(self.centre.x[s])) * t[s])
@@ -242,10 +246,6 @@ pub(crate) fn pose<'a>(
         v[layout.y(1)] = x[1];
         v
     };
-    let centre = Centre {
-        x: reduced(&post.x),
-        u: working.iter().map(|&j| post.voltage[j].v()).collect(),
-    };
     // The fault-instant state (interval): beam at rest at the healthy
     // equilibrium, the car on its static springs (y = c).
     let mut x_fault = vec![Interval::point(0.0); layout.n()];
@@ -256,6 +256,16 @@ pub(crate) fn pose<'a>(
     for (k, &j) in working.iter().enumerate() {
         x_fault[layout.cur(k)] = zpre[2 + j];
     }
+    // A fault that moves nothing leaves every parameter's module at its
+    // own healthy equilibrium, which Krawczyk's box holds: over a spread
+    // the certificate is centred there (no residual drift, and the state
+    // at the fault is that equilibrium itself).
+    let per_parameter = (failed.is_empty() && !spread.is_zero()).then(|| x_fault.clone());
+    let centre = Centre {
+        x: reduced(&post.x),
+        u: working.iter().map(|&j| post.voltage[j].v()).collect(),
+        per_parameter,
+    };
     let reach: Vec<f64> = (0..layout.n())
         .map(|s| (x_fault[s] - Interval::point(centre.x[s])).mag())
         .collect();

@@ -103,10 +103,7 @@ pub fn enclose_prefault(
         for b in 0..PIECES {
             for c in 0..PIECES {
                 let f = [piece(0, a), piece(1, b), piece(2, c)];
-                let data = Data::with_factors(model, f);
-                // Newton at the piece's midpoint parameters gives its centre.
-                let zc = piece_centre(model, law, f).unwrap_or(z0);
-                let z = krawczyk(model, law, zc, &data)?;
+                let z = enclose_piece(model, law, z0, f, SPLITS)?;
                 hull = Some(match hull {
                     None => z,
                     Some(h) => std::array::from_fn(|i| h[i].hull(z[i])),
@@ -115,6 +112,44 @@ pub fn enclose_prefault(
         }
     }
     hull
+}
+
+/// How many times a piece on which Krawczyk's test fails may be halved
+/// again (along its widest factor), so that a wide spread, whose
+/// equilibria lie far apart, is still enclosed: each half has a narrower
+/// residual and a Jacobian closer to its centre's.
+const SPLITS: usize = 8;
+
+/// The box of one piece `f` of the parameter factors, halving it up to
+/// `splits` times where Krawczyk's test fails on it.
+fn enclose_piece(
+    model: &ModuleModel,
+    law: &LawData<'_>,
+    z0: [f64; 6],
+    f: [Interval; 3],
+    splits: usize,
+) -> Option<[Interval; 6]> {
+    let data = Data::with_factors(model, f);
+    // Newton at the piece's midpoint parameters gives its centre.
+    let zc = piece_centre(model, law, f).unwrap_or(z0);
+    if let Some(z) = krawczyk(model, law, zc, &data) {
+        return Some(z);
+    }
+    if splits == 0 {
+        return None;
+    }
+    let widest = (0..3)
+        .max_by(|&p, &q| f[p].mid_rad().1.total_cmp(&f[q].mid_rad().1))
+        .expect("three factors");
+    let mid = f[widest].mid_rad().0;
+    let mut lower = f;
+    let mut upper = f;
+    // Outward by one ulp so that the halves overlap.
+    lower[widest] = Interval::new(f[widest].lo, mid.next_up());
+    upper[widest] = Interval::new(mid.next_down(), f[widest].hi);
+    let a = enclose_piece(model, law, z0, lower, splits - 1)?;
+    let b = enclose_piece(model, law, z0, upper, splits - 1)?;
+    Some(std::array::from_fn(|i| a[i].hull(b[i])))
 }
 
 /// The f64 equilibrium of the model with the midpoint factors of `f`.

@@ -170,9 +170,30 @@ pub fn enclose(
     // In scaled units every half-width is 1 (up to the rounding of 1/h·h,
     // taken downward). The car rows are linear and exact: no enclosure needs
     // their bound, but a bounded ellipsoid keeps the LMIs well posed.
-    let half: Vec<Option<f64>> = (0..n)
-        .map(|s| Some((Interval::point(h[s]) * t[s]).lo))
-        .collect();
+    // Centred on each parameter's own equilibrium, the ellipsoid around
+    // any of them must stay in the box: its half-widths shrink by how far
+    // those equilibria lie from the box's centre.
+    let star: Vec<Interval> = match &centre.per_parameter {
+        Some(z) => z.clone(),
+        None => x.iter().map(|&v| Interval::point(v)).collect(),
+    };
+    let mut half: Vec<Option<f64>> = Vec::with_capacity(n);
+    for s in 0..n {
+        let room = match &centre.per_parameter {
+            Some(z) => {
+                let off = (z[s] - Interval::point(x[s])).mag();
+                (Interval::point(h[s]) - Interval::point(off)).lo
+            }
+            None => h[s],
+        };
+        if room <= 0.0 {
+            return Err(BoxOutside(format!(
+                "the box does not hold the equilibria over the parameter spread in {}",
+                layout.name(s)
+            )));
+        }
+        half.push(Some((Interval::point(room) * t[s]).lo));
+    }
     let mut k = izeros(nw, n);
     let mut u_room = vec![0.0; nw];
     let mut b = Builder {
@@ -203,8 +224,15 @@ pub fn enclose(
         // Rounding of κ's sum: one relative ulp per term.
         let kappa = kappa * (1.0 + 4.0 * n as f64 * f64::EPSILON);
         let u = law_voltage(law, layout, x, kk);
+        // The equilibria's voltages u*(θ), for the room to the limits: at
+        // each parameter's own equilibrium the coil's balance is `u* = R i*`,
+        // far narrower than the law evaluated over Krawczyk's box.
+        let u_star = match &centre.per_parameter {
+            Some(z) => data.law.r * z[layout.cur(kk)],
+            None => u,
+        };
         let all = bridges.range(j);
-        if u.lo <= all.lo || u.hi >= all.hi {
+        if u_star.lo <= all.lo || u_star.hi >= all.hi {
             return Err(BoxOutside(format!(
                 "the law saturates at rest in magnet {}",
                 j + 1
@@ -218,17 +246,17 @@ pub fn enclose(
         };
         // The room to the nearer limit: Hu–Lin's `|H_j e| ≤ ū_j` then
         // keeps `sat(u* + K_j e) − u*` in `co{K_j e, H_j e}` for either.
-        u_room[kk] = (Interval::point(u.lo) - Interval::point(all.lo))
+        u_room[kk] = (Interval::point(u_star.lo) - Interval::point(all.lo))
             .lo
-            .min((Interval::point(all.hi) - Interval::point(u.hi)).lo);
+            .min((Interval::point(all.hi) - Interval::point(u_star.hi)).lo);
         let a_j = gaps[j];
         let i_j = cur_box[kk];
         // Increments along the path (i*, a*) → (i*, a) → (i, a) for the
         // force and (i*, a*, 0, u*) → v → a → i → ȧ for the current rate:
         // each step's coefficient is a hull over fewer box variables than the
         // plain mean-value partials (see `Data::force_steps`).
-        let i_star = Interval::point(x[layout.cur(kk)]);
-        let a_star = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
+        let i_star = star[layout.cur(kk)];
+        let a_star = gap(j, &[star[0], star[1]]);
         let (dfa, dfi) = data.law.force_steps(i_star, i_j, a_star, a_j);
         let name = |s: &str| format!("{s} of magnet {}", j + 1);
         let rows_f: Vec<(usize, Interval)> = (0..2).map(|r| (2 + r, -data.mob[r][j])).collect();
@@ -294,7 +322,10 @@ pub fn enclose(
             &f_car,
         );
     }
-    // The residual f(x*, u*) over the spread.
+    // The residual f(x*, u*) over the spread. Centred on each parameter's
+    // own equilibrium, the beam's and the coils' rows vanish there (the
+    // equations Krawczyk's box solves); the car's rows do not depend on it.
+    let centred = centre.per_parameter.is_some();
     let mut residual = vec![Interval::point(0.0); n];
     for r in 0..2 {
         let mut acc = Interval::point(0.0);
@@ -306,7 +337,9 @@ pub fn enclose(
             let f = data.law.force(Interval::point(x[layout.cur(kk)]), a_j);
             acc = acc - data.mob[r][j] * f;
         }
-        residual[2 + r] = (Interval::point(G) + acc * data.inv_rho_b) * t[2 + r];
+        if !centred {
+            residual[2 + r] = (Interval::point(G) + acc * data.inv_rho_b) * t[2 + r];
+        }
         // Car at y* = c*: springs carry M_C g/2 each, and ρ_C cancels.
         let mut car = Interval::point(G);
         for l in 0..2 {
@@ -320,7 +353,9 @@ pub fn enclose(
         let i = Interval::point(x[ci]);
         let u = law_voltage(law, layout, x, kk);
         let (inv_l, _) = data.law.inv_inductance(i, a_j);
-        residual[ci] = (u - data.law.r * i) * inv_l * t[ci];
+        if !centred {
+            residual[ci] = (u - data.law.r * i) * inv_l * t[ci];
+        }
     }
     // Failed magnets' lift into the accelerations.
     let failed: Vec<usize> = (0..4).filter(|j| !layout.working.contains(j)).collect();

@@ -111,4 +111,11 @@ pub struct BoxOutside(pub String);
 pub struct Centre {
     pub x: Vec<f64>,
     pub u: Vec<f64>,
+    /// Where the certificate is centred on each parameter's own
+    /// equilibrium `x*(θ)` rather than on `x` (a fault that moves nothing,
+    /// over a parameter spread): the enclosure of `x*(θ)` over the spread
+    /// (Krawczyk's box, reduced layout). The error `e = x − x*(θ)` then has
+    /// no residual drift, since `f(x*(θ); θ) = 0` for every `θ`; the box
+    /// must hold that enclosure plus the ellipsoid.
+    pub per_parameter: Option<Vec<crate::proof::interval::Interval>>,
 }
