@@ -282,8 +282,21 @@ struct ProofExpectations {
     /// One proof over the samples' spread (`--robust`).
     robust: bool,
     kinds: Vec<String>,
+    /// The Monte Carlo deviations, where not the sweep's defaults.
+    #[serde(default)]
+    spread: Option<SpreadArgs>,
     /// Per kind, the verdict of modes 0..15 at every voltage and sample.
     proofs: Vec<Vec<String>>,
+}
+
+/// Relative standard deviations of the Monte Carlo draws
+/// (`--spread-magnet`, `--spread-beam-mass`, `--spread-car-mass`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpreadArgs {
+    magnet: f64,
+    beam_mass: f64,
+    car_mass: f64,
 }
 
 /// Runs the proof sweep of a reviewed file and lists every case that
@@ -306,6 +319,18 @@ fn proof_failures(file: &str) -> Vec<String> {
     }
     if exp.monte_carlo > 0 {
         args.extend(["--monte-carlo", &samples]);
+    }
+    let spread: Vec<String> = exp
+        .spread
+        .iter()
+        .flat_map(|s| [s.magnet, s.beam_mass, s.car_mass])
+        .map(|v| v.to_string())
+        .collect();
+    for (flag, value) in ["--spread-magnet", "--spread-beam-mass", "--spread-car-mass"]
+        .iter()
+        .zip(&spread)
+    {
+        args.extend([*flag, value.as_str()]);
     }
     let report = sweep(&args);
     let cases = report["cases"].as_array().unwrap();
@@ -359,6 +384,16 @@ fn proofs_hold_in_the_simulation_at_every_voltage() {
 #[test]
 fn robust_proofs_hold_for_every_sample_at_every_voltage() {
     let failures = proof_failures("module-proofs-robust.toml");
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+/// Over a narrower spread (1 % deviations) the faults that move nothing
+/// are proven levitated for every sample, centred on each plant's own
+/// equilibrium: the healthy mode and all 16 modes of shorted switches,
+/// and every sample of them stays up.
+#[test]
+fn robust_proofs_over_a_narrow_spread_hold_for_every_sample() {
+    let failures = proof_failures("module-proofs-robust-narrow.toml");
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
 

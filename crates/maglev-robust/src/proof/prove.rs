@@ -181,8 +181,13 @@ pub fn prove(
                     report.proof_box = Some(bx.clone());
                 }
                 if rep.proven() {
+                    let about = if posed.centre.per_parameter.is_some() {
+                        " about each plant's own equilibrium (Krawczyk's box over the spread)"
+                    } else {
+                        ""
+                    };
                     let reason = format!(
-                        "certified ellipsoid in the box {} (decay {lambda} 1/s); the \
+                        "certified ellipsoid{about} in the box {} (decay {lambda} 1/s); the \
                          transient stays at √V ≤ {:.3} < 1",
                         describe_box(layout, &bx),
                         rep.bound
