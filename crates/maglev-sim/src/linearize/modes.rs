@@ -48,11 +48,11 @@ impl Mode {
 pub fn modes(a: &DMatrix<f64>, dofs: &[Dof], masses: &[f64]) -> Result<Vec<Mode>, LinearizeError> {
     let complex = a.map(|x| Complex::new(x, 0.0));
     let mut out = Vec::new();
-    for (lambda, group) in distinct(a)? {
-        let basis = eigenspace(&complex, lambda, group.len());
+    for (lambda, multiplicity) in distinct(a)? {
+        let basis = eigenspace(&complex, lambda, multiplicity);
         out.push(Mode {
             eigenvalue: [lambda.re, lambda.im.max(0.0)],
-            multiplicity: group.len(),
+            multiplicity,
             participation: participation(&basis, dofs, masses),
         });
     }
@@ -70,8 +70,8 @@ pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, LinearizeError> {
 }
 
 /// The distinct eigenvalues of `a` with `Im ≥ 0`, each the mean of its
-/// repeats, with those repeats; by decreasing real part.
-fn distinct(a: &DMatrix<f64>) -> Result<Vec<(Complex<f64>, Vec<Complex<f64>>)>, LinearizeError> {
+/// repeats, with how many they are; by decreasing real part.
+fn distinct(a: &DMatrix<f64>) -> Result<Vec<(Complex<f64>, usize)>, LinearizeError> {
     if !a.iter().all(|x| x.is_finite()) {
         return Err(LinearizeError::Body("the Jacobian is not finite".into()));
     }
@@ -81,10 +81,13 @@ fn distinct(a: &DMatrix<f64>) -> Result<Vec<(Complex<f64>, Vec<Complex<f64>>)>, 
         .into_iter()
         .map(|group| {
             let lambda = group.iter().sum::<Complex<f64>>() / group.len() as f64;
-            (lambda, group)
+            (lambda, group.len())
         })
         // The conjugates below the axis are their partners' modes.
-        .filter(|(lambda, _)| !(lambda.im < -REPEAT * lambda.norm().max(1.0)))
+        .filter(|(lambda, _)| {
+            let below = -REPEAT * lambda.norm().max(1.0);
+            lambda.im.partial_cmp(&below) != Some(std::cmp::Ordering::Less)
+        })
         .collect())
 }
 
