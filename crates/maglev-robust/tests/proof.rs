@@ -12,7 +12,7 @@ use maglev_robust::proof::enclosure::{
 };
 use maglev_robust::proof::equilibrium::closed_loop_equilibrium;
 use maglev_robust::proof::interval::Interval;
-use maglev_robust::proof::prefault::enclose_prefault;
+use maglev_robust::proof::prefault::{enclose_prefault, plant};
 use maglev_robust::proof::spd::is_spd;
 use maglev_robust::proof::transient::Window;
 use maglev_robust::proof::unstable::unsaturated_vertex_fails;
@@ -466,17 +466,6 @@ const WIDE: Spread = Spread {
     car_mass: 0.2,
 };
 
-/// `model` with the parameter factors `[C/C0, M_B/M_B0, M_C/M_C0]`.
-fn scaled(m: &ModuleModel, [c, b, k]: [f64; 3]) -> ModuleModel {
-    let mut s = m.clone();
-    s.magnet.force_constant *= c;
-    s.beam_mass *= b;
-    s.beam_inertia *= b;
-    s.car_mass *= k;
-    s.car_inertia *= k;
-    s
-}
-
 /// Krawczyk's box of the healthy equilibrium over a spread holds the
 /// equilibrium of every plant in it: checked at the spread's eight corners
 /// and centre, for a narrow spread and for the wide one, whose equilibria
@@ -508,9 +497,8 @@ fn the_pre_fault_box_holds_every_plants_equilibrium() {
                 _ if corner & (1 << p) != 0 => 1.0 + rel[p],
                 _ => 1.0 - rel[p],
             });
-            let e =
-                closed_loop_equilibrium(&scaled(&m, f), &k, seed001::ALPHA, &all, f64::INFINITY)
-                    .unwrap();
+            let e = closed_loop_equilibrium(&plant(&m, f), &k, seed001::ALPHA, &all, f64::INFINITY)
+                .unwrap();
             for (s, v) in z(&e.x).iter().enumerate() {
                 assert!(
                     zbox[s].contains(*v),
@@ -665,12 +653,10 @@ fn marginal_lmis_are_judged_by_the_rounding_bound() {
 /// `--robust`: with C ±3 % and both masses ±5 %, Krawczyk's box of the
 /// healthy equilibrium exists and contains the nominal Newton point, the
 /// moment argument still proves the one-sided modes lost (it uses only
-/// signs of lever arms), and the spread's residual is carried into the
-/// check, so the healthy loop's small-box certificate no longer suffices.
+/// signs of lever arms), and the healthy mode, certified about each
+/// plant's own equilibrium, keeps its small-box certificate.
 #[test]
 fn spread_is_enclosed_and_keeps_the_statics() {
-    use maglev_robust::proof::prefault::enclose_prefault;
-    use maglev_robust::proof::Spread;
     let (m, k) = (model(), seed001::k_prime());
     let spread = Spread {
         force_constant: 0.03,
@@ -711,6 +697,10 @@ fn spread_is_enclosed_and_keeps_the_statics() {
         &opts,
     )
     .unwrap();
+    // Centred on each plant's own equilibrium, the healthy loop carries no
+    // residual but the car rows' rounding (≈ 4e-11 against the set's 1):
+    // its small-box certificate holds over the spread.
     let c = r.check.as_ref().unwrap();
-    assert!(c.residual_level > 0.0 && !r.verdict.is_lost());
+    assert!(c.residual_level < 1e-9, "{c:?}");
+    assert!(r.verdict.is_levitated(), "{:?}", r.verdict);
 }

@@ -152,15 +152,21 @@ fn enclose_piece(
     Some(std::array::from_fn(|i| a[i].hull(b[i])))
 }
 
-/// The f64 equilibrium of the model with the midpoint factors of `f`.
-fn piece_centre(model: &ModuleModel, law: &LawData<'_>, f: [Interval; 3]) -> Option<[f64; 6]> {
-    let [c, b, m] = f.map(|x| x.mid_rad().0);
+/// `model` with the parameter factors `[C/C0, M_B/M_B0, M_C/M_C0]` (each
+/// mass with its inertia): one plant of a spread.
+pub fn plant(model: &ModuleModel, [c, b, m]: [f64; 3]) -> ModuleModel {
     let mut scaled = model.clone();
     scaled.magnet.force_constant *= c;
     scaled.beam_mass *= b;
     scaled.beam_inertia *= b;
     scaled.car_mass *= m;
     scaled.car_inertia *= m;
+    scaled
+}
+
+/// The f64 equilibrium of the model with the midpoint factors of `f`.
+fn piece_centre(model: &ModuleModel, law: &LawData<'_>, f: [Interval; 3]) -> Option<[f64; 6]> {
+    let scaled = plant(model, f.map(|x| x.mid_rad().0));
     let e = super::equilibrium::closed_loop_equilibrium(
         &scaled,
         law.gain,
