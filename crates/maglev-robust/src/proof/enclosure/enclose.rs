@@ -212,14 +212,14 @@ pub fn enclose(
                 j + 1
             )));
         }
-        // Exact K entries: −α K'_jl is one rounded product.
+        // Exact K entries: −α K'_jl is one rounded product. `κ` bounds
+        // `|K_j (x − x̂)|` over the whole box (scaled half-widths 1), which
+        // holds the ellipsoid around every plant's equilibrium.
         let mut kappa = 0.0;
         for s in 0..n {
             let ks = Interval::point(-law.alpha) * Interval::point(k_si_exact(law, layout, kk, s));
             k[kk][s] = ks / t[s];
-            if let Some(h) = half[s] {
-                kappa += (ks / t[s]).mag() * h;
-            }
+            kappa += (ks / t[s]).mag() * (Interval::point(h[s]) * t[s]).lo;
         }
         // Rounding of κ's sum: one relative ulp per term.
         let kappa = kappa * (1.0 + 4.0 * n as f64 * f64::EPSILON);
