@@ -188,7 +188,11 @@ submit() {
     "$here/submit.sh" --shards "$shards" --results "$work/results" --maglev "$work/maglev-held" \
         -- "$scenario" "$@"
 }
-export MAGLEV_PROGRESS_EVERY=2
+# A progress line every quarter second, so that shard 2 logs one while it
+# still has cases left: a shard of 60 vehicle cases takes about 2 s here
+# since the sweep's verdict skips the mode shapes, and a line every 2 s
+# came only with the last case, after the report was written.
+export MAGLEV_PROGRESS_EVERY=0.25
 read -r array merge dir < <(submit | tee "$work/submit1.txt" | tail -n 1)
 [ -n "${dir:-}" ] || fail "submit.sh failed: $(cat "$work/submit1.txt")"
 sed 's/^/    /' "$work/submit1.txt" | head -n -1
