@@ -328,16 +328,16 @@ pub fn enclose(
     let centred = centre.per_parameter.is_some();
     let mut residual = vec![Interval::point(0.0); n];
     for r in 0..2 {
-        let mut acc = Interval::point(0.0);
-        for l in 0..2 {
-            acc = acc + data.ends[r][l] * data.car_half_load * data.rho_c;
-        }
-        for (kk, &j) in layout.working.iter().enumerate() {
-            let a_j = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
-            let f = data.law.force(Interval::point(x[layout.cur(kk)]), a_j);
-            acc = acc - data.mob[r][j] * f;
-        }
         if !centred {
+            let mut acc = Interval::point(0.0);
+            for l in 0..2 {
+                acc = acc + data.ends[r][l] * data.car_half_load * data.rho_c;
+            }
+            for (kk, &j) in layout.working.iter().enumerate() {
+                let a_j = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
+                let f = data.law.force(Interval::point(x[layout.cur(kk)]), a_j);
+                acc = acc - data.mob[r][j] * f;
+            }
             residual[2 + r] = (Interval::point(G) + acc * data.inv_rho_b) * t[2 + r];
         }
         // Car at y* = c*: springs carry M_C g/2 each, and ρ_C cancels.
@@ -347,13 +347,13 @@ pub fn enclose(
         }
         residual[layout.yd(r)] = car * t[layout.yd(r)];
     }
-    for (kk, &j) in layout.working.iter().enumerate() {
-        let ci = layout.cur(kk);
-        let a_j = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
-        let i = Interval::point(x[ci]);
-        let u = law_voltage(law, layout, x, kk);
-        let (inv_l, _) = data.law.inv_inductance(i, a_j);
-        if !centred {
+    if !centred {
+        for (kk, &j) in layout.working.iter().enumerate() {
+            let ci = layout.cur(kk);
+            let a_j = gap(j, &[Interval::point(x[0]), Interval::point(x[1])]);
+            let i = Interval::point(x[ci]);
+            let u = law_voltage(law, layout, x, kk);
+            let (inv_l, _) = data.law.inv_inductance(i, a_j);
             residual[ci] = (u - data.law.r * i) * inv_l * t[ci];
         }
     }
