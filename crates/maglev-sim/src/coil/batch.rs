@@ -82,6 +82,12 @@ impl Stepper {
     /// result is `advance`'s to the bit.
     pub fn advance_all(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
         #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked just above.
+            unsafe { self.common_all_avx512(current, gap_start, batch, dt) };
+            return self.fall_back(current, gap_start, batch, dt);
+        }
+        #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the processor has AVX, checked just above.
             unsafe { self.common_all_avx(current, gap_start, batch, dt) };
@@ -97,6 +103,14 @@ impl Stepper {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     fn common_all_avx(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
+        self.common_all(current, gap_start, batch, dt)
+    }
+
+    /// [`Stepper::common_all`] compiled for AVX-512: eight coils to a
+    /// vector register. The same IEEE operations, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn common_all_avx512(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
         self.common_all(current, gap_start, batch, dt)
     }
 
