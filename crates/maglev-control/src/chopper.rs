@@ -176,6 +176,13 @@ impl TripWatch {
     pub fn tripped(&self) -> bool {
         self.tripped_at.is_some()
     }
+
+    /// Neither tripped nor timing a current above the threshold: for a
+    /// current at or below the threshold, [`TripWatch::observe`] changes
+    /// nothing.
+    pub fn is_idle(&self) -> bool {
+        self.above_since.is_none() && self.tripped_at.is_none()
+    }
 }
 
 #[cfg(test)]

@@ -85,6 +85,13 @@ impl Channel {
             || self.trip.tripped()
     }
 
+    /// Healthy and its protection idle: the chopper passes the command
+    /// through, and the protection has nothing to do while the current
+    /// stays at or below its threshold.
+    pub fn is_plain(&self) -> bool {
+        !self.is_faulty() && self.trip.is_idle()
+    }
+
     /// Applies a fault; `gap` is the sensor reading at that instant.
     pub fn strike(&mut self, kind: FaultKind, gap: f64) {
         match kind {
@@ -198,5 +205,37 @@ mod tests {
         assert_eq!(c.chopper_output(0.0, 330.0), 330.0);
         assert!(c.trip.observe(&p, 0.2, 61.0));
         assert_eq!(c.chopper_output(0.0, 330.0), -330.0);
+    }
+
+    /// The simulation skips the chopper fault and the protection of a
+    /// plain channel while its current stays at or below the threshold:
+    /// every state in which they could act must leave it irregular.
+    #[test]
+    fn a_channel_is_plain_only_while_nothing_can_act_on_it() {
+        let p = maglev_control::chopper::Protection {
+            trip_current: maglev_model::Current::from_a(60.0),
+            trip_delay: maglev_model::Time::from_s(1e-3),
+            current_limit: None,
+        };
+        let mut c = Channel::default();
+        assert!(c.is_plain());
+        // Timing a current above the threshold: not plain; back below: plain.
+        assert!(!c.trip.observe(&p, 0.1, 61.0));
+        assert!(!c.is_plain());
+        assert!(!c.trip.observe(&p, 0.1001, 59.0));
+        assert!(c.is_plain());
+        // Tripped, or any fault struck: never plain again.
+        assert!(!c.trip.observe(&p, 0.2, 61.0));
+        assert!(c.trip.observe(&p, 0.2011, 61.0));
+        assert!(!c.is_plain());
+        for kind in [
+            FaultKind::MagnetOpen,
+            FaultKind::SwitchShort,
+            FaultKind::SensorStuck,
+        ] {
+            let mut c = Channel::default();
+            c.strike(kind, 0.008);
+            assert!(!c.is_plain(), "{kind:?}");
+        }
     }
 }

@@ -528,3 +528,29 @@ fn current_limit_caps_every_coil() {
         .fold(0.0, f64::max);
     assert!(peak > 39.0 && peak < 40.2, "{peak}");
 }
+
+/// Without a current limit the simulation takes a shortcut: a plain
+/// channel's voltage is the command within ±U_dc, and only the faulty or
+/// watched channels go through their chopper fault and protection. A
+/// limit far above any current (1e12 A: its cap never binds) takes the
+/// general path for every channel; the two runs must agree to the bit,
+/// through a bridge short that trips, an open switch and a coil break.
+#[test]
+fn the_plain_channel_shortcut_changes_nothing() {
+    let faults = vec![
+        fault(0.05, 0, FaultKind::BridgeShort),
+        fault(0.08, 2, FaultKind::SwitchOpen),
+        fault(0.12, 3, FaultKind::MagnetOpen),
+    ];
+    let plain = protected(0.3, faults);
+    let mut general = plain.clone();
+    general.vehicle.protection.current_limit = Some(Current::from_a(1e12));
+    let (a, ra) = common::run(plain, 1e-4);
+    let (b, rb) = common::run(general, 1e-4);
+    ra.unwrap();
+    rb.unwrap();
+    assert!(a.events.iter().any(|e| e.kind == EventKind::Trip));
+    assert_eq!(a.events, b.events);
+    assert_eq!(a.samples.len(), b.samples.len());
+    assert!(a.samples == b.samples, "the samples differ");
+}

@@ -34,6 +34,7 @@ impl Simulation {
             if self.magnets.channel[g].open {
                 self.magnets.current[g] = 0.0;
             }
+            self.magnets.refresh_irregular();
             feed.event(&Event {
                 time: Time::from_s(t),
                 kind: EventKind::Fault,

@@ -20,6 +20,10 @@ pub(super) struct Magnets {
     /// Controller command (V), held between samples.
     pub(super) command: Vec<f64>,
     pub(super) channel: Vec<Channel>,
+    /// The channels that are not [plain](Channel::is_plain), in order:
+    /// only these need their chopper's fault and their protection's watch
+    /// looked at while every current stays at or below the trip threshold.
+    pub(super) irregular: Vec<usize>,
     pub(super) noise: Vec<SplitMix64>,
     /// Carrier of each magnet and its local index.
     pub(super) owner: Vec<(usize, usize)>,
@@ -68,6 +72,15 @@ pub(super) struct Magnets {
 }
 
 impl Magnets {
+    /// Finds the channels that are not plain again, after a fault or a
+    /// change in a protection's watch.
+    pub(super) fn refresh_irregular(&mut self) {
+        self.irregular.clear();
+        let plain = self.channel.iter().map(Channel::is_plain);
+        self.irregular
+            .extend(plain.enumerate().filter(|&(_, p)| !p).map(|(g, _)| g));
+    }
+
     /// The samples of the last electrical step `h`, at its start `t`: gap,
     /// current, the voltage applied over it, the force at `t`, the command
     /// and the health.
@@ -113,6 +126,7 @@ impl Magnets {
             current,
             command: vec![0.0; n],
             channel: vec![Channel::default(); n],
+            irregular: Vec::new(),
             noise: rng_seeds.into_iter().map(SplitMix64::new).collect(),
             owner,
             point: vec![Vector::ZERO; n],
