@@ -10,6 +10,7 @@ use rapier3d::math::Vector;
 /// only `(r_y fz, −r_x fz, 0)` is left: the full cross product, at every
 /// magnet and electrical step, multiplied by zeros (the sums are the same
 /// to the bit, but for the sign of a zero).
+#[inline(always)]
 fn push_vertical(total: &mut (Vector, Vector), r: Vector, fz: f64) {
     total.0.z += fz;
     total.1.x += r.y * fz;
@@ -18,7 +19,9 @@ fn push_vertical(total: &mut (Vector, Vector), r: Vector, fz: f64) {
 
 impl Simulation {
     /// Advances each body's predicted motion by `h` under this step's mean
-    /// magnet forces, the air springs and its held forces.
+    /// magnet forces, the air springs and its held forces. Inlined into
+    /// the caller's `with_avx`: the same operations in AVX encodings.
+    #[inline(always)]
     pub(super) fn advance_motion(&mut self, tau: f64, h: f64) {
         self.spring_step(tau, h);
         let gravity = self.world.gravity();
@@ -57,6 +60,7 @@ impl Simulation {
     /// Every air spring's force, which follows the predicted motion of its
     /// two ends, at `tau` (for the samples) and its mean over the next `h`,
     /// into `spring_mid`; its impulse.
+    #[inline(always)]
     fn spring_step(&mut self, tau: f64, h: f64) {
         let Some(car) = self.car else {
             return;

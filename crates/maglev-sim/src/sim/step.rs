@@ -9,6 +9,7 @@ use super::Simulation;
 use crate::feed::Feed;
 use crate::recorder::Sample;
 use crate::track::RailSpan;
+use crate::wide::with_avx;
 use maglev_model::units::Time;
 use rapier3d::math::Vector;
 
@@ -52,7 +53,10 @@ impl Simulation {
                 })
                 .map_err(Stop::Recorder)?;
             }
-            self.advance_motion(tau, h);
+            with_avx(
+                #[inline(always)]
+                || self.advance_motion(tau, h),
+            );
             self.step += 1;
         }
         self.check_finite()?;

@@ -26,6 +26,7 @@ pub struct Motion {
 
 impl Motion {
     /// Advances by `dt` under linear and angular accelerations held over it.
+    #[inline(always)]
     pub fn advance(&mut self, accel: Vector, alpha: Vector, dt: f64) {
         self.dx += self.dv * dt + accel * (0.5 * dt * dt);
         self.dv += accel * dt;
@@ -34,10 +35,12 @@ impl Motion {
     }
 
     /// Displacement of a point at lever arm `r` from the centre of mass.
+    #[inline(always)]
     pub fn displacement(&self, r: Vector) -> Vector {
         self.dx + self.dtheta.cross(r)
     }
 
+    #[inline(always)]
     pub fn velocity(&self, r: Vector) -> Vector {
         self.dv + self.domega.cross(r)
     }
@@ -65,6 +68,7 @@ impl Mobility {
     /// Linear and angular acceleration from a force and torque (about the
     /// centre of mass), gravity included and masked by the locks as rapier
     /// masks it.
+    #[inline(always)]
     pub fn accel(&self, force: Vector, torque: Vector, gravity: Vector) -> (Vector, Vector) {
         (
             (force + gravity * self.mass) * self.inv_mass,
