@@ -27,7 +27,10 @@ impl Simulation {
     pub(super) fn mechanical_step(&mut self, feed: &mut Feed<'_, '_>) -> Result<(), Stop> {
         let h = self.setup.steps.dt.s();
         let m = self.setup.steps.substeps();
-        self.begin_step();
+        with_avx(
+            #[inline(always)]
+            || self.begin_step(),
+        );
         for sub in 0..m {
             let t = self.time();
             let tau = sub as f64 * h;
@@ -69,7 +72,11 @@ impl Simulation {
             self.apply_forces();
             self.world.step(&self.motions, true)
         } else {
-            self.world.coast(&self.motions);
+            let (world, motions) = (&mut self.world, &self.motions);
+            with_avx(
+                #[inline(always)]
+                || world.coast(motions),
+            );
             Vec::new()
         };
         self.track_contacts(&touched, feed)?;
@@ -81,7 +88,9 @@ impl Simulation {
         self.setup.control_steps()
     }
 
-    /// Reads the bodies and computes the held forces for a new step.
+    /// Reads the bodies and computes the held forces for a new step
+    /// (inlined into the caller's `with_avx`).
+    #[inline(always)]
     pub(super) fn begin_step(&mut self) {
         for b in &mut self.bodies {
             let a = (b.accel, b.alpha);

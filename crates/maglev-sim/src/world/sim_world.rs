@@ -220,6 +220,7 @@ impl SimWorld {
     /// with no contact possible its broad and narrow phases find nothing,
     /// so the step is had here at a fraction of its cost. Rapier picks up
     /// the moved bodies (`set_position` marks them) at its next step.
+    #[inline(always)]
     pub fn coast(&mut self, motions: &[(RigidBodyHandle, Motion)]) {
         let h = self.physics.integration_parameters.dt;
         for (body, motion) in motions {
