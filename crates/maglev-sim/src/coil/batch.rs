@@ -3,6 +3,7 @@
 //! [`Stepper::advance`] in one loop, the few that leave it again one by one.
 
 use super::{Advance, Stepper};
+use crate::wide::with_avx;
 
 /// What the steps of a batch of coils did, one slot per coil: the fields
 /// of [`Advance`] as arrays, which a loop over the coils reads and writes
@@ -81,37 +82,13 @@ impl Stepper {
     /// a current reaching zero) are then stepped again by `advance`. The
     /// result is `advance`'s to the bit.
     pub fn advance_all(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, checked just above.
-            unsafe { self.common_all_avx512(current, gap_start, batch, dt) };
-            return self.fall_back(current, gap_start, batch, dt);
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the processor has AVX, checked just above.
-            unsafe { self.common_all_avx(current, gap_start, batch, dt) };
-            return self.fall_back(current, gap_start, batch, dt);
-        }
-        self.common_all(current, gap_start, batch, dt);
+        // Compiled for AVX-512 or AVX where the processor has it: eight or
+        // four coils to a vector register, the same IEEE operations.
+        with_avx(
+            #[inline(always)]
+            || self.common_all(current, gap_start, batch, dt),
+        );
         self.fall_back(current, gap_start, batch, dt);
-    }
-
-    /// [`Stepper::common_all`] compiled for AVX: four coils to a vector
-    /// register where the baseline x86-64 build has two. The same IEEE
-    /// operations, so the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    fn common_all_avx(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
-        self.common_all(current, gap_start, batch, dt)
-    }
-
-    /// [`Stepper::common_all`] compiled for AVX-512: eight coils to a
-    /// vector register. The same IEEE operations, so the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn common_all_avx512(&self, current: &[f64], gap_start: &[f64], batch: &mut Batch, dt: f64) {
-        self.common_all(current, gap_start, batch, dt)
     }
 
     /// Every coil of `batch` through [`Stepper::common`].

@@ -66,6 +66,8 @@ impl Simulation {
                 #[inline(always)]
                 || {
                     for g in 0..n {
+                        // `min` with the absent cap (`voltage_cap` is +∞), as
+                        // the general path has it: a NaN command is +U_dc.
                         (voltage[g], saturated[g]) = averaged.output(command[g].min(f64::INFINITY));
                     }
                 },
@@ -109,11 +111,7 @@ impl Simulation {
             || {
                 let mut quiet = true;
                 for g in 0..n {
-                    healths[g] = if saturated[g] {
-                        MagnetHealth::Saturated
-                    } else {
-                        MagnetHealth::Healthy
-                    };
+                    healths[g] = working_health(saturated[g]);
                     quiet &= currents[g] <= trip_current;
                 }
                 quiet
@@ -188,11 +186,19 @@ fn channel_output(
     }
     *health = if channel.is_faulty() {
         MagnetHealth::Failed
-    } else if saturated {
-        MagnetHealth::Saturated
     } else {
-        MagnetHealth::Healthy
+        working_health(saturated)
     };
     let i1 = adv.current[g];
     channel.trip.observe(protection, t, i1).then_some(i1)
+}
+
+/// The health of a channel without a fault: whether its chopper saturated.
+#[inline(always)]
+fn working_health(saturated: bool) -> MagnetHealth {
+    if saturated {
+        MagnetHealth::Saturated
+    } else {
+        MagnetHealth::Healthy
+    }
 }
