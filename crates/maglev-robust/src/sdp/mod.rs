@@ -25,8 +25,11 @@
 //! Nothing returned here is trusted: the layer re-checks every constraint
 //! in f64 at the returned `y`.
 //!
-//! One algorithm (the iteration with its scaling, Newton system and step
-//! lengths) that reads best whole, so it stays one file.
+//! The iteration (scaling, predictor–corrector, step lengths) is one;
+//! what it asks of the blocks (residuals, the starting point, the Newton
+//! system) is the private trait `Blocks`, implemented here for dense data
+//! in `svec` form and in [`structured`] for data given as low-rank terms,
+//! where the Schur complement costs far less.
 //!
 //! ```
 //! use maglev_robust::sdp::{Block, Sdp, Settings, Status};
@@ -41,6 +44,8 @@
 
 use crate::svec::{smat, svec_into};
 use nalgebra::{DMatrix, DVector};
+
+pub mod structured;
 
 /// One block `S = C − Σ_i y_i A_i ≽ 0` of the dual.
 #[derive(Debug, Clone)]
@@ -113,7 +118,8 @@ pub enum Status {
     Solved,
     /// [`Sdp::feasibility`]: every block is positive definite at `y`.
     Feasible,
-    /// [`Sdp::feasibility`]: an `X ≽ 0` with `A(X) ≈ 0`, `⟨C, X⟩ < 0`.
+    /// [`Sdp::feasibility`] or [`structured::StructuredSdp::solve`]: an
+    /// `X ≽ 0` with `A(X) ≈ 0`, `⟨C, X⟩ < 0`.
     Infeasible,
     MaxIterations,
     /// A scaling or the Schur complement lost definiteness.
@@ -181,8 +187,6 @@ impl Progress {
 struct Scaling {
     g: DMatrix<f64>,
     d: DVector<f64>,
-    /// `K` with `K svec(U) = svec(Gᵀ U G)`.
-    kron: DMatrix<f64>,
 }
 
 impl Scaling {
@@ -200,8 +204,7 @@ impl Scaling {
         for (j, mut col) in g.column_iter_mut().enumerate() {
             col /= d[j].sqrt();
         }
-        let kron = symmetric_kronecker(&g);
-        Some(Self { g, d, kron })
+        Some(Self { g, d })
     }
 
     /// The largest `α` with `diag(d) + α Δ ≽ 0` (∞ when `Δ ≽ 0`).
@@ -264,7 +267,8 @@ fn symmetric_kronecker(g: &DMatrix<f64>) -> DMatrix<f64> {
     out
 }
 
-/// The per-block data of one Newton system, shared by predictor and corrector.
+/// The per-block data of one Newton system of the dense blocks, shared by
+/// predictor and corrector.
 struct Newton {
     scalings: Vec<Scaling>,
     /// `svec(Gᵀ A_i G)` for each block's variables.
@@ -282,6 +286,169 @@ struct Direction {
     dy: DVector<f64>,
     dx: Vec<DMatrix<f64>>,
     ds: Vec<DMatrix<f64>>,
+}
+
+/// What the iteration asks of a problem's blocks, each representation
+/// ([`Sdp`]'s dense `svec` data, [`structured`]'s low-rank terms) in its own
+/// arithmetic: residuals, the starting point and the Newton system.
+trait Blocks {
+    type Newton: HasScalings;
+    fn b(&self) -> &DVector<f64>;
+    /// `Σ_b n_b`, the barrier parameter's normalization.
+    fn dims(&self) -> f64;
+    /// SDPT3's starting point: `X_b = ξ_b I`, `S_b = η_b I` (and `y = 0`).
+    fn start(&self) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>);
+    fn progress(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Progress;
+    /// `A(X)`: `Σ_b ⟨A_bi, X_b⟩` for every `i`.
+    fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64>;
+    /// The NT scalings and the factored Schur complement at an iterate.
+    fn newton(
+        &self,
+        x: &[DMatrix<f64>],
+        s: &[DMatrix<f64>],
+        y: &DVector<f64>,
+    ) -> Option<Self::Newton>;
+    /// The direction with `ΔX̃ + ΔS̃ = Z`, `A(ΔX) = R_p`, `ΔS = R_d − A*(Δy)`.
+    fn direction(&self, nt: &Self::Newton, rp: &DVector<f64>, z: &[DMatrix<f64>]) -> Direction;
+    /// Block `k` of `ΔS = R_d − A*(Δy)` in the original coordinates.
+    fn slack_step(&self, nt: &Self::Newton, k: usize, dy: &DVector<f64>) -> DMatrix<f64>;
+}
+
+trait HasScalings {
+    fn scalings(&self) -> &[Scaling];
+}
+
+impl HasScalings for Newton {
+    fn scalings(&self) -> &[Scaling] {
+        &self.scalings
+    }
+}
+
+/// SDPT3's starting scales of one block of size `n`, from the norms of its
+/// data: `ξ` for `X = ξ I`, `η` for `S = η I`.
+fn start_scales(
+    n: usize,
+    c_norm: f64,
+    a_norms: impl Iterator<Item = (usize, f64)>,
+    b: &DVector<f64>,
+) -> (f64, f64) {
+    let n = n as f64;
+    let (mut xi, mut eta) = (10.0f64.max(n.sqrt()), 10.0f64.max(n.sqrt()));
+    for (i, na) in a_norms {
+        xi = xi.max(n * (1.0 + b[i].abs()) / (1.0 + na));
+        eta = eta.max((1.0 + na) / n.sqrt());
+    }
+    eta = eta.max((1.0 + c_norm) / n.sqrt());
+    (xi, eta)
+}
+
+/// Solves to the tolerance from SDPT3's default starting point.
+fn solve_to_tolerance(p: &impl Blocks, settings: &Settings) -> Outcome {
+    let scale = 1.0 + p.b().norm();
+    iterate(p, settings, |pr, _| {
+        (pr.relative_gap() < settings.tol
+            && pr.primal_residual < settings.tol * scale
+            && pr.dual_residual < settings.tol)
+            .then_some(Status::Solved)
+    })
+}
+
+/// Mehrotra predictor–corrector steps in the NT direction until `stop`.
+fn iterate<P: Blocks>(
+    p: &P,
+    settings: &Settings,
+    stop: impl Fn(&Progress, &DVector<f64>) -> Option<Status>,
+) -> Outcome {
+    let (mut x, mut s) = p.start();
+    let mut y = DVector::zeros(p.b().len());
+    let dims = p.dims();
+    let mut iterations = 0;
+    let finish = |status, y: DVector<f64>, pr: &Progress, iterations| Outcome {
+        status,
+        y,
+        iterations,
+        primal_objective: pr.primal_objective,
+        dual_objective: pr.dual_objective,
+    };
+    loop {
+        let pr = p.progress(&x, &s, &y);
+        if let Some(status) = stop(&pr, &y) {
+            return finish(status, y, &pr, iterations);
+        }
+        if iterations >= settings.max_iter {
+            return finish(Status::MaxIterations, y, &pr, iterations);
+        }
+        iterations += 1;
+        let Some(newton) = p.newton(&x, &s, &y) else {
+            return finish(Status::NumericalError, y, &pr, iterations);
+        };
+        let scalings = newton.scalings();
+        let rp = p.b() - p.primal_map(&x);
+        let mu = x.iter().zip(&s).map(|(a, b)| a.dot(b)).sum::<f64>() / dims;
+
+        // Predictor: σ = 0, so L_Λ⁻¹(−2Λ²) = −Λ.
+        let z: Vec<_> = scalings
+            .iter()
+            .map(|sc| DMatrix::from_diagonal(&(-&sc.d)))
+            .collect();
+        let pred = p.direction(&newton, &rp, &z);
+        let (ap, ad) = steps(scalings, &pred, 1.0);
+        let next_mu: f64 = scalings
+            .iter()
+            .zip(pred.dx.iter().zip(&pred.ds))
+            .map(|(sc, (dx, ds))| {
+                let d = DMatrix::from_diagonal(&sc.d);
+                (&d + dx * ap).dot(&(&d + ds * ad))
+            })
+            .sum::<f64>()
+            / dims;
+        let sigma = (next_mu / mu).clamp(0.0, 1.0).powi(3);
+
+        // Corrector: Λ Z + Z Λ = 2σμI − 2Λ² − (ΔX̃ΔS̃ + ΔS̃ΔX̃).
+        let z: Vec<_> = scalings
+            .iter()
+            .zip(pred.dx.iter().zip(&pred.ds))
+            .map(|(sc, (dx, ds))| {
+                let cross = dx * ds;
+                let n = sc.d.len();
+                DMatrix::from_fn(n, n, |i, j| {
+                    let centre = if i == j {
+                        2.0 * (sigma * mu - sc.d[i] * sc.d[i])
+                    } else {
+                        0.0
+                    };
+                    (centre - cross[(i, j)] - cross[(j, i)]) / (sc.d[i] + sc.d[j])
+                })
+            })
+            .collect();
+        let corr = p.direction(&newton, &rp, &z);
+        // SDPT3's step fraction: closer to the boundary after long steps.
+        let (ap, ad) = steps(scalings, &corr, 0.9 + 0.09 * ap.min(ad));
+
+        for (k, sc) in scalings.iter().enumerate() {
+            let xt = DMatrix::from_diagonal(&sc.d) + &corr.dx[k] * ap;
+            let xk = &sc.g * xt * sc.g.transpose();
+            x[k] = (&xk + xk.transpose()) * 0.5;
+            s[k] += p.slack_step(&newton, k, &corr.dy) * ad;
+        }
+        y += &corr.dy * ad;
+    }
+}
+
+/// Primal and dual step lengths: `fraction` of the way to the boundary, at
+/// most 1.
+fn steps(scalings: &[Scaling], dir: &Direction, fraction: f64) -> (f64, f64) {
+    let max = |deltas: &[DMatrix<f64>]| {
+        scalings
+            .iter()
+            .zip(deltas)
+            .map(|(sc, d)| sc.max_step(d))
+            .fold(f64::INFINITY, f64::min)
+    };
+    (
+        (fraction * max(&dir.dx)).min(1.0),
+        (fraction * max(&dir.ds)).min(1.0),
+    )
 }
 
 impl Sdp {
@@ -307,6 +474,52 @@ impl Sdp {
         self.b.len()
     }
 
+    /// Solves to the tolerance from SDPT3's default starting point.
+    pub fn solve(&self, settings: &Settings) -> Outcome {
+        solve_to_tolerance(self, settings)
+    }
+
+    /// Whether some `y` makes every block positive definite: the
+    /// iteration with `b = 0`, stopped at the first `y` whose every block
+    /// has a Cholesky factor (a strictly feasible point), or at an `X ≽ 0`
+    /// with `A(X) ≈ 0` and `⟨C, X⟩ < 0`, which no feasible `y` can have
+    /// (`0 ≤ ⟨S(y), X⟩ = ⟨C, X⟩ − yᵀA(X)`).
+    pub fn feasibility(&self, settings: &Settings) -> Outcome {
+        let zero = Sdp {
+            blocks: self.blocks.clone(),
+            b: DVector::zeros(self.n_vars()),
+        };
+        iterate(&zero, settings, |p, y| {
+            if zero.strictly_feasible(y) {
+                Some(Status::Feasible)
+            } else if p.primal_objective < 0.0
+                && p.primal_residual <= 1e-6 * p.primal_objective.abs()
+            {
+                Some(Status::Infeasible)
+            } else {
+                None
+            }
+        })
+    }
+
+    fn strictly_feasible(&self, y: &DVector<f64>) -> bool {
+        self.blocks
+            .iter()
+            .all(|b| smat(b.slack(y).as_slice(), b.n).cholesky().is_some())
+    }
+}
+
+impl Blocks for Sdp {
+    type Newton = Newton;
+
+    fn b(&self) -> &DVector<f64> {
+        &self.b
+    }
+
+    fn dims(&self) -> f64 {
+        self.blocks.iter().map(|b| b.n as f64).sum()
+    }
+
     fn progress(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Progress {
         let mut ax = DVector::zeros(self.n_vars());
         let mut primal_objective = 0.0;
@@ -326,153 +539,22 @@ impl Sdp {
         }
     }
 
-    /// Solves to the tolerance from SDPT3's default starting point.
-    pub fn solve(&self, settings: &Settings) -> Outcome {
-        let scale = 1.0 + self.b.norm();
-        self.iterate(settings, |p, _| {
-            (p.relative_gap() < settings.tol
-                && p.primal_residual < settings.tol * scale
-                && p.dual_residual < settings.tol)
-                .then_some(Status::Solved)
-        })
-    }
-
-    /// Whether some `y` makes every block positive definite: the
-    /// iteration with `b = 0`, stopped at the first `y` whose every block
-    /// has a Cholesky factor (a strictly feasible point), or at an `X ≽ 0`
-    /// with `A(X) ≈ 0` and `⟨C, X⟩ < 0`, which no feasible `y` can have
-    /// (`0 ≤ ⟨S(y), X⟩ = ⟨C, X⟩ − yᵀA(X)`).
-    pub fn feasibility(&self, settings: &Settings) -> Outcome {
-        let zero = Sdp {
-            blocks: self.blocks.clone(),
-            b: DVector::zeros(self.n_vars()),
-        };
-        zero.iterate(settings, |p, y| {
-            if zero.strictly_feasible(y) {
-                Some(Status::Feasible)
-            } else if p.primal_objective < 0.0
-                && p.primal_residual <= 1e-6 * p.primal_objective.abs()
-            {
-                Some(Status::Infeasible)
-            } else {
-                None
-            }
-        })
-    }
-
-    fn strictly_feasible(&self, y: &DVector<f64>) -> bool {
-        self.blocks
-            .iter()
-            .all(|b| smat(b.slack(y).as_slice(), b.n).cholesky().is_some())
-    }
-
-    /// SDPT3's starting point: `X_b = ξ_b I`, `S_b = η_b I`, `y = 0`.
     fn start(&self) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {
         let mut xs = Vec::with_capacity(self.blocks.len());
         let mut ss = Vec::with_capacity(self.blocks.len());
         for blk in &self.blocks {
-            let n = blk.n as f64;
-            let (mut xi, mut eta) = (10.0f64.max(n.sqrt()), 10.0f64.max(n.sqrt()));
-            for (k, &i) in blk.vars.iter().enumerate() {
-                let na = blk.a.column(k).norm();
-                xi = xi.max(n * (1.0 + self.b[i].abs()) / (1.0 + na));
-                eta = eta.max((1.0 + na) / n.sqrt());
-            }
-            eta = eta.max((1.0 + blk.c.norm()) / n.sqrt());
+            let norms = blk
+                .vars
+                .iter()
+                .enumerate()
+                .map(|(k, &i)| (i, blk.a.column(k).norm()));
+            let (xi, eta) = start_scales(blk.n, blk.c.norm(), norms, &self.b);
             xs.push(DMatrix::identity(blk.n, blk.n) * xi);
             ss.push(DMatrix::identity(blk.n, blk.n) * eta);
         }
         (xs, ss)
     }
 
-    /// Mehrotra predictor–corrector steps in the NT direction until `stop`.
-    fn iterate(
-        &self,
-        settings: &Settings,
-        stop: impl Fn(&Progress, &DVector<f64>) -> Option<Status>,
-    ) -> Outcome {
-        let (mut x, mut s) = self.start();
-        let mut y = DVector::zeros(self.n_vars());
-        let dims: f64 = self.blocks.iter().map(|b| b.n as f64).sum();
-        let mut iterations = 0;
-        let finish = |status, y: DVector<f64>, p: &Progress, iterations| Outcome {
-            status,
-            y,
-            iterations,
-            primal_objective: p.primal_objective,
-            dual_objective: p.dual_objective,
-        };
-        loop {
-            let p = self.progress(&x, &s, &y);
-            if let Some(status) = stop(&p, &y) {
-                return finish(status, y, &p, iterations);
-            }
-            if iterations >= settings.max_iter {
-                return finish(Status::MaxIterations, y, &p, iterations);
-            }
-            iterations += 1;
-            let Some(newton) = self.newton(&x, &s, &y) else {
-                return finish(Status::NumericalError, y, &p, iterations);
-            };
-            let rp = &self.b - self.primal_map(&x);
-            let mu = x.iter().zip(&s).map(|(a, b)| a.dot(b)).sum::<f64>() / dims;
-
-            // Predictor: σ = 0, so L_Λ⁻¹(−2Λ²) = −Λ.
-            let z: Vec<_> = newton
-                .scalings
-                .iter()
-                .map(|sc| DMatrix::from_diagonal(&(-&sc.d)))
-                .collect();
-            let pred = self.direction(&newton, &rp, &z);
-            let (ap, ad) = newton.steps(&pred, 1.0);
-            let next_mu: f64 = newton
-                .scalings
-                .iter()
-                .zip(pred.dx.iter().zip(&pred.ds))
-                .map(|(sc, (dx, ds))| {
-                    let d = DMatrix::from_diagonal(&sc.d);
-                    (&d + dx * ap).dot(&(&d + ds * ad))
-                })
-                .sum::<f64>()
-                / dims;
-            let sigma = (next_mu / mu).clamp(0.0, 1.0).powi(3);
-
-            // Corrector: Λ Z + Z Λ = 2σμI − 2Λ² − (ΔX̃ΔS̃ + ΔS̃ΔX̃).
-            let z: Vec<_> = newton
-                .scalings
-                .iter()
-                .zip(pred.dx.iter().zip(&pred.ds))
-                .map(|(sc, (dx, ds))| {
-                    let cross = dx * ds;
-                    let n = sc.d.len();
-                    DMatrix::from_fn(n, n, |i, j| {
-                        let centre = if i == j {
-                            2.0 * (sigma * mu - sc.d[i] * sc.d[i])
-                        } else {
-                            0.0
-                        };
-                        (centre - cross[(i, j)] - cross[(j, i)]) / (sc.d[i] + sc.d[j])
-                    })
-                })
-                .collect();
-            let corr = self.direction(&newton, &rp, &z);
-            // SDPT3's step fraction: closer to the boundary after long steps.
-            let (ap, ad) = newton.steps(&corr, 0.9 + 0.09 * ap.min(ad));
-
-            for (k, blk) in self.blocks.iter().enumerate() {
-                let sc = &newton.scalings[k];
-                let xt = DMatrix::from_diagonal(&sc.d) + &corr.dx[k] * ap;
-                let xk = &sc.g * xt * sc.g.transpose();
-                x[k] = (&xk + xk.transpose()) * 0.5;
-                // ΔS = R_d − A*(Δy) in the original coordinates.
-                let ds = &newton.rd[k] - &blk.a * blk.local(&corr.dy);
-                s[k] += smat(ds.as_slice(), blk.n) * ad;
-            }
-            y += &corr.dy * ad;
-        }
-    }
-
-    /// `A(X)`: `Σ_b ⟨A_bi, X_b⟩` for every `i`.
     fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
         let mut out = DVector::zeros(self.n_vars());
         for (blk, xb) in self.blocks.iter().zip(x) {
@@ -491,7 +573,8 @@ impl Sdp {
         let (mut rd, mut scaled_rd) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         for (k, blk) in self.blocks.iter().enumerate() {
             let sc = Scaling::new(&x[k], &s[k])?;
-            let ga = &sc.kron * &blk.a;
+            let kron = symmetric_kronecker(&sc.g);
+            let ga = &kron * &blk.a;
             // A transposed copy lets the product run as one blocked gemm.
             let gram = ga.transpose() * &ga;
             if blk.vars.iter().copied().eq(0..m) {
@@ -504,7 +587,7 @@ impl Sdp {
                 }
             }
             let r = blk.slack(y) - svec(&s[k]);
-            scaled_rd.push(&sc.kron * &r);
+            scaled_rd.push(&kron * &r);
             rd.push(r);
             scaled.push(ga);
             scalings.push(sc);
@@ -527,7 +610,6 @@ impl Sdp {
         })
     }
 
-    /// The direction with `ΔX̃ + ΔS̃ = Z`, `A(ΔX) = R_p`, `ΔS = R_d − A*(Δy)`.
     fn direction(&self, nt: &Newton, rp: &DVector<f64>, z: &[DMatrix<f64>]) -> Direction {
         let w: Vec<DVector<f64>> = z
             .iter()
@@ -558,23 +640,11 @@ impl Sdp {
         }
         Direction { dy, dx, ds }
     }
-}
 
-impl Newton {
-    /// Primal and dual step lengths: `fraction` of the way to the boundary,
-    /// at most 1.
-    fn steps(&self, dir: &Direction, fraction: f64) -> (f64, f64) {
-        let max = |deltas: &[DMatrix<f64>]| {
-            self.scalings
-                .iter()
-                .zip(deltas)
-                .map(|(sc, d)| sc.max_step(d))
-                .fold(f64::INFINITY, f64::min)
-        };
-        (
-            (fraction * max(&dir.dx)).min(1.0),
-            (fraction * max(&dir.ds)).min(1.0),
-        )
+    fn slack_step(&self, nt: &Newton, k: usize, dy: &DVector<f64>) -> DMatrix<f64> {
+        let blk = &self.blocks[k];
+        let ds = &nt.rd[k] - &blk.a * blk.local(dy);
+        smat(ds.as_slice(), blk.n)
     }
 }
 
