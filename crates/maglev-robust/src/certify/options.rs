@@ -62,7 +62,7 @@ impl From<Backend> for PolytopeSolver {
     /// run on clarabel cross-checks a dense one throughout).
     fn from(backend: Backend) -> Self {
         match backend {
-            Backend::Dense => PolytopeSolver::Centers,
+            Backend::Dense | Backend::Structured => PolytopeSolver::Centers,
             Backend::Clarabel => PolytopeSolver::Clarabel,
         }
     }

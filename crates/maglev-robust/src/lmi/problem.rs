@@ -22,6 +22,10 @@ pub enum LmiError {
     BadObjective { rows: usize, cols: usize },
     #[error("the dense backend takes LMI constraints only, not {0}")]
     Unsupported(&'static str),
+    #[error(
+        "the structured backend solves the proof's certificate LMIs only, not a general problem"
+    )]
+    NotGeneral,
     #[error("clarabel rejected the problem: {0}")]
     Solver(#[from] SolverError),
 }
@@ -96,6 +100,11 @@ pub enum Backend {
     /// with LMI constraints only; a feasibility problem is posed as the
     /// largest common margin of its (normalized) LMIs.
     Dense,
+    /// [`crate::sdp::structured`]: the same iteration on low-rank block
+    /// data, for the proof's certificate LMIs only
+    /// ([`crate::proof::lmi::pose`] poses them itself); a general
+    /// [`Problem`] is refused.
+    Structured,
 }
 
 impl Backend {
@@ -103,6 +112,7 @@ impl Backend {
         match self {
             Backend::Clarabel => "clarabel",
             Backend::Dense => "the dense interior-point method",
+            Backend::Structured => "the structured interior-point method",
         }
     }
 }

@@ -12,8 +12,10 @@ impl Problem {
     /// backend its blocks. Either way the f64 re-check decides.
     pub fn solve(&self) -> Result<Solution, LmiError> {
         let feasibility = self.cost.iter().all(|c| *c == 0.0);
-        if self.options.backend == Backend::Dense {
-            return self.solve_dense();
+        match self.options.backend {
+            Backend::Dense => return self.solve_dense(),
+            Backend::Structured => return Err(LmiError::NotGeneral),
+            Backend::Clarabel => {}
         }
         let sol = self.solve_once(self.options.early_stop && feasibility)?;
         if sol.status == "CallbackTerminated" && !sol.verified() {

@@ -1,6 +1,9 @@
 //! Posing the certificate's LMIs with the crate's LMI layer
 //! ([`crate::lmi::Problem`]) on the midpoints of the enclosure.
 //!
+//! On [`Backend::Structured`] the same LMIs are posed as low-rank blocks
+//! by [`super::low_rank`] instead of through the layer.
+//!
 //! The solver only proposes `(Q, Z, μ)`; nothing it returns is trusted:
 //! [`super::check`] re-derives every condition from the intervals. The LMIs
 //! are those of [`super::check`] at the midpoint data, each strict one with
@@ -14,7 +17,7 @@
 use super::check::Certificate;
 use super::enclosure::{Factor, UncertainSystem};
 use super::interval::Interval;
-use crate::lmi::{Affine, LmiError, Problem, SolveOptions};
+use crate::lmi::{Affine, Backend, LmiError, Problem, SolveOptions};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +35,8 @@ pub struct Proposal {
     pub cert: Certificate,
     pub t: f64,
     pub status: String,
+    /// The solver's interior-point iterations.
+    pub iterations: u32,
 }
 
 /// What one solve is posed on: the midpoints of an enclosure
@@ -150,6 +155,9 @@ pub fn pose(
     options: SolveOptions,
     feedback: Feedback,
 ) -> Result<Proposal, LmiError> {
+    if options.backend == Backend::Structured {
+        return super::low_rank::pose(data, options, feedback);
+    }
     let n = data.a.len();
     let nw = data.u_room.len();
     let nd = data.deltas.len();
@@ -289,5 +297,6 @@ pub fn pose(
         cert,
         t: sol.scalar(t),
         status: sol.status.clone(),
+        iterations: sol.iterations,
     })
 }

@@ -3,7 +3,7 @@
 use super::case::Spread;
 use super::enclosure::BoxShape;
 use super::reach;
-use crate::lmi::SolveOptions;
+use crate::lmi::{Backend, SolveOptions};
 use maglev_model::units::{Current, Gap};
 
 /// How hard [`prove`](super::prove) tries.
@@ -24,7 +24,11 @@ pub struct ProofOptions {
     pub fallback_scales: Vec<f64>,
     /// Decay rates `λ` tried (1/s).
     pub decay_rates: Vec<f64>,
-    /// The LMI layer's settings (backend, tolerance).
+    /// The LMI layer's settings (backend, tolerance). The default backend
+    /// is [`Backend::Structured`], which poses the certificate LMIs as
+    /// low-rank blocks; [`Backend::Clarabel`] and [`Backend::Dense`] pose
+    /// the same LMIs through the layer (the certificate is checked the same
+    /// way whichever proposed it).
     pub solver: SolveOptions,
     /// Keep the data of every LMI solve in
     /// [`ProofReport::lmis`](super::ProofReport::lmis) (to pose the same
@@ -49,7 +53,10 @@ impl Default for ProofOptions {
             box_fit: 1.5,
             fallback_scales: vec![0.2, 0.1],
             decay_rates: vec![1.0, 5.0],
-            solver: SolveOptions::default(),
+            solver: SolveOptions {
+                backend: Backend::Structured,
+                ..SolveOptions::default()
+            },
             record_lmis: false,
             reach: None,
         }

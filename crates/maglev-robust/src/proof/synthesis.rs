@@ -37,6 +37,7 @@ use super::prove::prove;
 use super::report::{ProofError, ProofReport};
 use super::transient;
 use super::verdict::Verdict;
+use crate::lmi::{Backend, SolveOptions};
 use maglev_control::ModuleGain;
 use maglev_model::module::ModuleModel;
 use rayon::prelude::*;
@@ -207,7 +208,19 @@ fn bound_of(
 ) -> Bound {
     let max_command = COMMAND_BOUND * sys.u_room.iter().fold(0.0, |a: f64, &u| a.max(u));
     let data = LmiData::new(sys, lambda, targets);
-    match pose_lmi(&data, opts.solver, Feedback::Free { max_command }) {
+    // The level bounds every gain only at the optimum (a gap closed by the
+    // primal iterate too): clarabel's homogeneous embedding closes it where
+    // the structured method's primal iterate loses its last digits (it then
+    // stops at a NumericalError with the dual optimal), so the relaxation
+    // stays on clarabel.
+    let solver = SolveOptions {
+        backend: match opts.solver.backend {
+            Backend::Structured => Backend::Clarabel,
+            other => other,
+        },
+        ..opts.solver
+    };
+    match pose_lmi(&data, solver, Feedback::Free { max_command }) {
         Ok(p) if p.status == "Solved" && p.t.is_finite() && p.t >= 0.0 => Bound::Level(p.t.sqrt()),
         Ok(p) if p.status.contains("PrimalInfeasible") => Bound::Infeasible,
         Ok(p) => Bound::Unsettled(p.status),
