@@ -61,7 +61,6 @@ pub mod equilibrium;
 pub(crate) mod field;
 pub mod interval;
 pub mod lmi;
-mod low_rank;
 mod options;
 mod pose;
 pub mod prefault;

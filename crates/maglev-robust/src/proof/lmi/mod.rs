@@ -2,7 +2,7 @@
 //! ([`crate::lmi::Problem`]) on the midpoints of the enclosure.
 //!
 //! On [`Backend::Structured`] the same LMIs are posed as low-rank blocks
-//! by [`super::low_rank`] instead of through the layer.
+//! by `low_rank` instead of through the layer.
 //!
 //! The solver only proposes `(Q, Z, μ)`; nothing it returns is trusted:
 //! [`super::check`] re-derives every condition from the intervals. The LMIs
@@ -13,6 +13,8 @@
 //!   (fault state, residual and lift), minimizing `t`: at the optimum
 //!   `√(e0ᵀQ⁻¹e0) ≤ a √t`, `‖Q^{-1/2} g‖ ≤ b √t`, so the split `a + b Φ = 1`
 //!   makes `t < 1` the goal.
+
+mod low_rank;
 
 use super::check::Certificate;
 use super::enclosure::{Factor, UncertainSystem};
@@ -156,7 +158,7 @@ pub fn pose(
     feedback: Feedback,
 ) -> Result<Proposal, LmiError> {
     if options.backend == Backend::Structured {
-        return super::low_rank::pose(data, options, feedback);
+        return low_rank::pose(data, options, feedback);
     }
     let n = data.a.len();
     let nw = data.u_room.len();

@@ -1,7 +1,7 @@
-//! The certificate LMIs of [`super::lmi`] as low-rank blocks for
+//! The certificate LMIs of [`super`] as low-rank blocks for
 //! [`crate::sdp::structured`] ([`Backend::Structured`](crate::lmi::Backend)).
 //!
-//! Every constraint is the one [`super::lmi::pose`] hands the LMI layer,
+//! Every constraint is the one [`super::pose`] hands the LMI layer,
 //! with the same margins, each block divided by its largest data matrix as
 //! the layer's dense backend does. What changes is the form of the data:
 //! the vertex block `Ψ_σ` (size `n + n_δ`) is written as
@@ -23,9 +23,9 @@
 //! structured method eliminates them block by block: its one dense
 //! factorization is over `Q`, `Z` (and `Y`) and `t`.
 
-use super::check::Certificate;
-use super::lmi::{Feedback, LmiData, MidFactor, Proposal};
+use super::{Feedback, LmiData, MidFactor, Proposal};
 use crate::lmi::{LmiError, SolveOptions, RELATIVE_MARGIN};
+use crate::proof::check::Certificate;
 use crate::sdp::structured::{LowRankBlock, StructuredSdp, Term};
 use crate::sdp::Settings;
 use nalgebra::{DMatrix, DVector};
@@ -241,7 +241,7 @@ fn vertex(data: &LmiData, lay: &Layout, sigma: usize, free: bool) -> LowRankBloc
     }
 }
 
-/// Every block of the certificate LMIs, in [`super::lmi::pose`]'s order.
+/// Every block of the certificate LMIs, in [`super::pose`]'s order.
 fn blocks(data: &LmiData, lay: &Layout, feedback: Feedback) -> Vec<LowRankBlock> {
     let (n, nw) = (lay.n, lay.nw);
     let mut out = Vec::new();
@@ -316,7 +316,7 @@ fn blocks(data: &LmiData, lay: &Layout, feedback: Feedback) -> Vec<LowRankBlock>
     out.into_iter().map(LowRankBlock::normalized).collect()
 }
 
-/// [`super::lmi::pose`] on the structured method.
+/// [`super::pose`] on the structured method.
 pub(super) fn pose(
     data: &LmiData,
     options: SolveOptions,
@@ -354,7 +354,7 @@ pub(super) fn pose(
 
 #[cfg(test)]
 mod tests {
-    use super::super::lmi::{pose as pose_lmi, MidDelta};
+    use super::super::{pose as pose_lmi, MidDelta};
     use super::*;
     use crate::lmi::Backend;
 
