@@ -202,8 +202,15 @@ pub fn prove(
                 if phi_objective > 0.0 && rep.set_certified() {
                     let a = rep.fault_level.max(rep.residual_level / lambda);
                     let b = rep.lift_level * phi;
-                    if a + b > 0.0 {
-                        split = (a / (a + b)).clamp(0.05, 0.95);
+                    let next = if a + b > 0.0 {
+                        (a / (a + b)).clamp(0.05, 0.95)
+                    } else {
+                        split
+                    };
+                    // A split the check returns unchanged (to round-off,
+                    // far below the solver's 1e-8) poses the same LMIs.
+                    if (next - split).abs() > 1e-9 {
+                        split = next;
                         continue;
                     }
                 }

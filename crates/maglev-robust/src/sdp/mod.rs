@@ -47,6 +47,7 @@ use nalgebra::{DMatrix, DVector};
 
 mod arrow;
 mod dense;
+mod step;
 pub mod structured;
 
 pub use dense::{Block, Sdp};
@@ -147,24 +148,19 @@ impl Scaling {
         Some(Self { g, d })
     }
 
-    /// The largest `α` with `diag(d) + α Δ ≽ 0` (∞ when `Δ ≽ 0`).
+    /// The largest `α` with `diag(d) + α Δ ≽ 0` (∞ when `Δ ≽ 0`), from
+    /// below to [`step`]'s bracket width.
     fn max_step(&self, delta: &DMatrix<f64>) -> f64 {
         let n = self.d.len();
         let inv_sqrt = self.d.map(|v| 1.0 / v.sqrt());
         let entry = |i: usize, j: usize| delta[(i, j)] * inv_sqrt[i] * inv_sqrt[j];
         // The module's 8×8 blocks without heap allocation.
         let lo = if n == 8 {
-            nalgebra::SMatrix::<f64, 8, 8>::from_fn(entry)
-                .symmetric_eigenvalues()
-                .min()
+            step::negative_lambda_min(nalgebra::SMatrix::<f64, 8, 8>::from_fn(entry))
         } else {
-            DMatrix::from_fn(n, n, entry).symmetric_eigenvalues().min()
+            step::negative_lambda_min(DMatrix::from_fn(n, n, entry))
         };
-        if lo < 0.0 {
-            -1.0 / lo
-        } else {
-            f64::INFINITY
-        }
+        lo.map_or(f64::INFINITY, |lo| -1.0 / lo)
     }
 }
 

@@ -32,12 +32,15 @@
 //! assert!((out.y[0] - 3.0).abs() < 1e-7);
 //! ```
 
+mod prepared;
+
 use super::arrow::Arrow;
 use super::{
     iterate, start_scales, Blocks, Direction, HasScalings, Outcome, Progress, Scaling, Settings,
     Status,
 };
 use nalgebra::{DMatrix, DVector};
+use prepared::Prepared;
 
 /// `coef (v_p v_qᵀ + v_q v_pᵀ)` for the dictionary vectors `v_p`, `v_q`
 /// of a block (`p = q` gives `2 coef v_p v_pᵀ`).
@@ -88,124 +91,6 @@ impl LowRankBlock {
                     (i, ts)
                 })
                 .collect(),
-        }
-    }
-}
-
-/// A block with the norms the iteration needs.
-#[derive(Debug, Clone)]
-struct Prepared {
-    n: usize,
-    vars: Vec<usize>,
-    terms: Vec<Vec<Term>>,
-    c: DMatrix<f64>,
-    u: DMatrix<f64>,
-    c_norm: f64,
-    a_norms: Vec<f64>,
-}
-
-impl Prepared {
-    fn new(block: &LowRankBlock) -> Self {
-        let n = block.c.nrows();
-        let mut p = Self {
-            n,
-            vars: block.a.iter().map(|(i, _)| *i).collect(),
-            terms: block.a.iter().map(|(_, t)| t.clone()).collect(),
-            c: block.c.clone(),
-            u: block.vectors.clone(),
-            c_norm: block.c.norm(),
-            a_norms: Vec::new(),
-        };
-        // ‖A_i‖² = ⟨A_i, I A_i I⟩: the Schur entries with W = I.
-        let plain = p.schur(&p.gram(&DMatrix::identity(n, n)));
-        p.a_norms = (0..p.vars.len()).map(|k| plain[(k, k)].sqrt()).collect();
-        p
-    }
-
-    /// `Vᵀ M V` for the dictionary `V = [I U]` and a symmetric `M`.
-    fn gram(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
-        let (n, nu) = (self.n, self.u.ncols());
-        let mu = m * &self.u;
-        let mut g = DMatrix::zeros(n + nu, n + nu);
-        g.view_mut((0, 0), (n, n)).copy_from(m);
-        g.view_mut((0, n), (n, nu)).copy_from(&mu);
-        g.view_mut((n, 0), (nu, n)).tr_copy_from(&mu);
-        g.view_mut((n, n), (nu, nu))
-            .copy_from(&(self.u.transpose() * &mu));
-        g
-    }
-
-    /// `⟨A_i, M⟩` for the block's variables, from `Vᵀ M V` (`M` symmetric).
-    fn inner(&self, g: &DMatrix<f64>) -> DVector<f64> {
-        DVector::from_iterator(
-            self.vars.len(),
-            self.terms
-                .iter()
-                .map(|ts| ts.iter().map(|t| 2.0 * t.coef * g[(t.p, t.q)]).sum()),
-        )
-    }
-
-    /// `Σ_i w_i A_i` for the block's variables' weights `w`: with the
-    /// coefficients gathered in `C`, `V C Vᵀ = C_II + P Uᵀ + U Pᵀ` where
-    /// `P = C_IU + ½ U C_UU`.
-    fn expand(&self, w: &DVector<f64>) -> DMatrix<f64> {
-        let (n, nu) = (self.n, self.u.ncols());
-        let mut c = DMatrix::zeros(n + nu, n + nu);
-        for (ts, &wk) in self.terms.iter().zip(w.iter()) {
-            for t in ts {
-                let v = t.coef * wk;
-                c[(t.p, t.q)] += v;
-                c[(t.q, t.p)] += v;
-            }
-        }
-        let mut out = c.view((0, 0), (n, n)).clone_owned();
-        if nu > 0 {
-            let mut p = c.view((0, n), (n, nu)).clone_owned();
-            p += &self.u * c.view((n, n), (nu, nu)) * 0.5;
-            let pu = &p * self.u.transpose();
-            out += &pu;
-            out += pu.transpose();
-        }
-        out
-    }
-
-    /// `⟨A_i, W A_j W⟩` for every pair of the block's variables, from
-    /// `Ŵ = Vᵀ W V`.
-    fn schur(&self, w: &DMatrix<f64>) -> DMatrix<f64> {
-        let m = self.vars.len();
-        let d = w.nrows();
-        let w = w.as_slice();
-        let at = |i: usize, j: usize| w[i + j * d];
-        let mut out = DMatrix::zeros(m, m);
-        for a in 0..m {
-            for b in 0..=a {
-                let mut h = 0.0;
-                for t in &self.terms[a] {
-                    for s in &self.terms[b] {
-                        h += t.coef
-                            * s.coef
-                            * (at(t.p, s.p) * at(t.q, s.q) + at(t.p, s.q) * at(t.q, s.p));
-                    }
-                }
-                out[(a, b)] = 2.0 * h;
-                out[(b, a)] = 2.0 * h;
-            }
-        }
-        out
-    }
-
-    fn local(&self, y: &DVector<f64>) -> DVector<f64> {
-        DVector::from_iterator(self.vars.len(), self.vars.iter().map(|&i| y[i]))
-    }
-
-    /// `C − Σ_i y_i A_i`.
-    fn slack(&self, y: &DVector<f64>) -> DMatrix<f64> {
-        &self.c - self.expand(&self.local(y))
-    }
-
-    fn scatter(&self, local: &DVector<f64>, out: &mut DVector<f64>) {
-        for (k, &i) in self.vars.iter().enumerate() {
-            out[i] += local[k];
         }
     }
 }
