@@ -113,6 +113,8 @@ struct Progress {
     dual_objective: f64,
     /// `‖b − A(X)‖`.
     primal_residual: f64,
+    /// `b − A(X)`, the Newton system's primal right-hand side.
+    rp: DVector<f64>,
     /// `max_b ‖C_b − A*_b(y) − S_b‖ / (1 + ‖C_b‖)`.
     dual_residual: f64,
 }
@@ -148,19 +150,18 @@ impl Scaling {
         Some(Self { g, d })
     }
 
-    /// The largest `α` with `diag(d) + α Δ ≽ 0` (∞ when `Δ ≽ 0`), from
-    /// below to [`step`]'s bracket width.
-    fn max_step(&self, delta: &DMatrix<f64>) -> f64 {
+    /// The largest `α ≤ cap` with `diag(d) + α Δ ≽ 0`, from below to
+    /// [`step`]'s bracket width.
+    fn max_step(&self, delta: &DMatrix<f64>, cap: f64) -> f64 {
         let n = self.d.len();
         let inv_sqrt = self.d.map(|v| 1.0 / v.sqrt());
         let entry = |i: usize, j: usize| delta[(i, j)] * inv_sqrt[i] * inv_sqrt[j];
         // The module's 8×8 blocks without heap allocation.
-        let lo = if n == 8 {
-            step::negative_lambda_min(nalgebra::SMatrix::<f64, 8, 8>::from_fn(entry))
+        if n == 8 {
+            step::step_to_boundary(nalgebra::SMatrix::<f64, 8, 8>::from_fn(entry), cap)
         } else {
-            step::negative_lambda_min(DMatrix::from_fn(n, n, entry))
-        };
-        lo.map_or(f64::INFINITY, |lo| -1.0 / lo)
+            step::step_to_boundary(DMatrix::from_fn(n, n, entry), cap)
+        }
     }
 }
 
@@ -260,7 +261,7 @@ fn iterate<P: Blocks>(
             return finish(Status::NumericalError, y, &pr, iterations);
         };
         let scalings = newton.scalings();
-        let rp = p.b() - p.primal_map(&x);
+        let rp = &pr.rp;
         let mu = x.iter().zip(&s).map(|(a, b)| a.dot(b)).sum::<f64>() / dims;
 
         // Predictor: σ = 0, so L_Λ⁻¹(−2Λ²) = −Λ.
@@ -268,7 +269,7 @@ fn iterate<P: Blocks>(
             .iter()
             .map(|sc| DMatrix::from_diagonal(&(-&sc.d)))
             .collect();
-        let pred = p.direction(&newton, &rp, &z);
+        let pred = p.direction(&newton, rp, &z);
         let (ap, ad) = steps(scalings, &pred, 1.0);
         let next_mu: f64 = scalings
             .iter()
@@ -298,7 +299,7 @@ fn iterate<P: Blocks>(
                 })
             })
             .collect();
-        let corr = p.direction(&newton, &rp, &z);
+        let corr = p.direction(&newton, rp, &z);
         // SDPT3's step fraction: closer to the boundary after long steps.
         let (ap, ad) = steps(scalings, &corr, 0.9 + 0.09 * ap.min(ad));
 
@@ -315,12 +316,14 @@ fn iterate<P: Blocks>(
 /// Primal and dual step lengths: `fraction` of the way to the boundary, at
 /// most 1.
 fn steps(scalings: &[Scaling], dir: &Direction, fraction: f64) -> (f64, f64) {
+    // A block that allows `1/fraction` does not bind: the step is then 1.
+    let cap = 1.0 / fraction;
     let max = |deltas: &[DMatrix<f64>]| {
         scalings
             .iter()
             .zip(deltas)
-            .map(|(sc, d)| sc.max_step(d))
-            .fold(f64::INFINITY, f64::min)
+            .map(|(sc, d)| sc.max_step(d, cap))
+            .fold(cap, f64::min)
     };
     (
         (fraction * max(&dir.dx)).min(1.0),

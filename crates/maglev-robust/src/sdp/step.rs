@@ -20,7 +20,7 @@ const RELATIVE_WIDTH: f64 = 1e-7;
 /// `RELATIVE_WIDTH` times the matrix's Gershgorin radius when `λmin` is
 /// near 0), or `None` when `m` is positive definite. Reads the lower
 /// triangle of `m`, as nalgebra's symmetric decompositions do.
-pub(super) fn negative_lambda_min<D>(m: OMatrix<f64, D, D>) -> Option<f64>
+fn negative_lambda_min<D>(m: OMatrix<f64, D, D>) -> Option<f64>
 where
     D: Dim + DimSub<U1>,
     DefaultAllocator: Allocator<D, D> + Allocator<DimDiff<D, U1>> + Allocator<D>,
@@ -69,6 +69,24 @@ where
     Some(lo)
 }
 
+/// The largest `α ≤ cap` with `I + α m ≽ 0`: `cap` itself when
+/// `I + cap·m` has a Cholesky factor (most blocks, most iterations: a
+/// quarter of the reduction's cost), else from [`negative_lambda_min`].
+pub(super) fn step_to_boundary<D>(m: OMatrix<f64, D, D>, cap: f64) -> f64
+where
+    D: Dim + DimSub<U1>,
+    DefaultAllocator: Allocator<D, D> + Allocator<DimDiff<D, U1>> + Allocator<D>,
+{
+    let mut trial = m.clone() * cap;
+    for i in 0..trial.nrows() {
+        trial[(i, i)] += 1.0;
+    }
+    if trial.cholesky().is_some() {
+        return cap;
+    }
+    negative_lambda_min(m).map_or(cap, |lo| (-1.0 / lo).min(cap))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,6 +120,17 @@ mod tests {
                 None => assert!(exact > -slack, "n={n}: λmin {exact} missed"),
             }
         }
+    }
+
+    /// The capped step: the cap where `I + cap·m ≻ 0`, else `−1/λmin`.
+    #[test]
+    fn the_capped_step_is_the_cap_or_the_boundary() {
+        let m = matrix(13, -0.2);
+        let exact = -1.0 / m.symmetric_eigenvalues().min();
+        assert_eq!(step_to_boundary(m.clone(), 0.5 * exact), 0.5 * exact);
+        let got = step_to_boundary(m, 2.0 * exact);
+        assert!(got <= exact * (1.0 + 1e-12) && got >= exact * (1.0 - 3.0 * RELATIVE_WIDTH));
+        assert_eq!(step_to_boundary(DMatrix::identity(3, 3), 1.5), 1.5);
     }
 
     /// Definite, semidefinite and 1×1 cases, and a static 8×8 matrix.

@@ -259,10 +259,12 @@ impl Blocks for StructuredSdp {
             let rd = (blk.slack(y) - sb).norm() / (1.0 + blk.c_norm);
             dual_residual = dual_residual.max(rd);
         }
+        let rp = &self.b - self.primal_map(x);
         Progress {
             primal_objective,
             dual_objective: self.b.dot(y),
-            primal_residual: (&self.b - self.primal_map(x)).norm(),
+            primal_residual: rp.norm(),
+            rp,
             dual_residual,
         }
     }
@@ -270,7 +272,7 @@ impl Blocks for StructuredSdp {
     fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
         let mut out = DVector::zeros(self.n_vars());
         for (blk, xb) in self.blocks.iter().zip(x) {
-            blk.scatter(&blk.inner(&blk.gram(xb)), &mut out);
+            blk.scatter(&blk.inner(xb), &mut out);
         }
         out
     }
@@ -285,22 +287,24 @@ impl Blocks for StructuredSdp {
         for (k, blk) in self.blocks.iter().enumerate() {
             let sc = Scaling::new(&x[k], &s[k])?;
             let w = &sc.g * sc.g.transpose();
-            let h = blk.schur(&blk.gram(&w));
             let nl = self.locals[k].len();
             let (mut ll, mut lg) = (DMatrix::zeros(nl, nl), DMatrix::zeros(nl, ng));
             let roles = &self.roles[k];
-            for (q, rq) in roles.iter().enumerate() {
-                for (p, rp) in roles.iter().enumerate() {
-                    let v = h[(p, q)];
-                    match (*rp, *rq) {
-                        (Role::Global(i), Role::Global(j)) => gg[(i, j)] += v,
-                        (Role::Local(i), Role::Local(j)) => ll[(i, j)] = v,
-                        (Role::Local(i), Role::Global(j)) => lg[(i, j)] = v,
-                        // M_GL is M_LGᵀ.
-                        (Role::Global(_), Role::Local(_)) => {}
+            blk.schur(&blk.gram(&w), |a, b, v| match (roles[a], roles[b]) {
+                (Role::Global(i), Role::Global(j)) => {
+                    gg[(i, j)] += v;
+                    if i != j {
+                        gg[(j, i)] += v;
                     }
                 }
-            }
+                (Role::Local(i), Role::Local(j)) => {
+                    ll[(i, j)] = v;
+                    ll[(j, i)] = v;
+                }
+                (Role::Local(i), Role::Global(j)) | (Role::Global(j), Role::Local(i)) => {
+                    lg[(i, j)] = v
+                }
+            });
             parts.push((ll, lg));
             let r = blk.slack(y) - &s[k];
             scaled_rd.push(congruence(&sc.g, &r));
@@ -321,7 +325,7 @@ impl Blocks for StructuredSdp {
         let mut sub = DVector::zeros(self.n_vars());
         for ((blk, sc), wb) in self.blocks.iter().zip(&nt.scalings).zip(&w) {
             let back = &sc.g * wb * sc.g.transpose();
-            blk.scatter(&blk.inner(&blk.gram(&back)), &mut sub);
+            blk.scatter(&blk.inner(&back), &mut sub);
         }
         let dy = nt.schur.solve(&(rp - sub));
         let mut dx = Vec::with_capacity(self.blocks.len());
@@ -397,11 +401,19 @@ mod tests {
                 ),
                 (
                     1,
-                    vec![Term {
-                        coef: 0.3,
-                        p: 5,
-                        q: 5,
-                    }],
+                    vec![
+                        Term {
+                            coef: 0.3,
+                            p: 5,
+                            q: 5,
+                        },
+                        // Two dictionary vectors: U C_UU off its diagonal.
+                        Term {
+                            coef: 0.1,
+                            p: 5,
+                            q: 4,
+                        },
+                    ],
                 ),
                 (
                     2,
@@ -469,11 +481,15 @@ mod tests {
         assert!((p.expand(&w) - want).amax() < 1e-14);
         let r = DMatrix::from_fn(4, 4, |i, j| 1.0 / (1.0 + i as f64 + j as f64))
             + DMatrix::identity(4, 4);
-        let inner = p.inner(&p.gram(&r));
+        let inner = p.inner(&r);
         for (k, ai) in a.iter().enumerate() {
             assert!((inner[k] - ai.dot(&r)).abs() < 1e-14);
         }
-        let h = p.schur(&p.gram(&r));
+        let mut h = DMatrix::zeros(3, 3);
+        p.schur(&p.gram(&r), |i, j, v| {
+            h[(i, j)] = v;
+            h[(j, i)] = v;
+        });
         for (i, ai) in a.iter().enumerate() {
             for (j, aj) in a.iter().enumerate() {
                 let want = ai.dot(&(&r * aj * &r));

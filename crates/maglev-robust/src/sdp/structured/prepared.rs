@@ -33,8 +33,13 @@ impl Prepared {
             a_norms: Vec::new(),
         };
         // ‖A_i‖² = ⟨A_i, I A_i I⟩: the Schur entries with W = I.
-        let plain = p.schur(&p.gram(&DMatrix::identity(n, n)));
-        p.a_norms = (0..p.vars.len()).map(|k| plain[(k, k)].sqrt()).collect();
+        let mut norms = vec![0.0; p.vars.len()];
+        p.schur(&p.gram(&DMatrix::identity(n, n)), |i, j, v| {
+            if i == j {
+                norms[i] = v.sqrt();
+            }
+        });
+        p.a_norms = norms;
         p
     }
 
@@ -51,13 +56,23 @@ impl Prepared {
         g
     }
 
-    /// `⟨A_i, M⟩` for the block's variables, from `Vᵀ M V` (`M` symmetric).
-    pub(super) fn inner(&self, g: &DMatrix<f64>) -> DVector<f64> {
+    /// `⟨A_i, M⟩ = Σ_t 2 c_t v_pᵀ M v_q` for the block's variables (`M`
+    /// symmetric), from `M` and `M U`: the terms need few entries of
+    /// `Uᵀ M U` (a multiplier's `d̂ᵀ M d̂`), each one dot product.
+    pub(super) fn inner(&self, m: &DMatrix<f64>) -> DVector<f64> {
+        let n = self.n;
+        let mu = m * &self.u;
+        let entry = |p: usize, q: usize| match (p < n, q < n) {
+            (true, true) => m[(p, q)],
+            (true, false) => mu[(p, q - n)],
+            (false, true) => mu[(q, p - n)],
+            (false, false) => self.u.column(p - n).dot(&mu.column(q - n)),
+        };
         DVector::from_iterator(
             self.vars.len(),
             self.terms
                 .iter()
-                .map(|ts| ts.iter().map(|t| 2.0 * t.coef * g[(t.p, t.q)]).sum()),
+                .map(|ts| ts.iter().map(|t| 2.0 * t.coef * entry(t.p, t.q)).sum()),
         )
     }
 
@@ -66,18 +81,29 @@ impl Prepared {
     /// `P = C_IU + ½ U C_UU`.
     pub(super) fn expand(&self, w: &DVector<f64>) -> DMatrix<f64> {
         let (n, nu) = (self.n, self.u.ncols());
-        let mut c = DMatrix::zeros(n + nu, n + nu);
+        let mut out = DMatrix::zeros(n, n);
+        let mut p = DMatrix::zeros(n, nu);
         for (ts, &wk) in self.terms.iter().zip(w.iter()) {
             for t in ts {
                 let v = t.coef * wk;
-                c[(t.p, t.q)] += v;
-                c[(t.q, t.p)] += v;
+                match (t.p < n, t.q < n) {
+                    (true, true) => {
+                        out[(t.p, t.q)] += v;
+                        out[(t.q, t.p)] += v;
+                    }
+                    (true, false) => p[(t.p, t.q - n)] += v,
+                    (false, true) => p[(t.q, t.p - n)] += v,
+                    // ½ U C_UU, column by column: C_UU gains v at (p, q)
+                    // and at (q, p).
+                    (false, false) => {
+                        let (a, b) = (t.p - n, t.q - n);
+                        p.column_mut(b).axpy(0.5 * v, &self.u.column(a), 1.0);
+                        p.column_mut(a).axpy(0.5 * v, &self.u.column(b), 1.0);
+                    }
+                }
             }
         }
-        let mut out = c.view((0, 0), (n, n)).clone_owned();
         if nu > 0 {
-            let mut p = c.view((0, n), (n, nu)).clone_owned();
-            p += &self.u * c.view((n, n), (nu, nu)) * 0.5;
             let pu = &p * self.u.transpose();
             out += &pu;
             out += pu.transpose();
@@ -85,34 +111,30 @@ impl Prepared {
         out
     }
 
-    /// `⟨A_i, W A_j W⟩` for every pair of the block's variables, from
-    /// `Ŵ = Vᵀ W V`: for each term `t` of `A_i`, the columns `Ŵ_p` and
-    /// `Ŵ_q` against every term of the variables up to `i` in one pass.
-    pub(super) fn schur(&self, w: &DMatrix<f64>) -> DMatrix<f64> {
+    /// `⟨A_i, W A_j W⟩` for every pair `j ≤ i` of the block's variables,
+    /// handed to `entry(i, j, value)`, from `Ŵ = Vᵀ W V`: for each term `t`
+    /// of `A_i`, the columns `Ŵ_p` and `Ŵ_q` against every term of the
+    /// variables up to `i` in one pass.
+    pub(super) fn schur(&self, w: &DMatrix<f64>, mut entry: impl FnMut(usize, usize, f64)) {
         let m = self.vars.len();
         let d = w.nrows();
         let w = w.as_slice();
         let f = &self.flat;
-        let mut out = DMatrix::zeros(m, m);
         let mut row = vec![0.0; m];
         for a in 0..m {
             row[..=a].fill(0.0);
-            let end = f.start[a + 1];
-            for t in f.start[a]..end {
-                let wp = &w[f.p[t] * d..][..d];
-                let wq = &w[f.q[t] * d..][..d];
-                let ct = f.coef[t];
-                for s in 0..end {
-                    let (ps, qs) = (f.p[s], f.q[s]);
-                    row[f.owner[s]] += ct * f.coef[s] * (wp[ps] * wq[qs] + wp[qs] * wq[ps]);
+            let upto = &f.terms[..f.start[a + 1]];
+            for t in &upto[f.start[a]..] {
+                let wp = &w[t.p * d..][..d];
+                let wq = &w[t.q * d..][..d];
+                for s in upto {
+                    row[s.owner] += t.coef * s.coef * (wp[s.p] * wq[s.q] + wp[s.q] * wq[s.p]);
                 }
             }
             for (b, &h) in row[..=a].iter().enumerate() {
-                out[(a, b)] = 2.0 * h;
-                out[(b, a)] = 2.0 * h;
+                entry(a, b, 2.0 * h);
             }
         }
-        out
     }
 
     pub(super) fn local(&self, y: &DVector<f64>) -> DVector<f64> {
@@ -131,35 +153,37 @@ impl Prepared {
     }
 }
 
-/// A block's terms as one structure of arrays, variable after variable:
-/// those of variable `k` are `start[k]..start[k + 1]`, each with its
-/// variable in `owner`.
+/// A block's terms in one run, variable after variable: those of
+/// variable `k` are `terms[start[k]..start[k + 1]]`.
 #[derive(Debug, Clone)]
 struct FlatTerms {
     start: Vec<usize>,
-    owner: Vec<usize>,
-    coef: Vec<f64>,
-    p: Vec<usize>,
-    q: Vec<usize>,
+    terms: Vec<FlatTerm>,
+}
+
+/// A [`Term`] with the block's index of its variable.
+#[derive(Debug, Clone, Copy)]
+struct FlatTerm {
+    coef: f64,
+    p: usize,
+    q: usize,
+    owner: usize,
 }
 
 impl FlatTerms {
     fn new(a: &[(usize, Vec<Term>)]) -> Self {
         let mut f = Self {
             start: vec![0],
-            owner: Vec::new(),
-            coef: Vec::new(),
-            p: Vec::new(),
-            q: Vec::new(),
+            terms: Vec::new(),
         };
         for (k, (_, terms)) in a.iter().enumerate() {
-            for t in terms {
-                f.owner.push(k);
-                f.coef.push(t.coef);
-                f.p.push(t.p);
-                f.q.push(t.q);
-            }
-            f.start.push(f.coef.len());
+            f.terms.extend(terms.iter().map(|t| FlatTerm {
+                coef: t.coef,
+                p: t.p,
+                q: t.q,
+                owner: k,
+            }));
+            f.start.push(f.terms.len());
         }
         f
     }
