@@ -213,14 +213,7 @@ impl Blocks for Sdp {
             let rd = (blk.slack(y) - svec(sb)).norm() / (1.0 + blk.c.norm());
             dual_residual = dual_residual.max(rd);
         }
-        let rp = &self.b - ax;
-        Progress {
-            primal_objective,
-            dual_objective: self.b.dot(y),
-            primal_residual: rp.norm(),
-            rp,
-            dual_residual,
-        }
+        Progress::new(primal_objective, dual_residual, &self.b, y, ax)
     }
 
     fn start(&self) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {

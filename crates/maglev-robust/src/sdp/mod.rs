@@ -120,6 +120,24 @@ struct Progress {
 }
 
 impl Progress {
+    /// From `⟨C, X⟩`, the dual residual and `A(X)` at the iterate `y`.
+    fn new(
+        primal_objective: f64,
+        dual_residual: f64,
+        b: &DVector<f64>,
+        y: &DVector<f64>,
+        ax: DVector<f64>,
+    ) -> Self {
+        let rp = b - ax;
+        Self {
+            primal_objective,
+            dual_objective: b.dot(y),
+            primal_residual: rp.norm(),
+            rp,
+            dual_residual,
+        }
+    }
+
     fn relative_gap(&self) -> f64 {
         (self.primal_objective - self.dual_objective).abs()
             / (1.0 + self.primal_objective.abs() + self.dual_objective.abs())

@@ -259,14 +259,13 @@ impl Blocks for StructuredSdp {
             let rd = (blk.slack(y) - sb).norm() / (1.0 + blk.c_norm);
             dual_residual = dual_residual.max(rd);
         }
-        let rp = &self.b - self.primal_map(x);
-        Progress {
+        Progress::new(
             primal_objective,
-            dual_objective: self.b.dot(y),
-            primal_residual: rp.norm(),
-            rp,
             dual_residual,
-        }
+            &self.b,
+            y,
+            self.primal_map(x),
+        )
     }
 
     fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
