@@ -10,9 +10,11 @@
 //! solve of the table at each voltage to `DIR/lmis-<U>V.json`, for
 //! `bench/cvxpy_proof.py` to pose the same LMIs.
 //!
-//! `cargo bench -p maglev-robust --bench proof -- --lmis FILE` solves the
-//! LMIs of such a dump with clarabel and with the structured method, one
-//! after the other, and prints each solve's time, status and optimum.
+//! `cargo bench -p maglev-robust --bench proof -- --lmis FILE [--solver NAME]
+//! [--pick N]` solves the LMIs of such a dump with clarabel and with the
+//! structured method (or with `NAME` only), one after the other, and prints
+//! each solve's time, iterations, status and optimum; `--pick N` solves
+//! only the dump's `N`-th (from 0).
 
 use maglev_control::chopper::FaultKind;
 use maglev_control::seed001;
@@ -26,9 +28,11 @@ use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let flag = |name: &str| {
-        args.iter()
-            .position(|a| a == name)
-            .map(|i| args[i + 1].as_str())
+        args.iter().position(|a| a == name).map(|i| {
+            args.get(i + 1)
+                .unwrap_or_else(|| panic!("{name} needs a value"))
+                .as_str()
+        })
     };
     let dump = flag("--dump").map(PathBuf::from);
     let voltages: Vec<f64> = args.iter().filter_map(|a| a.parse().ok()).collect();

@@ -174,9 +174,7 @@ impl Sdp {
         iterate(&zero, settings, |p, y| {
             if zero.strictly_feasible(y) {
                 Some(Status::Feasible)
-            } else if p.primal_objective < 0.0
-                && p.primal_residual <= 1e-6 * p.primal_objective.abs()
-            {
+            } else if p.farkas(0.0) {
                 Some(Status::Infeasible)
             } else {
                 None
@@ -193,6 +191,7 @@ impl Sdp {
 
 impl Blocks for Sdp {
     type Newton = Newton;
+    type Residual = DVector<f64>;
 
     fn b(&self) -> &DVector<f64> {
         &self.b
@@ -202,18 +201,26 @@ impl Blocks for Sdp {
         self.blocks.iter().map(|b| b.n as f64).sum()
     }
 
-    fn progress(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Progress {
+    fn progress(
+        &self,
+        x: &[DMatrix<f64>],
+        s: &[DMatrix<f64>],
+        y: &DVector<f64>,
+    ) -> (Progress, Vec<DVector<f64>>) {
         let mut ax = DVector::zeros(self.n_vars());
         let mut primal_objective = 0.0;
         let mut dual_residual = 0.0f64;
+        let mut rd = Vec::with_capacity(self.blocks.len());
         for ((blk, xb), sb) in self.blocks.iter().zip(x).zip(s) {
             let xv = svec(xb);
             blk.scatter_adjoint(&blk.a, &xv, &mut ax);
             primal_objective += blk.c.dot(&xv);
-            let rd = (blk.slack(y) - svec(sb)).norm() / (1.0 + blk.c.norm());
-            dual_residual = dual_residual.max(rd);
+            let r = blk.slack(y) - svec(sb);
+            dual_residual = dual_residual.max(r.norm() / (1.0 + blk.c.norm()));
+            rd.push(r);
         }
-        Progress::new(primal_objective, dual_residual, &self.b, y, ax)
+        let pr = Progress::new(primal_objective, dual_residual, &self.b, y, ax);
+        (pr, rd)
     }
 
     fn start(&self) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {
@@ -232,23 +239,20 @@ impl Blocks for Sdp {
         (xs, ss)
     }
 
-    fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
-        let mut out = DVector::zeros(self.n_vars());
-        for (blk, xb) in self.blocks.iter().zip(x) {
-            blk.scatter_adjoint(&blk.a, &svec(xb), &mut out);
-        }
-        out
-    }
-
     /// The NT scalings, the scaled data and the factored Schur complement
     /// `M = Σ_b Âᵀ_b Â_b` with `Â_b = K_b A_b`.
-    fn newton(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Option<Newton> {
+    fn newton(
+        &self,
+        x: &[DMatrix<f64>],
+        s: &[DMatrix<f64>],
+        residuals: Vec<DVector<f64>>,
+    ) -> Option<Newton> {
         let m = self.n_vars();
         let mut schur = DMatrix::<f64>::zeros(m, m);
         let nb = self.blocks.len();
         let (mut scalings, mut scaled) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         let (mut rd, mut scaled_rd) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
-        for (k, blk) in self.blocks.iter().enumerate() {
+        for ((k, blk), r) in self.blocks.iter().enumerate().zip(residuals) {
             let sc = Scaling::new(&x[k], &s[k])?;
             let kron = symmetric_kronecker(&sc.g);
             let ga = &kron * &blk.a;
@@ -263,7 +267,6 @@ impl Blocks for Sdp {
                     }
                 }
             }
-            let r = blk.slack(y) - svec(&s[k]);
             scaled_rd.push(&kron * &r);
             rd.push(r);
             scaled.push(ga);

@@ -142,6 +142,20 @@ impl Progress {
         (self.primal_objective - self.dual_objective).abs()
             / (1.0 + self.primal_objective.abs() + self.dual_objective.abs())
     }
+
+    /// Gap and both residuals below `tol` (the primal one relative to
+    /// `scale = 1 + ‖b‖`).
+    fn solved(&self, tol: f64, scale: f64) -> bool {
+        self.relative_gap() < tol && self.primal_residual < tol * scale && self.dual_residual < tol
+    }
+
+    /// Whether `X` is an approximate Farkas certificate, `⟨C, X⟩ < 0` with
+    /// `‖A(X)‖ ≤ 10⁻⁶ |⟨C, X⟩|` (bounded by `‖b‖ + ‖b − A(X)‖`), which no `y`
+    /// with every block semidefinite allows: `0 ≤ ⟨S(y), X⟩ = ⟨C, X⟩ − yᵀA(X)`.
+    fn farkas(&self, b_norm: f64) -> bool {
+        self.primal_objective < 0.0
+            && b_norm + self.primal_residual <= 1e-6 * self.primal_objective.abs()
+    }
 }
 
 /// The NT scaling of one block: `W = G Gᵀ` with `Gᵀ S G = G⁻¹ X G⁻ᵀ = diag(d)`.
@@ -195,20 +209,29 @@ struct Direction {
 /// arithmetic: residuals, the starting point and the Newton system.
 trait Blocks {
     type Newton: HasScalings;
+    /// One block's dual residual `R_d = C − A*(y) − S`, in the
+    /// representation's form; [`Blocks::progress`] computes it for its
+    /// norm, [`Blocks::newton`] takes it over.
+    type Residual;
     fn b(&self) -> &DVector<f64>;
     /// `Σ_b n_b`, the barrier parameter's normalization.
     fn dims(&self) -> f64;
     /// SDPT3's starting point: `X_b = ξ_b I`, `S_b = η_b I` (and `y = 0`).
     fn start(&self) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>);
-    fn progress(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Progress;
-    /// `A(X)`: `Σ_b ⟨A_bi, X_b⟩` for every `i`.
-    fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64>;
-    /// The NT scalings and the factored Schur complement at an iterate.
-    fn newton(
+    /// The iterate's measures and each block's dual residual.
+    fn progress(
         &self,
         x: &[DMatrix<f64>],
         s: &[DMatrix<f64>],
         y: &DVector<f64>,
+    ) -> (Progress, Vec<Self::Residual>);
+    /// The NT scalings and the factored Schur complement at an iterate
+    /// with dual residuals `rd`.
+    fn newton(
+        &self,
+        x: &[DMatrix<f64>],
+        s: &[DMatrix<f64>],
+        rd: Vec<Self::Residual>,
     ) -> Option<Self::Newton>;
     /// The direction with `ΔX̃ + ΔS̃ = Z`, `A(ΔX) = R_p`, `ΔS = R_d − A*(Δy)`.
     fn direction(&self, nt: &Self::Newton, rp: &DVector<f64>, z: &[DMatrix<f64>]) -> Direction;
@@ -242,10 +265,7 @@ fn start_scales(
 fn solve_to_tolerance(p: &impl Blocks, settings: &Settings) -> Outcome {
     let scale = 1.0 + p.b().norm();
     iterate(p, settings, |pr, _| {
-        (pr.relative_gap() < settings.tol
-            && pr.primal_residual < settings.tol * scale
-            && pr.dual_residual < settings.tol)
-            .then_some(Status::Solved)
+        pr.solved(settings.tol, scale).then_some(Status::Solved)
     })
 }
 
@@ -267,7 +287,7 @@ fn iterate<P: Blocks>(
         dual_objective: pr.dual_objective,
     };
     loop {
-        let pr = p.progress(&x, &s, &y);
+        let (pr, rd) = p.progress(&x, &s, &y);
         if let Some(status) = stop(&pr, &y) {
             return finish(status, y, &pr, iterations);
         }
@@ -275,7 +295,7 @@ fn iterate<P: Blocks>(
             return finish(Status::MaxIterations, y, &pr, iterations);
         }
         iterations += 1;
-        let Some(newton) = p.newton(&x, &s, &y) else {
+        let Some(newton) = p.newton(&x, &s, rd) else {
             return finish(Status::NumericalError, y, &pr, iterations);
         };
         let scalings = newton.scalings();

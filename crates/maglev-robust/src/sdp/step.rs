@@ -16,10 +16,11 @@ use nalgebra::{DefaultAllocator, Dim, DimDiff, DimSub, OMatrix, SymmetricTridiag
 /// below the step fractions' resolution.
 const RELATIVE_WIDTH: f64 = 1e-7;
 
-/// A lower bound `lo ≤ λmin(m)` within [`RELATIVE_WIDTH`] of it (or within
-/// `RELATIVE_WIDTH` times the matrix's Gershgorin radius when `λmin` is
-/// near 0), or `None` when `m` is positive definite. Reads the lower
-/// triangle of `m`, as nalgebra's symmetric decompositions do.
+/// A lower bound `lo ≤ λmin(m)` within `RELATIVE_WIDTH · max(|λmin|,
+/// RELATIVE_WIDTH · √ε · r)` of it, `r` the matrix's Gershgorin radius, or
+/// `None` when `m` is positive definite.
+/// Reads the lower triangle of `m`, as nalgebra's symmetric decompositions
+/// do.
 fn negative_lambda_min<D>(m: OMatrix<f64, D, D>) -> Option<f64>
 where
     D: Dim + DimSub<U1>,
@@ -70,8 +71,9 @@ where
 }
 
 /// The largest `α ≤ cap` with `I + α m ≽ 0`: `cap` itself when
-/// `I + cap·m` has a Cholesky factor (most blocks, most iterations: a
-/// quarter of the reduction's cost), else from [`negative_lambda_min`].
+/// `I + cap·m` has a Cholesky factor (a quarter of the reduction's cost;
+/// about a quarter of the proof LMIs' block steps end there), else from
+/// [`negative_lambda_min`].
 pub(super) fn step_to_boundary<D>(m: OMatrix<f64, D, D>, cap: f64) -> f64
 where
     D: Dim + DimSub<U1>,

@@ -95,6 +95,13 @@ fn column(v: &[f64]) -> DMatrix<f64> {
     DMatrix::from_column_slice(v.len(), 1, v)
 }
 
+/// The `1 × nw` row `v e_jᵀ`, which picks (and scales) input `j`.
+fn input_row(nw: usize, j: usize, v: f64) -> DMatrix<f64> {
+    let mut e = DMatrix::zeros(1, nw);
+    e[(0, j)] = v;
+    e
+}
+
 impl LmiData {
     pub fn new(sys: &UncertainSystem, lambda: f64, targets: &Targets) -> Self {
         Self {
@@ -177,13 +184,11 @@ pub fn pose(
         Feedback::Free { max_command } => {
             let y = prob.matrix(nw, n);
             for j in 0..nw {
-                let mut e = DMatrix::zeros(1, nw);
-                e[(0, j)] = 1.0 / max_command;
                 prob.psd(
                     format!("command bound {j}"),
                     Affine::sym_block(
                         Affine::constant(DMatrix::from_element(1, 1, 1.0)),
-                        y.expr().lmul(&e),
+                        y.expr().lmul(&input_row(nw, j, 1.0 / max_command)),
                         qe.clone(),
                     ),
                     0.0,
@@ -216,11 +221,7 @@ pub fn pose(
             top = top + Affine::scalar_times(mu[kk], &dv * dv.transpose());
             let row = match &d.f {
                 MidFactor::State(f) => qe.lmul(&column(f).transpose()),
-                MidFactor::Input(j, p) => {
-                    let mut e = DMatrix::zeros(1, nw);
-                    e[(0, *j)] = *p;
-                    s.lmul(&e)
-                }
+                MidFactor::Input(j, p) => s.lmul(&input_row(nw, *j, *p)),
             };
             fq_rows.push(vec![row]);
         }
@@ -250,11 +251,7 @@ pub fn pose(
         // [[1, Z_j/ū_j], [., Q]] ≻ 0 (the check's block divided by ū_j on
         // its first row and column): a margin relative to 1, not to ū².
         let room = data.u_room[j] * (1.0 - 1e-6);
-        let zj = ze.lmul(&{
-            let mut e = DMatrix::zeros(1, nw);
-            e[(0, j)] = 1.0 / room;
-            e
-        });
+        let zj = ze.lmul(&input_row(nw, j, 1.0 / room));
         prob.strict_psd(
             format!("linear region of H{j}"),
             Affine::sym_block(

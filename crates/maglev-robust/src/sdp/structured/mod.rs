@@ -179,24 +179,26 @@ impl StructuredSdp {
         self.b.len()
     }
 
+    /// `A(X)`: `Σ_b ⟨A_bi, X_b⟩` for every `i`.
+    fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
+        let mut out = DVector::zeros(self.n_vars());
+        for (blk, xb) in self.blocks.iter().zip(x) {
+            blk.scatter(&blk.inner(xb), &mut out);
+        }
+        out
+    }
+
     /// Solves to the tolerance from SDPT3's default starting point, or
     /// stops at [`Status::Infeasible`] when the iterate `X` has become an
     /// approximate Farkas certificate: `⟨C, X⟩ < 0` with
     /// `‖A(X)‖ ≤ 10⁻⁶ |⟨C, X⟩|`, so that `X/|⟨C, X⟩|` shows that no `y` makes
     /// every block positive semidefinite.
     pub fn solve(&self, settings: &Settings) -> Outcome {
-        let scale = 1.0 + self.b.norm();
         let b_norm = self.b.norm();
         iterate(self, settings, |pr, _| {
-            let solved = pr.relative_gap() < settings.tol
-                && pr.primal_residual < settings.tol * scale
-                && pr.dual_residual < settings.tol;
-            // ‖A(X)‖ ≤ ‖b‖ + ‖b − A(X)‖.
-            let farkas = pr.primal_objective < 0.0
-                && b_norm + pr.primal_residual <= 1e-6 * pr.primal_objective.abs();
-            if solved {
+            if pr.solved(settings.tol, 1.0 + b_norm) {
                 Some(Status::Solved)
-            } else if farkas {
+            } else if pr.farkas(b_norm) {
                 Some(Status::Infeasible)
             } else {
                 None
@@ -230,6 +232,7 @@ impl HasScalings for Newton {
 
 impl Blocks for StructuredSdp {
     type Newton = Newton;
+    type Residual = DMatrix<f64>;
 
     fn b(&self) -> &DVector<f64> {
         &self.b
@@ -251,39 +254,44 @@ impl Blocks for StructuredSdp {
             .unzip()
     }
 
-    fn progress(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Progress {
+    fn progress(
+        &self,
+        x: &[DMatrix<f64>],
+        s: &[DMatrix<f64>],
+        y: &DVector<f64>,
+    ) -> (Progress, Vec<DMatrix<f64>>) {
         let mut dual_residual = 0.0f64;
         let mut primal_objective = 0.0;
+        let mut rd = Vec::with_capacity(self.blocks.len());
         for ((blk, xb), sb) in self.blocks.iter().zip(x).zip(s) {
             primal_objective += blk.c.dot(xb);
-            let rd = (blk.slack(y) - sb).norm() / (1.0 + blk.c_norm);
-            dual_residual = dual_residual.max(rd);
+            let r = blk.slack(y) - sb;
+            dual_residual = dual_residual.max(r.norm() / (1.0 + blk.c_norm));
+            rd.push(r);
         }
-        Progress::new(
+        let pr = Progress::new(
             primal_objective,
             dual_residual,
             &self.b,
             y,
             self.primal_map(x),
-        )
+        );
+        (pr, rd)
     }
 
-    fn primal_map(&self, x: &[DMatrix<f64>]) -> DVector<f64> {
-        let mut out = DVector::zeros(self.n_vars());
-        for (blk, xb) in self.blocks.iter().zip(x) {
-            blk.scatter(&blk.inner(xb), &mut out);
-        }
-        out
-    }
-
-    fn newton(&self, x: &[DMatrix<f64>], s: &[DMatrix<f64>], y: &DVector<f64>) -> Option<Newton> {
+    fn newton(
+        &self,
+        x: &[DMatrix<f64>],
+        s: &[DMatrix<f64>],
+        residuals: Vec<DMatrix<f64>>,
+    ) -> Option<Newton> {
         let ng = self.globals.len();
         let mut gg = DMatrix::<f64>::zeros(ng, ng);
         let nb = self.blocks.len();
         let mut parts = Vec::with_capacity(nb);
         let mut scalings = Vec::with_capacity(nb);
         let (mut rd, mut scaled_rd) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
-        for (k, blk) in self.blocks.iter().enumerate() {
+        for ((k, blk), r) in self.blocks.iter().enumerate().zip(residuals) {
             let sc = Scaling::new(&x[k], &s[k])?;
             let w = &sc.g * sc.g.transpose();
             let nl = self.locals[k].len();
@@ -305,7 +313,6 @@ impl Blocks for StructuredSdp {
                 }
             });
             parts.push((ll, lg));
-            let r = blk.slack(y) - &s[k];
             scaled_rd.push(congruence(&sc.g, &r));
             rd.push(r);
             scalings.push(sc);

@@ -10,11 +10,10 @@ use nalgebra::{DMatrix, DVector};
 pub(super) struct Prepared {
     pub(super) n: usize,
     pub(super) vars: Vec<usize>,
-    terms: Vec<Vec<Term>>,
-    /// The terms of every variable in one run, for the Schur complement.
+    /// The terms of every variable in one run.
     flat: FlatTerms,
     pub(super) c: DMatrix<f64>,
-    pub(super) u: DMatrix<f64>,
+    u: DMatrix<f64>,
     pub(super) c_norm: f64,
     pub(super) a_norms: Vec<f64>,
 }
@@ -25,7 +24,6 @@ impl Prepared {
         let mut p = Self {
             n,
             vars: block.a.iter().map(|(i, _)| *i).collect(),
-            terms: block.a.iter().map(|(_, t)| t.clone()).collect(),
             flat: FlatTerms::new(&block.a),
             c: block.c.clone(),
             u: block.vectors.clone(),
@@ -68,12 +66,11 @@ impl Prepared {
             (false, true) => mu[(q, p - n)],
             (false, false) => self.u.column(p - n).dot(&mu.column(q - n)),
         };
-        DVector::from_iterator(
-            self.vars.len(),
-            self.terms
-                .iter()
-                .map(|ts| ts.iter().map(|t| 2.0 * t.coef * entry(t.p, t.q)).sum()),
-        )
+        let mut out = DVector::zeros(self.vars.len());
+        for t in &self.flat.terms {
+            out[t.owner] += 2.0 * t.coef * entry(t.p, t.q);
+        }
+        out
     }
 
     /// `Σ_i w_i A_i` for the block's variables' weights `w`: with the
@@ -83,23 +80,21 @@ impl Prepared {
         let (n, nu) = (self.n, self.u.ncols());
         let mut out = DMatrix::zeros(n, n);
         let mut p = DMatrix::zeros(n, nu);
-        for (ts, &wk) in self.terms.iter().zip(w.iter()) {
-            for t in ts {
-                let v = t.coef * wk;
-                match (t.p < n, t.q < n) {
-                    (true, true) => {
-                        out[(t.p, t.q)] += v;
-                        out[(t.q, t.p)] += v;
-                    }
-                    (true, false) => p[(t.p, t.q - n)] += v,
-                    (false, true) => p[(t.q, t.p - n)] += v,
-                    // ½ U C_UU, column by column: C_UU gains v at (p, q)
-                    // and at (q, p).
-                    (false, false) => {
-                        let (a, b) = (t.p - n, t.q - n);
-                        p.column_mut(b).axpy(0.5 * v, &self.u.column(a), 1.0);
-                        p.column_mut(a).axpy(0.5 * v, &self.u.column(b), 1.0);
-                    }
+        for t in &self.flat.terms {
+            let v = t.coef * w[t.owner];
+            match (t.p < n, t.q < n) {
+                (true, true) => {
+                    out[(t.p, t.q)] += v;
+                    out[(t.q, t.p)] += v;
+                }
+                (true, false) => p[(t.p, t.q - n)] += v,
+                (false, true) => p[(t.q, t.p - n)] += v,
+                // ½ U C_UU, column by column: C_UU gains v at (p, q) and
+                // at (q, p).
+                (false, false) => {
+                    let (a, b) = (t.p - n, t.q - n);
+                    p.column_mut(b).axpy(0.5 * v, &self.u.column(a), 1.0);
+                    p.column_mut(a).axpy(0.5 * v, &self.u.column(b), 1.0);
                 }
             }
         }
